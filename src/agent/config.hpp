@@ -1,0 +1,45 @@
+// Settings of the closed loop (Algorithm 1): the reference's `main` section of config.yaml, same defaults.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "config/fields.hpp"
+
+namespace rekep::agent {
+
+// When a stage ends: the reference advances once the planned path is executed; the paper (Algorithm 1, line 7)
+// once the end-effector is within `subgoal_epsilon` of the sub-goal.
+enum class StageAdvance { path_exhausted, near_subgoal };
+
+struct AgentConfig {
+  double interpolate_pos_step_size = 0.05;  // m, dense path step (reference _process_path)
+  double interpolate_rot_step_size = 0.34;  // rad, dense path step
+  double grasp_depth = 0.10;                // m, forward motion along the approach axis while closing
+  double constraint_tolerance = 0.10;       // path-constraint value above which the loop backtracks
+  Eigen::Vector3d bounds_min{-0.45, -0.75, 0.698};  // m, workspace (world frame); tasks override
+  Eigen::Vector3d bounds_max{0.10, 0.60, 1.2};      // m
+  double sdf_voxel_size = 0.01;             // m
+  int action_steps_per_iter = 5;            // m of Algorithm 1: actions executed between re-plans
+  int seed = 0;
+  StageAdvance stage_advance = StageAdvance::path_exhausted;
+  double subgoal_epsilon = 0.02;            // m, for stage_advance = near_subgoal (paper's ε; not given there)
+
+  template <class V>
+  void visit(V& v) {
+    v("interpolate_pos_step_size", interpolate_pos_step_size, "m, dense path position step");
+    v("interpolate_rot_step_size", interpolate_rot_step_size, "rad, dense path rotation step");
+    v("grasp_depth", grasp_depth, "m, approach motion while closing the gripper");
+    v("constraint_tolerance", constraint_tolerance, "path-constraint value above which the loop backtracks");
+    v("bounds_min", bounds_min, "m, workspace lower corner (world)");
+    v("bounds_max", bounds_max, "m, workspace upper corner (world)");
+    v("sdf_voxel_size", sdf_voxel_size, "m, ESDF voxel edge");
+    v("action_steps_per_iter", action_steps_per_iter, "actions executed between re-plans");
+    v("seed", seed, "random seed of the run");
+    v("stage_advance", stage_advance, "when a stage ends",
+      config::Choices<StageAdvance>{{StageAdvance::path_exhausted, "path_exhausted"},
+                                    {StageAdvance::near_subgoal, "near_subgoal"}});
+    v("subgoal_epsilon", subgoal_epsilon, "m, distance to the sub-goal that ends a stage (near_subgoal)");
+  }
+};
+
+}  // namespace rekep::agent

@@ -1,0 +1,50 @@
+#include <algorithm>
+#include <iostream>
+#include <memory>
+
+#include "bench.hpp"
+#include "commands.hpp"
+
+namespace rekep::app {
+
+CLI::App* BenchRegistry::add(const std::string& name, const std::string& description,
+                             std::function<BenchReport()> run) {
+  CLI::App* sub = bench_.add_subcommand(name, description);
+  auto json = std::make_shared<bool>(false);
+  sub->add_flag("--json", *json, "print the figures as one JSON object instead of a table");
+  sub->callback([run = std::move(run), json] {
+    const BenchReport r = run();
+    if (*json)
+      std::cout << r.figures.dump(2) << "\n";
+    else
+      std::cout << r.table;
+  });
+  return sub;
+}
+
+double median(std::vector<double> xs) { return percentile(std::move(xs), 50.0); }
+
+double percentile(std::vector<double> xs, double p) {
+  if (xs.empty()) return 0.0;
+  std::sort(xs.begin(), xs.end());
+  const auto k = static_cast<std::size_t>(std::clamp(p / 100.0 * (xs.size() - 1) + 0.5, 0.0, xs.size() - 1.0));
+  return xs[k];
+}
+
+void add_bench_command(CLI::App& app) {
+  CLI::App* bench = app.add_subcommand("bench", "run one benchmark and print its figures (--list names them)");
+  bench->require_subcommand(0, 1);
+  auto list = std::make_shared<bool>(false);
+  bench->add_flag("--list", *list, "list the benchmarks");
+  BenchRegistry r(*bench);
+  add_math_bench(r);
+  bench->callback([bench, list] {
+    if (*list || bench->get_subcommands().empty()) {
+      for (const CLI::App* s : bench->get_subcommands({}))
+        std::cout << s->get_name() << "\t" << s->get_description() << "\n";
+      if (!*list) exit_status() = 2;  // `rekep bench` with no name: show the list, but report misuse
+    }
+  });
+}
+
+}  // namespace rekep::app

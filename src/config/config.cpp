@@ -1,0 +1,46 @@
+#include "config/config.hpp"
+
+#include <fstream>
+#include <sstream>
+
+#include "config/yaml_io.hpp"
+
+namespace rekep::config {
+
+Config load_yaml(const std::string& text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(source + ": not valid YAML: " + e.what());
+  }
+  Config c;
+  try {
+    YamlReader r(root, "");
+    c.visit(r);
+    r.reject_unknown();
+  } catch (const ConfigError& e) {
+    throw ConfigError(source + ": " + e.what());
+  }
+  return c;
+}
+
+Config load_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError("config file '" + path + "' cannot be read");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return load_yaml(ss.str(), path);
+}
+
+std::string dump_yaml(const Config& c) {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  YamlWriter w(out);
+  Config copy = c;
+  copy.visit(w);
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace rekep::config

@@ -1,0 +1,3 @@
+rekep_add_part(math
+  SOURCES pose.cpp bounds.cpp sampling.cpp
+  DEPS Eigen3::Eigen)

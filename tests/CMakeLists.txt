@@ -1,0 +1,10 @@
+# One GoogleTest executable a part (rekep_add_test in cmake/RekepPart.cmake). Default `ctest` runs the `unit`
+# and `integration` labels; long runs carry the label `long` and are excluded by `ctest -LE long`.
+foreach(part IN LISTS REKEP_PARTS)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt AND TARGET rekep_${part})
+    add_subdirectory(${part})
+  endif()
+endforeach()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/CMakeLists.txt AND REKEP_BUILD_APPS)
+  add_subdirectory(apps)
+endif()

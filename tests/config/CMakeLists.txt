@@ -1,0 +1,1 @@
+rekep_add_test(test_config SOURCES test_config.cpp DEPS rekep::config)

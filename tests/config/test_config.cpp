@@ -1,0 +1,62 @@
+#include <gtest/gtest.h>
+
+#include "config/config.hpp"
+#include "config/yaml_io.hpp"
+
+using rekep::Config;
+namespace cfg = rekep::config;
+
+TEST(Config, DefaultsAreTheReferenceValues) {
+  const Config c;
+  EXPECT_DOUBLE_EQ(c.main.interpolate_pos_step_size, 0.05);
+  EXPECT_DOUBLE_EQ(c.main.interpolate_rot_step_size, 0.34);
+  EXPECT_DOUBLE_EQ(c.main.grasp_depth, 0.10);
+  EXPECT_DOUBLE_EQ(c.main.constraint_tolerance, 0.10);
+  EXPECT_EQ(c.main.action_steps_per_iter, 5);
+  EXPECT_DOUBLE_EQ(c.main.bounds_min.z(), 0.698);
+}
+
+TEST(Config, DumpLoadsBackToTheSameBytes) {
+  Config c;
+  c.main.grasp_depth = 0.123456789012345;
+  c.main.bounds_max = {0.1, 0.2, 1e-7};
+  c.main.stage_advance = rekep::agent::StageAdvance::near_subgoal;
+  const std::string once = cfg::dump_yaml(c);
+  const Config back = cfg::load_yaml(once, "dump");
+  EXPECT_EQ(back.main.grasp_depth, c.main.grasp_depth);
+  EXPECT_EQ(back.main.bounds_max, c.main.bounds_max);
+  EXPECT_EQ(back.main.stage_advance, c.main.stage_advance);
+  EXPECT_EQ(cfg::dump_yaml(back), once);
+}
+
+TEST(Config, PartialFileKeepsOtherDefaults) {
+  const Config c = cfg::load_yaml("main:\n  grasp_depth: 0.2\n", "t.yaml");
+  EXPECT_DOUBLE_EQ(c.main.grasp_depth, 0.2);
+  EXPECT_DOUBLE_EQ(c.main.constraint_tolerance, 0.10);
+}
+
+TEST(Config, UnknownKeyIsAnErrorNamingIt) {
+  try {
+    cfg::load_yaml("main:\n  grasp_dept: 0.2\n", "t.yaml");
+    FAIL() << "no error";
+  } catch (const cfg::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("main.grasp_dept"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("t.yaml"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(cfg::load_yaml("mian: {}\n", "t.yaml"), cfg::ConfigError);
+}
+
+TEST(Config, WrongTypesAreErrors) {
+  EXPECT_THROW(cfg::load_yaml("main:\n  action_steps_per_iter: 2.5\n", "t"), cfg::ConfigError);
+  EXPECT_THROW(cfg::load_yaml("main:\n  bounds_min: [1, 2]\n", "t"), cfg::ConfigError);
+  EXPECT_THROW(cfg::load_yaml("main:\n  stage_advance: sometimes\n", "t"), cfg::ConfigError);
+  EXPECT_THROW(cfg::load_yaml("main: [1, 2]\n", "t"), cfg::ConfigError);
+  EXPECT_THROW(cfg::load_yaml("main: {a: [\n", "t"), cfg::ConfigError);
+}
+
+TEST(Config, FormatDoubleRoundTrips) {
+  for (double x : {0.1, 1.0, -0.0, 1e-300, 5230.0, 2.62, 0.698, 3.141592653589793}) {
+    EXPECT_EQ(std::stod(cfg::format_double(x)), x) << cfg::format_double(x);
+  }
+  EXPECT_EQ(cfg::format_double(5.0), "5.0");
+}
