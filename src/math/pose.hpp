@@ -22,7 +22,7 @@ struct Pose {
   Quat orientation = Quat::Identity();  // unit quaternion, child frame relative to parent
 
   static Pose identity() { return {}; }
-  static Pose from_matrix(const Mat4& T);    // T's rotation block must be orthonormal
+  static Pose from_matrix(const Mat4& T);    // rotation block orthonormal; quaternion sign as SciPy's from_matrix
   static Pose from_pose7(const Pose7& p);    // quaternion normalised; throws std::invalid_argument if ~0 or NaN
   static Pose from_pose6(const Pose6& p);    // Euler "xyz" extrinsic, exactly as SciPy's from_euler
 
@@ -43,6 +43,9 @@ Mat3 euler_xyz_to_matrix(const Vec3& euler);
 // SciPy's threshold) the third angle is set to 0, as SciPy does (it warns; we do not).
 Vec3 matrix_to_euler_xyz(const Mat3& R);
 Vec3 quat_to_euler_xyz(const Quat& q);
+// SciPy's as_matrix / from_matrix (the quaternion sign SciPy picks: the largest of m00, m11, m22, trace decides).
+Mat3 quat_to_matrix(const Quat& q);
+Quat matrix_to_quat(const Mat3& R);
 
 // Rotation distance of the reference (angle_between_rotmat): arccos(clip((trace(P Qᵀ) − 1) / 2, −1, 1)), radians.
 double rotation_distance(const Mat3& P, const Mat3& Q);
