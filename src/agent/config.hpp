@@ -23,6 +23,10 @@ struct AgentConfig {
   int seed = 0;
   StageAdvance stage_advance = StageAdvance::path_exhausted;
   double subgoal_epsilon = 0.02;            // m, for stage_advance = near_subgoal (paper's ε; not given there)
+  // Budgets that end a run which cannot finish (not in the reference, which loops until done).
+  int max_iterations = 300;                 // loop iterations in one run
+  double max_time = 300.0;                  // s of environment time in one run
+  double final_sleep = 2.0;                 // s waited after the last stage (the reference: 2 s)
 
   template <class V>
   void visit(V& v) {
@@ -39,6 +43,9 @@ struct AgentConfig {
       config::Choices<StageAdvance>{{StageAdvance::path_exhausted, "path_exhausted"},
                                     {StageAdvance::near_subgoal, "near_subgoal"}});
     v("subgoal_epsilon", subgoal_epsilon, "m, distance to the sub-goal that ends a stage (near_subgoal)");
+    v("max_iterations", max_iterations, "loop iterations after which a run gives up");
+    v("max_time", max_time, "s of environment time after which a run gives up");
+    v("final_sleep", final_sleep, "s waited after the last stage before the run ends");
   }
 };
 

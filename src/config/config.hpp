@@ -1,19 +1,42 @@
 // The whole effective configuration of a run: one section a part, each with the reference's defaults
-// (config.yaml and the constants hard-coded in its code; docs/config.md lists them).
+// (config.yaml and the constants hard-coded in its code). `rekep config --dump` prints them all, commented.
 #pragma once
 
 #include <string>
 
 #include "agent/config.hpp"
+#include "perception/config.hpp"
+#include "robot/config.hpp"
+#include "sim/config.hpp"
+#include "solve/config.hpp"
+#include "vlm/config.hpp"
 
 namespace rekep {
 
 struct Config {
-  agent::AgentConfig main;  // the reference calls this section `main`
+  agent::AgentConfig main;                     // the reference calls this section `main`
+  sim::SimConfig env;                          // the simulator (the reference's `env`)
+  robot::IkConfig ik;                          // inverse kinematics (reachability and control)
+  solve::SubgoalSolverConfig subgoal_solver;   // A.8
+  solve::PathSolverConfig path_solver;         // A.9
+  perception::FeatureConfig features;          // image feature backend
+  perception::ProposerConfig keypoint_proposer;  // A.5
+  perception::TrackerConfig keypoint_tracker;  // A.7
+  perception::FusionConfig fusion;             // depth-fused ESDF
+  vlm::GeneratorConfig constraint_generator;   // A.6
 
   template <class V>
   void visit(V& v) {
     v("main", main, "closed loop (Algorithm 1)");
+    v("env", env, "MuJoCo simulation");
+    v("ik", ik, "inverse kinematics");
+    v("subgoal_solver", subgoal_solver, "sub-goal solver");
+    v("path_solver", path_solver, "path solver");
+    v("features", features, "image features");
+    v("keypoint_proposer", keypoint_proposer, "keypoint proposal");
+    v("keypoint_tracker", keypoint_tracker, "keypoint tracker");
+    v("fusion", fusion, "depth fusion into the ESDF");
+    v("constraint_generator", constraint_generator, "VLM query");
   }
 };
 

@@ -16,6 +16,8 @@ struct Intrinsics {
                               // principal point is ((width − 1)/2, (height − 1)/2)
   // Direction (z = 1) in the camera frame of the centre of pixel (u, v): ((u − cx)/fx, (v − cy)/fy, 1).
   Eigen::Vector3d pixel_ray(double u, double v) const { return {(u - cx) / fx, (v - cy) / fy, 1.0}; }
+  // Pinhole intrinsics of a width × height image with vertical field of view `fovy` (rad), centred.
+  static Intrinsics from_fovy(int width, int height, double fovy);
 };
 
 struct CameraFrame {
@@ -31,6 +33,19 @@ struct CameraFrame {
   Eigen::Vector3d back_project(int u, int v, double z) const {
     return world_from_camera * (z * intrinsics.pixel_ray(u, v));
   }
+  // Metric depth of pixel (u, v), or 0 when it has no return (0, NaN, negative or infinite).
+  float depth_at(int u, int v) const {
+    const float z = depth.at<float>(v, u);
+    return (z > 0.0f && z < 1e30f) ? z : 0.0f;
+  }
+  // Throws std::invalid_argument naming the camera and the field when the images do not match the intrinsics
+  // (sizes, types) or the intrinsics are not usable.
+  void validate() const;
 };
+
+// A camera pose looking from `eye` at `target` (world, m) with image "up" as close to `up` as possible,
+// OpenCV convention (z forward, y down).
+Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
+                          const Eigen::Vector3d& up = Eigen::Vector3d::UnitZ());
 
 }  // namespace rekep::perception

@@ -52,6 +52,7 @@ class Esdf {
   GridSpec spec_;
   std::vector<double> values_;
   double outside_ = 0.0;
+  Eigen::Vector3d inv_spacing_ = Eigen::Vector3d::Constant(100.0);  // 1 / spacing
 };
 
 }  // namespace rekep::scene

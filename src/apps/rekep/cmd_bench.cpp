@@ -38,6 +38,11 @@ void add_bench_command(CLI::App& app) {
   bench->add_flag("--list", *list, "list the benchmarks");
   BenchRegistry r(*bench);
   add_math_bench(r);
+  add_lang_bench(r);
+  add_ik_bench(r);
+  add_solve_bench(r);
+  add_sim_bench(r);
+  add_perception_bench(r);
   bench->callback([bench, list] {
     if (*list || bench->get_subcommands().empty()) {
       for (const CLI::App* s : bench->get_subcommands({}))

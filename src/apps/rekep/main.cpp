@@ -23,8 +23,13 @@ int main(int argc, char** argv) {
       "rekep"};
   app.set_version_flag("--version", std::string("rekep ") + REKEP_VERSION);
   app.require_subcommand(1);
+  rekep::app::add_run_command(app);
+  rekep::app::add_eval_command(app);
+  rekep::app::add_query_command(app);
+  rekep::app::add_propose_command(app);
   rekep::app::add_config_command(app);
   rekep::app::add_bench_command(app);
+  rekep::app::add_check_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,343 @@
+#include "agent/agent.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <sstream>
+#include <stdexcept>
+
+#include "solve/lang_constraint.hpp"
+#include "solve/path.hpp"
+#include "solve/subgoal.hpp"
+
+namespace rekep::agent {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+nlohmann::json pose_json(const math::Pose& p) {
+  const math::Pose7 v = p.pose7();
+  return std::vector<double>(v.data(), v.data() + 7);
+}
+
+nlohmann::json points_json(const math::Points3& p) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < p.rows(); ++i) rows.push_back({p(i, 0), p(i, 1), p(i, 2)});
+  return rows;
+}
+
+}  // namespace
+
+struct Agent::Impl {
+  Environment& env;
+  const lang::Program& program;
+  std::vector<std::shared_ptr<const robot::InverseKinematics>> ik;
+  Config cfg;
+  const AgentConfig& main;
+
+  std::vector<solve::SubgoalSolver> subgoal_solvers;  // one per arm (warm starts are per arm)
+  std::vector<solve::PathSolver> path_solvers;
+  std::vector<char> held;  // per keypoint: its object is grasped (what get_grasping_cost_by_keypoint_idx reads)
+  lang::Workspace ws;
+
+  int stage = 1;  // 1-based
+  bool first_iter = true;
+  std::deque<Action> queue;
+  std::vector<math::Pose> last_subgoal;  // per arm, for stage_advance = near_subgoal
+  Summary summary;
+  std::vector<double> planning_ms;
+  Agent* owner = nullptr;
+
+  Impl(Environment& e, const lang::Program& p, std::vector<std::shared_ptr<const robot::InverseKinematics>> k,
+       const Config& c)
+      : env(e), program(p), ik(std::move(k)), cfg(c), main(cfg.main) {
+    if (program.num_arms != env.num_arms())
+      throw std::invalid_argument("program is for " + std::to_string(program.num_arms) + " arm(s), the environment has " +
+                                  std::to_string(env.num_arms()));
+    if (static_cast<int>(ik.size()) != env.num_arms())
+      throw std::invalid_argument("one IK solver per arm expected: " + std::to_string(ik.size()) + " for " +
+                                  std::to_string(env.num_arms()) + " arm(s)");
+    for (int a = 0; a < env.num_arms(); ++a) {
+      subgoal_solvers.emplace_back(cfg.subgoal_solver);
+      path_solvers.emplace_back(cfg.path_solver);
+    }
+    ws.reserve(program.workspace_size());
+    held.assign(program.num_keypoints, 0);
+    last_subgoal.resize(env.num_arms());
+  }
+
+  const lang::ArmStage& arm_stage(int arm) const { return program.at(stage - 1, arm); }
+  bool grasp_stage(int arm) const { return arm_stage(arm).grasp_keypoint >= 0; }
+  bool release_stage(int arm) const { return arm_stage(arm).release_keypoint >= 0; }
+
+  void progress(const std::string& s) const {
+    if (owner->on_progress) owner->on_progress(s);
+  }
+
+  void enter_stage(int s) {
+    stage = s;
+    summary.stages_visited.push_back(s);
+    for (int a = 0; a < env.num_arms(); ++a) {
+      if (grasp_stage(a)) env.open_gripper(a);
+      // The reference keeps its warm start across stages (its quirk 3); a stage change resets it here.
+      subgoal_solvers[a].reset();
+      path_solvers[a].reset();
+    }
+    queue.clear();
+    first_iter = true;
+    if (owner->on_stage) owner->on_stage(s);
+    progress("stage " + std::to_string(s) + "/" + std::to_string(program.num_stages));
+  }
+
+  void update_grasp_state(const Observation& obs) {
+    for (int i = 0; i < program.num_keypoints; ++i) {
+      const int obj = i < static_cast<int>(obs.keypoint_object.size()) ? obs.keypoint_object[i] : -1;
+      held[i] = obj >= 0 && env.is_grasping(obj) ? 1 : 0;
+    }
+  }
+
+  // Largest value of the stage's path constraints (all arms) on the observed keypoints; -inf if there are none.
+  double worst_path_violation(int s, const Observation& obs) {
+    double worst = -INFINITY;
+    for (int a = 0; a < program.num_arms; ++a) {
+      const double* ee = obs.arms[a].ee_pose.position.data();
+      for (const lang::Constraint& c : program.at(s - 1, a).path) {
+        const double v = c.tape.value(ee, obs.keypoints.data(), held, ws);
+        worst = std::isnan(v) ? INFINITY : std::max(worst, v);
+      }
+    }
+    return worst;
+  }
+
+  // Backtracking (reference §1.3 step 2): to the latest earlier stage whose path constraints hold.
+  bool maybe_backtrack(const Observation& obs, nlohmann::json& rec) {
+    if (stage <= 1) return false;
+    const double worst = worst_path_violation(stage, obs);
+    if (!(worst > main.constraint_tolerance)) return false;
+    int target = stage - 1;
+    while (target > 1 && worst_path_violation(target, obs) > main.constraint_tolerance) --target;
+    rec["event"] = "backtrack";
+    rec["violation"] = worst;
+    rec["to_stage"] = target;
+    progress("backtrack: stage " + std::to_string(stage) + " path constraint at " + std::to_string(worst) +
+             " -> stage " + std::to_string(target));
+    ++summary.backtracks;
+    enter_stage(target);
+    return true;
+  }
+
+  std::vector<bool> movable_for(int arm, const Observation& obs) const {
+    std::vector<bool> m(program.num_keypoints, false);
+    const int holding = obs.arms[arm].held_object;
+    for (int i = 0; i < program.num_keypoints; ++i)
+      m[i] = holding >= 0 && i < static_cast<int>(obs.keypoint_object.size()) && obs.keypoint_object[i] == holding;
+    return m;
+  }
+
+  // Sub-goal and path for every arm; fills the action queue. Returns planning time (ms).
+  double plan(const Observation& obs, nlohmann::json& rec) {
+    const auto t0 = Clock::now();
+    const int arms = env.num_arms();
+    std::vector<std::vector<math::Pose>> paths(arms);
+    nlohmann::json arm_recs = nlohmann::json::array();
+    for (int a = 0; a < arms; ++a) {
+      const ArmState& st = obs.arms[a];
+      solve::SubgoalProblem sp;
+      sp.ee_pose = st.ee_pose;
+      sp.joints = st.joints;
+      sp.keypoints = obs.keypoints;
+      sp.movable = movable_for(a, obs);
+      sp.grasp_stage = grasp_stage(a);
+      // Built anew each plan: the grasp state the tapes read is a snapshot of this observation.
+      sp.subgoal_constraints = solve::stage_constraints(program, stage - 1, false, held, a);
+      sp.path_constraints = solve::stage_constraints(program, stage - 1, true, held, a);
+      sp.esdf = obs.esdf.get();
+      sp.collision_points = obs.collision_points.at(a);
+      const Workspace w = env.workspace();
+      sp.bounds_min = w.min;
+      sp.bounds_max = w.max;
+      sp.ik = ik[a].get();
+      const auto ts = Clock::now();
+      const solve::SubgoalResult sg = subgoal_solvers[a].solve(sp, first_iter);
+      const double subgoal_ms = ms_since(ts);
+
+      math::Pose goal = sg.pose;
+      if (sp.grasp_stage)  // pre-grasp standoff: back off half the grasp depth along the approach axis (−x)
+        goal.position -= 0.5 * main.grasp_depth * (goal.orientation * Eigen::Vector3d::UnitX());
+      last_subgoal[a] = goal;
+
+      solve::PathProblem pp;
+      pp.start = st.ee_pose;
+      pp.goal = goal;
+      pp.joints = st.joints;
+      pp.keypoints = obs.keypoints;
+      pp.movable = sp.movable;
+      pp.path_constraints = sp.path_constraints;
+      pp.esdf = sp.esdf;
+      pp.collision_points = sp.collision_points;
+      pp.bounds_min = w.min;
+      pp.bounds_max = w.max;
+      pp.ik = sp.ik;
+      pp.dense_pos_step = main.interpolate_pos_step_size;
+      pp.dense_rot_step = main.interpolate_rot_step_size;
+      const auto tp = Clock::now();
+      const solve::PathResult pr = path_solvers[a].solve(pp, first_iter);
+      const double path_ms = ms_since(tp);
+      // The executed path starts at the current pose: its first sample is not an action.
+      if (pr.path.size() > 1) paths[a].assign(pr.path.begin() + 1, pr.path.end());
+
+      arm_recs.push_back({{"subgoal", pose_json(goal)},
+                          {"subgoal_feasible", sg.feasible},
+                          {"subgoal_reason", sg.reason},
+                          {"subgoal_cost", sg.cost.total},
+                          {"subgoal_global", sg.global},
+                          {"subgoal_evals", sg.evaluations},
+                          {"subgoal_ms", subgoal_ms},
+                          {"path_feasible", pr.feasible},
+                          {"path_reason", pr.reason},
+                          {"path_cost", pr.cost.total},
+                          {"path_evals", pr.evaluations},
+                          {"path_ms", path_ms},
+                          {"path_actions", paths[a].size()}});
+    }
+    // One action per dense sample; arms with shorter paths hold their last pose.
+    queue.clear();
+    std::size_t n = 0;
+    for (const auto& p : paths) n = std::max(n, p.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      Action act;
+      for (int a = 0; a < arms; ++a) act.targets.push_back(paths[a].empty() ? obs.arms[a].ee_pose : paths[a][std::min(i, paths[a].size() - 1)]);
+      queue.push_back(std::move(act));
+    }
+    first_iter = false;
+    rec["event"] = "plan";
+    rec["arms"] = std::move(arm_recs);
+    return ms_since(t0);
+  }
+
+  // The end of a stage (reference §1.3 step 5): grasp motion, release, then the next stage or the end.
+  void finish_stage(bool& done, RunLog& log) {
+    const Observation obs = env.observe();
+    nlohmann::json ees = nlohmann::json::array();
+    for (const ArmState& a : obs.arms) ees.push_back(pose_json(a.ee_pose));
+    log.append({{"event", "stage_end"}, {"stage", stage}, {"time", obs.time}, {"ee", ees},
+                {"keypoints", points_json(obs.keypoints)}});
+    for (int a = 0; a < env.num_arms(); ++a) {
+      if (grasp_stage(a)) {
+        // Move in by the grasp depth along the approach axis (+x), then close (the reference's grasp action).
+        Action in;
+        for (int b = 0; b < env.num_arms(); ++b) {
+          math::Pose t = obs.arms[b].ee_pose;
+          if (b == a) t.position += main.grasp_depth * (t.orientation * Eigen::Vector3d::UnitX());
+          in.targets.push_back(t);
+        }
+        in.precise = true;
+        env.execute(in);
+        env.close_gripper(a);
+      }
+      if (release_stage(a)) env.open_gripper(a);
+    }
+    if (stage == program.num_stages) {
+      env.sleep(main.final_sleep);
+      done = true;
+      return;
+    }
+    enter_stage(stage + 1);
+  }
+
+  Summary run(RunLog& log) {
+    const auto t_start = Clock::now();
+    const double env_t0 = env.observe().time;
+    summary = {};
+    planning_ms.clear();
+    enter_stage(1);
+    bool done = false;
+    int iter = 0;
+    while (!done) {
+      if (iter >= main.max_iterations) {
+        summary.failure = "gave up after " + std::to_string(iter) + " iterations (main.max_iterations)";
+        break;
+      }
+      Observation obs = env.observe();
+      if (obs.time - env_t0 > main.max_time) {
+        summary.failure = "gave up after " + std::to_string(obs.time - env_t0) + " s (main.max_time)";
+        break;
+      }
+      if (obs.keypoints.rows() != program.num_keypoints)
+        throw std::runtime_error("the environment reports " + std::to_string(obs.keypoints.rows()) +
+                                 " keypoints; the program was compiled for " + std::to_string(program.num_keypoints));
+      update_grasp_state(obs);
+      nlohmann::json rec = {{"iteration", iter}, {"stage", stage}, {"time", obs.time}, {"keypoints", points_json(obs.keypoints)}};
+      nlohmann::json ees = nlohmann::json::array();
+      for (const ArmState& a : obs.arms) ees.push_back(pose_json(a.ee_pose));
+      rec["ee"] = ees;
+      ++iter;
+      if (maybe_backtrack(obs, rec)) {
+        log.append(rec);
+        continue;
+      }
+      if (main.stage_advance == StageAdvance::near_subgoal && !first_iter) {
+        bool near = true;
+        for (int a = 0; a < env.num_arms(); ++a)
+          near = near && (obs.arms[a].ee_pose.position - last_subgoal[a].position).norm() < main.subgoal_epsilon;
+        if (near) {
+          rec["event"] = "advance";
+          log.append(rec);
+          finish_stage(done, log);
+          continue;
+        }
+      }
+      const double ms = plan(obs, rec);
+      planning_ms.push_back(ms);
+      rec["planning_ms"] = ms;
+      // Execute the next m actions (Algorithm 1 line 13); the last of the queue is precise.
+      nlohmann::json acts = nlohmann::json::array();
+      for (int k = 0; k < main.action_steps_per_iter && !queue.empty(); ++k) {
+        Action act = std::move(queue.front());
+        queue.pop_front();
+        act.precise = queue.empty();
+        const ActionReport r = env.execute(act);
+        nlohmann::json targets = nlohmann::json::array();
+        for (const auto& t : act.targets) targets.push_back(pose_json(t));
+        acts.push_back({{"targets", targets}, {"precise", act.precise}, {"reached", r.reached},
+                        {"position_error", r.position_error}, {"orientation_error", r.orientation_error}});
+      }
+      rec["actions"] = std::move(acts);
+      std::ostringstream line;
+      line << "stage " << stage << " iter " << iter << " plan " << ms << " ms, " << queue.size() << " actions left";
+      progress(line.str());
+      log.append(rec);
+      if (queue.empty() && main.stage_advance == StageAdvance::path_exhausted) finish_stage(done, log);
+    }
+    {
+      const Observation end = env.observe();
+      log.append({{"event", "end"}, {"stage", stage}, {"time", end.time}, {"keypoints", points_json(end.keypoints)}});
+    }
+    summary.completed = done;
+    summary.iterations = iter;
+    summary.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+    summary.sim_s = env.observe().time - env_t0;
+    if (!planning_ms.empty()) {
+      std::vector<double> s = planning_ms;
+      std::sort(s.begin(), s.end());
+      auto pct = [&](double p) { return s[std::min(s.size() - 1, static_cast<std::size_t>(p / 100.0 * (s.size() - 1) + 0.5))]; };
+      summary.planning_ms_p50 = pct(50);
+      summary.planning_ms_p95 = pct(95);
+    }
+    return summary;
+  }
+};
+
+Agent::Agent(Environment& env, const lang::Program& program,
+             std::vector<std::shared_ptr<const robot::InverseKinematics>> ik, const Config& config)
+    : impl_(std::make_unique<Impl>(env, program, std::move(ik), config)) {
+  impl_->owner = this;
+}
+
+Agent::~Agent() = default;
+
+Summary Agent::run(RunLog& log) { return impl_->run(log); }
+
+}  // namespace rekep::agent

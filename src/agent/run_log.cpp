@@ -1,0 +1,42 @@
+#include "agent/run_log.hpp"
+
+#include <filesystem>
+#include <stdexcept>
+
+namespace rekep::agent {
+
+nlohmann::json Summary::to_json() const {
+  return {{"success", success},
+          {"completed", completed},
+          {"failure", failure},
+          {"stages_visited", stages_visited},
+          {"backtracks", backtracks},
+          {"iterations", iterations},
+          {"wall_s", wall_s},
+          {"sim_s", sim_s},
+          {"planning_ms_p50", planning_ms_p50},
+          {"planning_ms_p95", planning_ms_p95}};
+}
+
+RunLog::RunLog(const std::string& dir) : dir_(dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("run folder '" + dir + "' cannot be created: " + ec.message());
+  lines_.open(dir + "/log.jsonl");
+  if (!lines_) throw std::runtime_error("run log '" + dir + "/log.jsonl' cannot be written");
+}
+
+void RunLog::append(const nlohmann::json& iteration) {
+  if (!lines_.is_open()) return;
+  lines_ << iteration.dump() << "\n";
+  lines_.flush();
+}
+
+void RunLog::write_summary(const Summary& s) const {
+  if (dir_.empty()) return;
+  std::ofstream out(dir_ + "/summary.json");
+  if (!out) throw std::runtime_error("summary '" + dir_ + "/summary.json' cannot be written");
+  out << s.to_json().dump(2) << "\n";
+}
+
+}  // namespace rekep::agent

@@ -1,0 +1,40 @@
+// The record of one closed-loop run: one JSON object a line per iteration (`log.jsonl`), and `summary.json` at
+// the end. Keys are documented in docs/run-log.md.
+#pragma once
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace rekep::agent {
+
+struct Summary {
+  bool success = false;           // the task's success criterion held at the end (set by the task's checker)
+  bool completed = false;         // every stage of the program ran to its end
+  std::string failure;            // why not completed ("" when completed)
+  std::vector<int> stages_visited;  // 1-based stage numbers in the order entered (backtracks re-enter)
+  int backtracks = 0;
+  int iterations = 0;
+  double wall_s = 0;              // s, wall-clock time of the run
+  double sim_s = 0;               // s, environment time (simulated time in simulation)
+  double planning_ms_p50 = 0;     // ms, per-iteration planning time (sub-goal + path solve), median
+  double planning_ms_p95 = 0;     // ms, 95th percentile
+
+  nlohmann::json to_json() const;
+};
+
+class RunLog {
+ public:
+  RunLog() = default;                       // discards everything (no folder)
+  explicit RunLog(const std::string& dir);  // creates dir if needed; throws std::runtime_error naming it
+  void append(const nlohmann::json& iteration);
+  void write_summary(const Summary& s) const;
+  const std::string& dir() const { return dir_; }
+
+ private:
+  std::string dir_;
+  std::ofstream lines_;
+};
+
+}  // namespace rekep::agent

@@ -1,0 +1,128 @@
+#include "trial.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+#include "agent/agent.hpp"
+#include "config/config.hpp"
+#include "lang/program.hpp"
+#include "perception/proposal.hpp"
+#include "robot/panda_ik.hpp"
+#include "sim/mujoco_env.hpp"
+
+#ifndef REKEP_SOURCE_DIR
+#define REKEP_SOURCE_DIR "."
+#endif
+
+namespace fs = std::filesystem;
+
+namespace rekep::app {
+
+std::string resolve_task_dir(const std::string& task) {
+  if (fs::is_directory(task) && fs::exists(fs::path(task) / "task.yaml")) return task;
+  std::vector<fs::path> roots;
+  if (const char* env = std::getenv("REKEP_TASKS")) roots.emplace_back(env);
+  roots.emplace_back(fs::path(REKEP_SOURCE_DIR) / "tasks");
+  std::ostringstream msg;
+  msg << "task '" << task << "' not found: no task.yaml in";
+  for (const auto& r : roots) {
+    const fs::path d = r / task;
+    if (fs::exists(d / "task.yaml")) return d.string();
+    msg << " " << d.string();
+  }
+  msg << " (give a task name, or the path of a folder holding task.yaml)";
+  throw std::invalid_argument(msg.str());
+}
+
+namespace {
+
+// A reference program folder carries its keypoints in world coordinates (metadata.json init_keypoint_positions).
+std::optional<math::Points3> folder_keypoints(const std::string& program) {
+  const fs::path meta = fs::path(program) / "metadata.json";
+  if (!fs::is_directory(program) || !fs::exists(meta)) return std::nullopt;
+  std::ifstream in(meta);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.contains("init_keypoint_positions")) return std::nullopt;
+  const auto& rows = j["init_keypoint_positions"];
+  math::Points3 p(rows.size(), 3);
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    for (int k = 0; k < 3; ++k) p(i, k) = rows[i].at(k).get<double>();
+  return p;
+}
+
+}  // namespace
+
+agent::Summary run_trial(const TrialRequest& r) {
+  sim::Task task = sim::load_task(resolve_task_dir(r.task));
+  if (!r.disturb) task.disturbances.clear();
+  if (r.disturb_stage > 0)
+    std::erase_if(task.disturbances, [&](const sim::Disturbance& d) { return d.stage != r.disturb_stage; });
+  Config cfg = r.config_file.empty() ? Config{} : config::load_file(r.config_file);
+  // The task's workspace is the run's (the reference's bounds_min/max are per task).
+  cfg.main.bounds_min = task.workspace_min;
+  cfg.main.bounds_max = task.workspace_max;
+
+  const std::string program_path = r.program.empty() ? task.program.string() : r.program;
+  if (program_path.empty() || !fs::exists(program_path))
+    throw std::invalid_argument("no constraint program: '" + program_path + "' does not exist (pass --program)");
+  const auto world_keypoints = folder_keypoints(program_path);
+  const int k = world_keypoints ? static_cast<int>(world_keypoints->rows()) : static_cast<int>(task.keypoints.size());
+  const lang::Program program = lang::load_program(program_path, k);
+
+  std::vector<std::shared_ptr<const robot::InverseKinematics>> ik;
+  for (const sim::TaskArm& arm : task.arms) {
+    robot::ArmPlacement place;
+    place.prefix = arm.prefix;
+    place.base.position = arm.base_position;
+    place.base.orientation = math::Quat(Eigen::AngleAxisd(arm.base_yaw, Eigen::Vector3d::UnitZ()));
+    ik.push_back(std::make_shared<robot::PandaIk>(std::make_shared<const robot::PandaModel>(place), cfg.ik));
+  }
+  sim::MujocoEnv env(task, ik, cfg.env);
+  env.reset(r.seed);
+  const math::Points3 kp = env.register_keypoints(world_keypoints ? *world_keypoints : env.annotated_keypoints());
+
+  agent::RunLog log(r.out);
+  {
+    std::ofstream c(fs::path(r.out) / "config.yaml");
+    c << config::dump_yaml(cfg);
+  }
+  // The keypoint overlay of the VLM camera, as the VLM would see it.
+  {
+    const auto frames = env.capture({task.vlm_camera});
+    if (!frames.empty()) {
+      std::vector<perception::Keypoint> marks;
+      for (Eigen::Index i = 0; i < kp.rows(); ++i) {
+        perception::Keypoint m;
+        m.position = kp.row(i).transpose();
+        const Eigen::Vector3d c = frames[0].world_from_camera.inverse() * m.position;
+        const auto& in = frames[0].intrinsics;
+        m.pixel = Eigen::Vector2i(int(std::lround(in.fx * c.x() / c.z() + in.cx)), int(std::lround(in.fy * c.y() / c.z() + in.cy)));
+        marks.push_back(m);
+      }
+      cv::Mat bgr;
+      cv::cvtColor(perception::draw_keypoint_overlay(frames[0].rgb, marks), bgr, cv::COLOR_RGB2BGR);
+      cv::imwrite((fs::path(r.out) / "overlay.png").string(), bgr);
+    }
+  }
+  if (r.video) env.start_video(fs::path(r.out) / "video.mp4");
+
+  agent::Agent agent(env, program, ik, cfg);
+  agent.on_stage = [&env](int s) { env.set_stage(s); };
+  if (!r.quiet) agent.on_progress = [](const std::string& line) { std::cerr << "rekep: " << line << "\n"; };
+  agent::Summary s = agent.run(log);
+  if (r.video) env.stop_video();
+  const sim::SuccessReport sr = env.check_success();
+  s.success = s.completed && sr.success;
+  if (s.completed && !sr.success) s.failure = "task criterion not met: " + sr.message;
+  log.write_summary(s);
+  return s;
+}
+
+}  // namespace rekep::app

@@ -1,0 +1,84 @@
+// Internal: the Python subset's syntax tree, and the indentation-aware lexer + recursive-descent parser.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace rekep::lang::syntax {
+
+// A located error inside one source text (line/column 1-based).
+struct SyntaxError {
+  int line, column;
+  std::string message;
+};
+
+enum class Ex : std::uint8_t {
+  Name, Int, Float, Str, True, False, None, Ellipsis,
+  Tuple, List, ListComp,      // kids: elements; comp: kids[0] = element, comps = generators
+  Attr,                       // kids[0].name
+  Call,                       // kids[0] = callee, kids[1..] = positional args, kw = keyword args
+  Subscript,                  // kids[0] = value, kids[1] = index (Tuple for a, b)
+  Slice,                      // kids: lower, upper, step (Ex::None placeholder when absent; flags in ival)
+  Unary,                      // op: '-', '+', '!' (not), '~'
+  Bin,                        // op: + - * / f(//) % p(**) @
+  Compare,                    // kids: operands; ops: one per comparison
+  BoolOp,                     // op: '&' (and) or '|' (or); kids: operands
+  IfExp,                      // kids: body, test, orelse
+  Lambda, Dict, Star,         // parsed only to be rejected with a clear message
+};
+
+struct Comprehension;
+struct Keyword;
+
+struct Expr {
+  Ex kind = Ex::None;
+  int line = 0, column = 0;
+  char op = 0;
+  std::int64_t ival = 0;
+  double fval = 0;
+  std::string name;                // Name id, Attr attribute, Str value
+  std::vector<Expr> kids;
+  std::vector<std::string> ops;    // Compare: "<", "<=", "==", "!=", ">", ">=", "in", "is", ...
+  std::vector<Keyword> kw;         // Call: keyword arguments
+  std::vector<Comprehension> comps;
+};
+
+struct Comprehension {
+  Expr target, iter;
+  std::vector<Expr> ifs;
+};
+
+struct Keyword {
+  std::string name;
+  Expr value;
+};
+
+enum class St : std::uint8_t { Expr, Assign, AugAssign, Return, If, For, Def, Import, Pass, Break, Continue, Other };
+
+struct Stmt {
+  St kind = St::Pass;
+  int line = 0, column = 0, end_line = 0;
+  char op = 0;                     // AugAssign operator (as Ex::Bin)
+  std::vector<Expr> targets;       // Assign: a = b = value (each target); AugAssign/For: one
+  Expr value;                      // Assign/AugAssign/Return/Expr value, If test, For iterable
+  bool has_value = false;          // Return with a value
+  std::vector<Stmt> body, orelse;  // If/For/Def
+  std::string name;                // Def name; Import: module; Other: keyword (while, class, ...)
+  std::string alias;               // Import: `as` alias
+  std::vector<std::string> params; // Def parameters
+  int num_defaults = 0;            // Def: parameters with defaults (rejected for constraints)
+  std::vector<Expr> defaults;
+};
+
+struct Module {
+  std::vector<Stmt> body;
+  std::vector<std::string> lines;                      // source lines, for diagnostics and def source text
+  std::vector<std::pair<int, std::string>> comments;   // (line, text after '#') of whole-line comments
+};
+
+// Parse a source text; throws SyntaxError at the first error.
+Module parse(std::string_view text);
+
+}  // namespace rekep::lang::syntax

@@ -1,0 +1,35 @@
+// Settings of the inverse kinematics (section `ik` of rekep::Config). Tolerances are the reference's
+// (ik_solver.py: 0.01 m, 0.05 rad; 20 descents = the seed plus 19 restarts).
+#pragma once
+
+#include "config/fields.hpp"
+
+namespace rekep::robot {
+
+struct IkConfig {
+  double position_tolerance = 0.01;     // m, success when |p_target − p(q)| ≤ this ...
+  double orientation_tolerance = 0.05;  // rad, ... and the rotation distance ≤ this
+  int max_iterations = 30;              // damped least-squares iterations per descent (fewer if it stalls)
+  int num_restarts = 19;                // descents after the seed's, from fixed pseudo-random joints
+  double orientation_weight = 0.3;      // m/rad, weight of the rotation error against the position error
+  double damping = 1e-3;                // Levenberg–Marquardt damping floor (added to the error-based one)
+  double nullspace_gain = 0.05;         // pull toward the reset posture in the task's null space, at the first
+                                        // iteration of a descent; it decays as 1 / (1 + iteration)
+  double max_step = 0.4;                // rad, largest joint change of one iteration
+  int sampling_seed = 123456;           // seed of the restart joints (Lula's default)
+
+  template <class V>
+  void visit(V& v) {
+    v("position_tolerance", position_tolerance, "m, position error accepted as success");
+    v("orientation_tolerance", orientation_tolerance, "rad, rotation error accepted as success");
+    v("max_iterations", max_iterations, "iterations per descent");
+    v("num_restarts", num_restarts, "descents after the seed's (fixed pseudo-random starts)");
+    v("orientation_weight", orientation_weight, "m/rad, rotation error weight in the least squares");
+    v("damping", damping, "damping floor of the least squares");
+    v("nullspace_gain", nullspace_gain, "pull toward the reset posture in the null space, per iteration");
+    v("max_step", max_step, "rad, largest joint change of one iteration");
+    v("sampling_seed", sampling_seed, "seed of the restart joints");
+  }
+};
+
+}  // namespace rekep::robot

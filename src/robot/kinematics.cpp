@@ -1,0 +1,109 @@
+#include "robot/kinematics.hpp"
+
+#include <mujoco/mujoco.h>
+
+#include <cmath>
+
+namespace rekep::robot {
+
+namespace {
+
+int require_id(const mjModel* m, int type, const std::string& name, const std::string& file) {
+  const int id = mj_name2id(m, type, name.c_str());
+  if (id < 0) throw ModelError(file + ": the arm has no element named \"" + name + "\"");
+  return id;
+}
+
+math::Pose pose_of(const mjtNum* xpos, const mjtNum* xmat) {
+  math::Pose p;
+  p.position = Eigen::Map<const math::Vec3>(xpos);
+  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(xmat);
+  p.orientation = math::Quat(math::Mat3(R));
+  return p;
+}
+
+}  // namespace
+
+Joints panda_reset_posture() {
+  Joints q;
+  q << 0.0, -M_PI / 4, 0.0, -3 * M_PI / 4, 0.0, M_PI / 2, M_PI / 4;
+  return q;
+}
+
+PandaModel::PandaModel(const ArmPlacement& placement, const std::string& arm_file, ArmDetail detail)
+    : placement_(placement),
+      model_(load_mjcf(arms_mjcf({placement}, arm_file, detail), arm_file)),
+      reset_(panda_reset_posture()) {
+  const mjModel* m = model_.get();
+  const ArmNames names(placement.prefix);
+  for (int j = 0; j < kArmDof; ++j) {
+    const int id = require_id(m, mjOBJ_JOINT, names.joint(j + 1), arm_file);
+    if (m->jnt_type[id] != mjJNT_HINGE || !m->jnt_limited[id])
+      throw ModelError(arm_file + ": joint \"" + names.joint(j + 1) + "\" must be a limited hinge");
+    joint_id_[j] = id;
+    qpos_adr_[j] = m->jnt_qposadr[id];
+    lower_[j] = m->jnt_range[2 * id];
+    upper_[j] = m->jnt_range[2 * id + 1];
+  }
+  ee_site_ = require_id(m, mjOBJ_SITE, names.ee, arm_file);
+  const int vel = require_id(m, mjOBJ_NUMERIC, names.velocity_limit, arm_file);
+  if (m->numeric_size[vel] != kArmDof)
+    throw ModelError(arm_file + ": custom numeric \"" + names.velocity_limit + "\" must have 7 values");
+  velocity_limit_ = Eigen::Map<const Joints>(m->numeric_data + m->numeric_adr[vel]);
+  for (int j = 0; j < kArmDof; ++j)
+    if (!(reset_[j] >= lower_[j] && reset_[j] <= upper_[j]))
+      throw ModelError(arm_file + ": the reset posture lies outside the range of joint " + std::to_string(j + 1));
+}
+
+PandaKinematics::PandaKinematics(std::shared_ptr<const PandaModel> arm) : arm_(std::move(arm)) {
+  const mjModel* m = arm_->model();
+  data_ = mj_makeData(m);
+  const ArmNames names(arm_->placement().prefix);
+  for (int f = 0; f < 2; ++f) {
+    const int id = mj_name2id(m, mjOBJ_JOINT, names.finger_joint[f].c_str());
+    if (id >= 0) finger_qpos_[f] = m->jnt_qposadr[id];
+  }
+}
+
+PandaKinematics::~PandaKinematics() { mj_deleteData(data_); }
+
+void PandaKinematics::forward(const Joints& q, double opening) {
+  const mjModel* m = arm_->model();
+  for (int j = 0; j < kArmDof; ++j) data_->qpos[arm_->qpos_address(j)] = q[j];
+  for (int f = 0; f < 2; ++f)
+    if (finger_qpos_[f] >= 0) data_->qpos[finger_qpos_[f]] = opening / 2;
+  mj_kinematics(m, data_);
+}
+
+math::Pose PandaKinematics::site_pose_now(int site) const {
+  return pose_of(data_->site_xpos + 3 * site, data_->site_xmat + 9 * site);
+}
+
+math::Pose PandaKinematics::ee_pose(const Joints& q) {
+  forward(q, 0.0);
+  return site_pose_now(arm_->ee_site());
+}
+
+math::Pose PandaKinematics::ee_pose(const Joints& q, Jacobian& jacobian) {
+  forward(q, 0.0);
+  const math::Pose ee = site_pose_now(arm_->ee_site());
+  for (int j = 0; j < kArmDof; ++j) {
+    const int id = arm_->joint_id(j);
+    const Eigen::Map<const math::Vec3> axis(data_->xaxis + 3 * id), anchor(data_->xanchor + 3 * id);
+    jacobian.block<3, 1>(0, j) = axis.cross(ee.position - anchor);
+    jacobian.block<3, 1>(3, j) = axis;
+  }
+  return ee;
+}
+
+math::Pose PandaKinematics::site_pose(int site, const Joints& q, double opening) {
+  forward(q, opening);
+  return site_pose_now(site);
+}
+
+math::Pose PandaKinematics::body_pose(int body, const Joints& q, double opening) {
+  forward(q, opening);
+  return pose_of(data_->xpos + 3 * body, data_->xmat + 9 * body);
+}
+
+}  // namespace rekep::robot

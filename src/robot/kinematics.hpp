@@ -1,0 +1,79 @@
+// The Panda's kinematics through MuJoCo: a const arm model (joint limits, reset posture, EE site) and a
+// per-thread workspace that computes end-effector poses and site Jacobians without allocating.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+
+#include "math/pose.hpp"
+#include "robot/mjcf.hpp"
+
+struct mjData_;
+
+namespace rekep::robot {
+
+constexpr int kArmDof = 7;
+using Joints = Eigen::Matrix<double, kArmDof, 1>;         // arm joint positions, rad
+using Jacobian = Eigen::Matrix<double, 6, kArmDof>;       // rows 0-2: linear (m/rad), 3-5: angular (rad/rad), world
+
+// The reset posture of Franka (and of the reference's tests): [0, −π/4, 0, −3π/4, 0, π/2, π/4] rad.
+Joints panda_reset_posture();
+
+// One Panda arm compiled alone (arms_mjcf) at a base placement: immutable, shared by any number of workspaces.
+// The kinematic detail (links only) is the fast one for FK and IK; the full one also has the hand and fingers.
+class PandaModel {
+ public:
+  // Throws ModelError (naming the file) if the arm file is missing or malformed.
+  explicit PandaModel(const ArmPlacement& placement = {}, const std::string& arm_file = panda_arm_file(),
+                      ArmDetail detail = ArmDetail::kinematic);
+
+  const mjModel_* model() const { return model_.get(); }
+  const ArmPlacement& placement() const { return placement_; }
+  const Joints& lower() const { return lower_; }                    // rad
+  const Joints& upper() const { return upper_; }                    // rad
+  const Joints& velocity_limit() const { return velocity_limit_; }  // rad/s
+  const Joints& reset_posture() const { return reset_; }            // rad
+  int ee_site() const { return ee_site_; }
+  int joint_id(int j) const { return joint_id_[j]; }        // j = 0..6
+  int qpos_address(int j) const { return qpos_adr_[j]; }
+
+ private:
+  ArmPlacement placement_;
+  ModelPtr model_;
+  Joints lower_, upper_, velocity_limit_, reset_;
+  int ee_site_ = -1;
+  int joint_id_[kArmDof] = {};
+  int qpos_adr_[kArmDof] = {};
+};
+
+// A workspace (private mjData) on a PandaModel: not thread-safe, make one a thread. No allocation per call.
+class PandaKinematics {
+ public:
+  explicit PandaKinematics(std::shared_ptr<const PandaModel> arm);
+  ~PandaKinematics();
+  PandaKinematics(const PandaKinematics&) = delete;
+  PandaKinematics& operator=(const PandaKinematics&) = delete;
+
+  const PandaModel& arm() const { return *arm_; }
+  // World pose of the EE site (fingertip centre; +x approach, +y closing axis) at joints q.
+  math::Pose ee_pose(const Joints& q);
+  // EE pose and its Jacobian at q: column j = [a_j × (p − o_j); a_j] from the hinge axes a_j and anchors o_j
+  // of mj_kinematics (what mj_jacSite computes, without the mj_comPos pass it needs; tests compare the two).
+  math::Pose ee_pose(const Joints& q, Jacobian& jacobian);
+  // World pose of any site of the model at q (e.g. "flange"); site = mj_name2id index. The fingers stay at
+  // `opening` (m, 0..0.08) for sites on them.
+  math::Pose site_pose(int site, const Joints& q, double opening = 0.0);
+  // World pose of any body at q and gripper opening (m).
+  math::Pose body_pose(int body, const Joints& q, double opening = 0.0);
+
+ private:
+  void forward(const Joints& q, double opening);
+  math::Pose site_pose_now(int site) const;
+
+  std::shared_ptr<const PandaModel> arm_;
+  mjData_* data_ = nullptr;
+  int finger_qpos_[2] = {-1, -1};
+};
+
+}  // namespace rekep::robot

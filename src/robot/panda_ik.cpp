@@ -1,0 +1,185 @@
+#include "robot/panda_ik.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+namespace rekep::robot {
+
+namespace {
+
+using Mat7 = Eigen::Matrix<double, kArmDof, kArmDof>;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+constexpr double kProjectorDamping = 1e-6;  // keeps the null-space projector defined at singularities
+constexpr double kAtLimit = 1e-9;           // rad, a joint this close to a limit counts as on it
+
+// Rotation vector of target · current⁻¹ (world frame): the angular error, |w| = rotation distance (rad).
+math::Vec3 rotation_error(const math::Quat& target, const math::Quat& current) {
+  math::Quat d = target * current.conjugate();
+  if (d.w() < 0) d.coeffs() = -d.coeffs();
+  const double s = d.vec().norm();
+  if (s < 1e-12) return 2.0 * d.vec();
+  return (2.0 * std::atan2(s, d.w()) / s) * d.vec();
+}
+
+bool finite(const math::Pose& p) { return p.position.allFinite() && p.orientation.coeffs().allFinite(); }
+
+}  // namespace
+
+// A workspace taken from the pool for one call and returned when the call ends.
+struct PandaIk::Lease {
+  const PandaIk& ik;
+  std::unique_ptr<PandaKinematics> kin;
+  explicit Lease(const PandaIk& owner) : ik(owner), kin(owner.borrow()) {}
+  ~Lease() { ik.give_back(std::move(kin)); }
+  Lease(const Lease&) = delete;
+  Lease& operator=(const Lease&) = delete;
+};
+
+PandaIk::PandaIk(std::shared_ptr<const PandaModel> arm, const IkConfig& config)
+    : arm_(std::move(arm)), config_(config), reset_(arm_->reset_posture()) {
+  // Restart starts as Lula draws them: Irwin–Hall of order 2 over the joint ranges, fixed seed.
+  std::mt19937 rng(static_cast<std::mt19937::result_type>(config_.sampling_seed));
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  restart_seeds_.resize(static_cast<std::size_t>(std::max(0, config_.num_restarts)));
+  for (Joints& q : restart_seeds_)
+    for (int j = 0; j < kArmDof; ++j)
+      q[j] = arm_->lower()[j] + 0.5 * (u(rng) + u(rng)) * (arm_->upper()[j] - arm_->lower()[j]);
+  pool_.reserve(64);
+}
+
+PandaIk::~PandaIk() = default;
+
+std::unique_ptr<PandaKinematics> PandaIk::borrow() const {
+  {
+    std::lock_guard lock(pool_mutex_);
+    if (!pool_.empty()) {
+      auto k = std::move(pool_.back());
+      pool_.pop_back();
+      return k;
+    }
+  }
+  return std::make_unique<PandaKinematics>(arm_);  // first call of a new concurrent caller only
+}
+
+void PandaIk::give_back(std::unique_ptr<PandaKinematics> k) const {
+  std::lock_guard lock(pool_mutex_);
+  pool_.push_back(std::move(k));
+}
+
+math::Pose PandaIk::forward(const Eigen::VectorXd& q) const {
+  Lease lease(*this);
+  return lease.kin->ee_pose(Joints(q));
+}
+
+IkResult PandaIk::solve(const math::Pose& target, const Eigen::VectorXd& seed) const {
+  IkResult result;
+  const bool seed_ok = seed.size() == kArmDof && seed.allFinite();
+  const Joints q_seed = (seed_ok ? Joints(seed) : arm_->reset_posture()).cwiseMax(arm_->lower()).cwiseMin(arm_->upper());
+  result.q = q_seed;
+  if (!finite(target) || target.orientation.norm() < 1e-9) {
+    result.position_error = result.orientation_error = std::numeric_limits<double>::infinity();
+    return result;
+  }
+  const math::Pose goal{target.position, target.orientation.normalized()};
+  Lease lease(*this);
+  Best best;
+  const int descents = 1 + static_cast<int>(restart_seeds_.size());
+  for (int d = 0; d < descents; ++d) {
+    Joints q = d == 0 ? q_seed : aim(*lease.kin, restart_seeds_[static_cast<std::size_t>(d - 1)], goal);
+    if (descend(*lease.kin, goal, q, result.iterations, best)) {
+      result.success = true;
+      result.restarts = d;
+      break;
+    }
+    result.restarts = d;
+  }
+  result.q = best.q;
+  result.position_error = best.position_error;
+  result.orientation_error = best.orientation_error;
+  return result;
+}
+
+Joints PandaIk::aim(PandaKinematics& kin, Joints q, const math::Pose& goal) const {
+  // Turn the base joint so the arm faces the target's azimuth (about the base z axis, in the base frame), then
+  // the flange joint so the fingers' closing axis lines up with the target's about the approach axis.
+  const math::Pose& base = arm_->placement().base;
+  const math::Vec3 t = base.inverse() * goal.position;
+  const math::Vec3 s = base.inverse() * kin.ee_pose(q).position;
+  if (t.head<2>().norm() > 0.05 && s.head<2>().norm() > 0.05) {
+    const double turn = std::remainder(std::atan2(t.y(), t.x()) - std::atan2(s.y(), s.x()), 2 * M_PI);
+    q[0] = std::clamp(q[0] + turn, arm_->lower()[0], arm_->upper()[0]);
+  }
+  const math::Mat3 R = kin.ee_pose(q).rotation(), Rt = goal.rotation();
+  const math::Vec3 axis = R.col(0);
+  const math::Vec3 yt = Rt.col(1) - Rt.col(1).dot(axis) * axis;
+  if (yt.norm() > 0.1) {
+    // EE x is link7's z, so turning joint 7 by +a turns the EE y about +x by a.
+    const double a = std::atan2(R.col(1).cross(yt).dot(axis), R.col(1).dot(yt));
+    q[6] = std::clamp(q[6] + a, arm_->lower()[6], arm_->upper()[6]);
+  }
+  return q;
+}
+
+bool PandaIk::descend(PandaKinematics& kin, const math::Pose& goal, Joints q, int& iterations, Best& best) const {
+  const IkConfig& c = config_;
+  const Joints& lo = arm_->lower();
+  const Joints& hi = arm_->upper();
+  Jacobian J;
+  double history[kStallWindow] = {};
+  for (int it = 0;; ++it) {
+    const math::Pose p = kin.ee_pose(q, J);
+    Vec6 e;
+    e.head<3>() = goal.position - p.position;
+    const math::Vec3 w = rotation_error(goal.orientation, p.orientation);
+    const double pos_err = e.head<3>().norm(), rot_err = w.norm();
+    const double cost = pos_err / c.position_tolerance + rot_err / c.orientation_tolerance;
+    if (cost < best.cost) best = {cost, q, pos_err, rot_err};
+    if (pos_err <= c.position_tolerance && rot_err <= c.orientation_tolerance) {
+      best = {cost, q, pos_err, rot_err};  // a solution beats any failed descent's lower cost
+      return true;
+    }
+    // Give up at the budget, or when the last kStallWindow iterations gained less than a tenth.
+    if (it == c.max_iterations) return false;
+    if (it >= kStallWindow && cost > kStallRatio * history[it % kStallWindow]) return false;
+    history[it % kStallWindow] = cost;
+    ++iterations;
+    e.tail<3>() = c.orientation_weight * w;
+    J.bottomRows<3>() *= c.orientation_weight;
+    // The null-space pull decays as 1/(1 + iteration): its second-order drift of the EE must vanish for the
+    // descent to converge to tight tolerances.
+    Joints pull = c.nullspace_gain / (1.0 + it) * (arm_->reset_posture() - q);
+    Joints dq = step(J, e, pull);
+    // Joints that the step pushes past a limit are frozen (their columns and pull dropped) and the step solved
+    // again, so the others make up for them instead of the clamp cutting the step.
+    bool frozen = false;
+    for (int j = 0; j < kArmDof; ++j)
+      if ((q[j] + dq[j] < lo[j] && q[j] <= lo[j] + kAtLimit) || (q[j] + dq[j] > hi[j] && q[j] >= hi[j] - kAtLimit)) {
+        J.col(j).setZero();
+        pull[j] = 0.0;
+        frozen = true;
+      }
+    if (frozen) dq = step(J, e, pull);
+    q = (q + dq).cwiseMax(lo).cwiseMin(hi);
+  }
+}
+
+Joints PandaIk::step(const Jacobian& J, const Eigen::Matrix<double, 6, 1>& e, const Joints& pull) const {
+  const IkConfig& c = config_;
+  // Levenberg–Marquardt step with damping E + λ (Sugihara 2011): (JᵀJ + (E + λ) I) dq = Jᵀ e, E = ½|e|².
+  Mat7 A = J.transpose() * J;
+  A.diagonal().array() += 0.5 * e.squaredNorm() + c.damping;
+  Joints dq = A.llt().solve(J.transpose() * e);
+  // The pull projected on the Jacobian's null space, N = I − Jᵀ(JJᵀ + μI)⁻¹J.
+  Mat6 JJt = J * J.transpose();
+  JJt.diagonal().array() += kProjectorDamping;
+  dq += pull - J.transpose() * JJt.llt().solve(J * pull);
+  const double biggest = dq.cwiseAbs().maxCoeff();
+  if (biggest > c.max_step) dq *= c.max_step / biggest;
+  return dq;
+}
+
+}  // namespace rekep::robot

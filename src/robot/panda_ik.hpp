@@ -1,0 +1,65 @@
+// Inverse kinematics of the Panda (robot/ik.hpp): damped least squares (Levenberg–Marquardt with error-based
+// damping, Sugihara 2011) on the EE Jacobian, joint limits by clamping, a null-space pull toward the reset
+// posture, and deterministic restarts. A descent ends when it meets both tolerances, after max_iterations, or when
+// 6 iterations cut the error by less than 10 %. Thread-safe: each concurrent call borrows its own workspace
+// (made on a caller's first concurrent use; after that a solve allocates only IkResult::q).
+#pragma once
+
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <vector>
+
+#include "robot/config.hpp"
+#include "robot/ik.hpp"
+#include "robot/kinematics.hpp"
+
+namespace rekep::robot {
+
+class PandaIk final : public InverseKinematics {
+ public:
+  explicit PandaIk(std::shared_ptr<const PandaModel> arm = std::make_shared<const PandaModel>(),
+                   const IkConfig& config = {});
+  ~PandaIk() override;
+
+  int dof() const override { return kArmDof; }
+  // Target: world pose of the EE site (fingertip centre, +x approach). Seed: size 7, rad, clamped to the limits; a
+  // seed of another size or with non-finite values starts from the reset posture. Descents: the seed's, then up to
+  // num_restarts from fixed pseudo-random joints, each first turned toward the target (joint 1 to its azimuth,
+  // joint 7 to its closing axis). restarts = descents after the seed's; on failure q is the best joints met.
+  IkResult solve(const math::Pose& target, const Eigen::VectorXd& seed) const override;
+  const Eigen::VectorXd& reset_posture() const override { return reset_; }
+
+  // World pose of the EE at joints q (size 7, rad).
+  math::Pose forward(const Eigen::VectorXd& q) const;
+  const PandaModel& arm() const { return *arm_; }
+  const IkConfig& config() const { return config_; }
+
+ private:
+  struct Lease;
+  struct Best {  // lowest error met so far; cost = position / tolerance + rotation / tolerance
+    double cost = std::numeric_limits<double>::infinity();
+    Joints q = Joints::Zero();
+    double position_error = 0.0, orientation_error = 0.0;
+  };
+  static constexpr int kStallWindow = 6;
+  static constexpr double kStallRatio = 0.9;
+  // One damped least-squares descent from q; true when it meets the tolerances (best then holds its solution).
+  bool descend(PandaKinematics& kin, const math::Pose& goal, Joints q, int& iterations, Best& best) const;
+  // One damped least-squares step (rad) for the weighted error e and Jacobian J, plus the joint motion `pull`
+  // (rad) projected on J's null space; scaled down to max_step.
+  Joints step(const Jacobian& J, const Eigen::Matrix<double, 6, 1>& e, const Joints& pull) const;
+  // A restart's start turned toward the goal (joint 1 to its azimuth, joint 7 to its closing axis).
+  Joints aim(PandaKinematics& kin, Joints q, const math::Pose& goal) const;
+  std::unique_ptr<PandaKinematics> borrow() const;
+  void give_back(std::unique_ptr<PandaKinematics> k) const;
+
+  std::shared_ptr<const PandaModel> arm_;
+  IkConfig config_;
+  Eigen::VectorXd reset_;
+  std::vector<Joints> restart_seeds_;
+  mutable std::mutex pool_mutex_;
+  mutable std::vector<std::unique_ptr<PandaKinematics>> pool_;
+};
+
+}  // namespace rekep::robot

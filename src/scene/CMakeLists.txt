@@ -1,0 +1,3 @@
+rekep_add_part(scene
+  SOURCES esdf.cpp
+  DEPS rekep::math Eigen3::Eigen)

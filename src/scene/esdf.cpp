@@ -1,0 +1,169 @@
+#include "scene/esdf.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace rekep::scene {
+
+GridSpec GridSpec::covering(const Eigen::Vector3d& min, const Eigen::Vector3d& max, double voxel) {
+  if (!(voxel > 0.0) || !std::isfinite(voxel))
+    throw std::invalid_argument("GridSpec::covering: voxel size must be positive and finite, got " +
+                                std::to_string(voxel));
+  GridSpec s;
+  s.origin = min;
+  s.voxel_size = voxel;
+  s.spacing = Eigen::Vector3d::Constant(voxel);
+  for (int a = 0; a < 3; ++a) {
+    if (!(max[a] > min[a]))
+      throw std::invalid_argument("GridSpec::covering: bounds max must exceed min on axis " + std::to_string(a));
+    s.shape[a] = std::max(1, int(std::ceil((max[a] - min[a]) / voxel - 1e-9)));
+  }
+  return s;
+}
+
+Esdf::Esdf(GridSpec spec, std::vector<double> values, double outside_value)
+    : spec_(std::move(spec)), values_(std::move(values)), outside_(outside_value) {
+  if (spec_.shape.minCoeff() < 1)
+    throw std::invalid_argument("Esdf: grid shape must be at least 1 on every axis");
+  if (long(values_.size()) != spec_.size())
+    throw std::invalid_argument("Esdf: expected " + std::to_string(spec_.size()) + " values (shape " +
+                                std::to_string(spec_.shape.x()) + "x" + std::to_string(spec_.shape.y()) + "x" +
+                                std::to_string(spec_.shape.z()) + "), got " + std::to_string(values_.size()));
+  if (!(spec_.spacing.minCoeff() > 0.0)) throw std::invalid_argument("Esdf: grid spacing must be positive");
+  inv_spacing_ = spec_.spacing.cwiseInverse();
+}
+
+namespace {
+
+// Felzenszwalb & Huttenlocher (2012), "Distance transforms of sampled functions": the 1-D squared distance
+// transform d(p) = min_q (f(q) + (w·(p − q))²) by the lower envelope of parabolas, O(n). Written by hand: no
+// Debian library gives an exact signed Euclidean transform in metres on an anisotropic grid (dynamicEDT3D is
+// unsigned and in cells). `stride` walks one grid line inside `data`; scratch vectors are sized n (+1).
+void squared_dt_1d(double* data, long stride, int n, double w, std::vector<double>& f, std::vector<int>& v,
+                   std::vector<double>& z) {
+  const double inf = std::numeric_limits<double>::infinity();
+  for (int q = 0; q < n; ++q) f[q] = data[q * stride];
+  int k = -1;
+  for (int q = 0; q < n; ++q) {
+    if (f[q] == inf) continue;  // an infinite parabola never lies on the envelope
+    const double xq = w * q;
+    while (k >= 0) {
+      const double xv = w * v[k];
+      const double s = ((f[q] + xq * xq) - (f[v[k]] + xv * xv)) / (2.0 * (xq - xv));
+      if (s <= z[k]) {
+        --k;
+      } else {
+        ++k;
+        v[k] = q;
+        z[k] = s;
+        z[k + 1] = inf;
+        break;
+      }
+    }
+    if (k < 0) {
+      k = 0;
+      v[0] = q;
+      z[0] = -inf;
+      z[1] = inf;
+    }
+  }
+  if (k < 0) return;  // no finite sample on this line: stays infinite
+  int j = 0;
+  for (int q = 0; q < n; ++q) {
+    const double xq = w * q;
+    while (z[j + 1] < xq) ++j;
+    const double d = xq - w * v[j];
+    data[q * stride] = d * d + f[v[j]];
+  }
+}
+
+// Squared Euclidean distance (m²) from every voxel to the nearest voxel with `seed[i]` true (infinite if none).
+std::vector<double> squared_edt(const GridSpec& s, const std::vector<unsigned char>& occupied, bool seed_value) {
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> d(occupied.size());
+  for (std::size_t i = 0; i < d.size(); ++i) d[i] = ((occupied[i] != 0) == seed_value) ? 0.0 : inf;
+  const int nmax = s.shape.maxCoeff();
+  std::vector<double> f(nmax);
+  std::vector<int> v(nmax);
+  std::vector<double> z(nmax + 1);
+  const int nx = s.shape.x(), ny = s.shape.y(), nz = s.shape.z();
+  for (int i = 0; i < nx; ++i)  // along z (stride 1)
+    for (int j = 0; j < ny; ++j) squared_dt_1d(&d[s.index(i, j, 0)], 1, nz, s.spacing.z(), f, v, z);
+  for (int i = 0; i < nx; ++i)  // along y (stride nz)
+    for (int k = 0; k < nz; ++k) squared_dt_1d(&d[s.index(i, 0, k)], nz, ny, s.spacing.y(), f, v, z);
+  for (int j = 0; j < ny; ++j)  // along x (stride ny·nz)
+    for (int k = 0; k < nz; ++k) squared_dt_1d(&d[s.index(0, j, k)], long(ny) * nz, nx, s.spacing.x(), f, v, z);
+  return d;
+}
+
+}  // namespace
+
+Esdf Esdf::from_occupancy(const GridSpec& spec, const std::vector<unsigned char>& occupied) {
+  if (long(occupied.size()) != spec.size())
+    throw std::invalid_argument("Esdf::from_occupancy: expected " + std::to_string(spec.size()) +
+                                " occupancy cells, got " + std::to_string(occupied.size()));
+  const std::vector<double> to_occupied = squared_edt(spec, occupied, true);
+  const std::vector<double> to_free = squared_edt(spec, occupied, false);
+  // With no obstacle at all (or no free cell) the distance is unbounded; the grid's diagonal stands in for it.
+  const double far = (spec.shape.cast<double>().cwiseProduct(spec.spacing)).norm();
+  std::vector<double> values(occupied.size());
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (occupied[i] != 0)
+      values[i] = std::isfinite(to_free[i]) ? std::sqrt(to_free[i]) : far;
+    else
+      values[i] = std::isfinite(to_occupied[i]) ? -std::sqrt(to_occupied[i]) : -far;
+  }
+  return Esdf(spec, std::move(values));
+}
+
+Esdf Esdf::from_function(const GridSpec& spec, const std::function<double(const Eigen::Vector3d&)>& sdf) {
+  std::vector<double> values(spec.size());
+  for (int i = 0; i < spec.shape.x(); ++i)
+    for (int j = 0; j < spec.shape.y(); ++j)
+      for (int k = 0; k < spec.shape.z(); ++k) values[spec.index(i, j, k)] = sdf(spec.point(i, j, k));
+  return Esdf(spec, std::move(values));
+}
+
+double Esdf::value(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const {
+  if (gradient) gradient->setZero();
+  if (values_.empty()) return outside_;
+  // Like scipy's RegularGridInterpolator(bounds_error=False): a point on the closed grid box interpolates, one
+  // outside (or NaN) gets `outside_`. Cell index clamped so the last sample's face belongs to the last cell.
+  int c[3];
+  double t[3];
+  for (int a = 0; a < 3; ++a) {
+    const double u = (p[a] - spec_.origin[a]) * inv_spacing_[a];
+    const int n = spec_.shape[a];
+    if (!(u >= 0.0 && u <= n - 1)) return outside_;
+    if (n == 1) {
+      c[a] = 0;
+      t[a] = 0.0;
+      continue;
+    }
+    c[a] = std::min(int(u), n - 2);
+    t[a] = u - c[a];
+  }
+  const int sy = spec_.shape.y() > 1 ? 1 : 0, sz = spec_.shape.z() > 1 ? 1 : 0, sx = spec_.shape.x() > 1 ? 1 : 0;
+  const long nz = spec_.shape.z(), nyz = long(spec_.shape.y()) * nz;
+  const double* b = values_.data() + c[0] * nyz + c[1] * nz + c[2];
+  const double v000 = b[0], v001 = b[sz], v010 = b[sy * nz], v011 = b[sy * nz + sz];
+  const double v100 = b[sx * nyz], v101 = b[sx * nyz + sz], v110 = b[sx * nyz + sy * nz],
+               v111 = b[sx * nyz + sy * nz + sz];
+  const double tx = t[0], ty = t[1], tz = t[2];
+  const double v00 = v000 + tz * (v001 - v000), v01 = v010 + tz * (v011 - v010);
+  const double v10 = v100 + tz * (v101 - v100), v11 = v110 + tz * (v111 - v110);
+  const double v0 = v00 + ty * (v01 - v00), v1 = v10 + ty * (v11 - v10);
+  if (gradient) {
+    const double dz00 = v001 - v000, dz01 = v011 - v010, dz10 = v101 - v100, dz11 = v111 - v110;
+    const double dz0 = dz00 + ty * (dz01 - dz00), dz1 = dz10 + ty * (dz11 - dz10);
+    (*gradient)[0] = sx ? (v1 - v0) * inv_spacing_.x() : 0.0;
+    (*gradient)[1] = sy ? ((v01 - v00) + tx * ((v11 - v10) - (v01 - v00))) * inv_spacing_.y() : 0.0;
+    (*gradient)[2] = sz ? (dz0 + tx * (dz1 - dz0)) * inv_spacing_.z() : 0.0;
+  }
+  return v0 + tx * (v1 - v0);
+}
+
+}  // namespace rekep::scene

@@ -1,0 +1,5 @@
+# The MuJoCo simulation: task files, the pen-in-holder world as agent::Environment, offscreen cameras, video.
+rekep_add_part(sim
+  SOURCES geometry.cpp task.cpp renderer.cpp mujoco_env.cpp
+  DEPS rekep::robot rekep::perception rekep::scene rekep::math Eigen3::Eigen mujoco::mujoco OpenGL::EGL yaml-cpp
+       opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)

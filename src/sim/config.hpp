@@ -1,0 +1,53 @@
+// Settings of the MuJoCo simulation (sim::MujocoEnv): control as the paper's A.2, assisted grasping, ESDF,
+// video. Defaults are the paper's values where it gives them (20 Hz, 5 mm / 1° interpolation).
+#pragma once
+
+#include "config/fields.hpp"
+
+namespace rekep::sim {
+
+struct SimConfig {
+  double command_rate = 20.0;           // Hz, joint-target commands (physics runs at the scene's timestep)
+  double interpolate_pos_step = 0.005;  // m, interpolation step of an end-effector target (paper A.2)
+  double interpolate_rot_step = 0.017453292519943295;  // rad (1°)
+  double settle_time = 1.0;             // s, longest wait after the last interpolated pose
+  double position_tolerance = 0.02;     // m, "reached" for ordinary actions
+  double rotation_tolerance = 0.09;     // rad
+  double precise_position_tolerance = 0.005;  // m, "reached" for precise actions (last of a path)
+  double precise_rotation_tolerance = 0.035;  // rad
+  double ik_position_tolerance = 0.001;  // m, IK tolerance of the controller (tighter than the planner's)
+  double ik_orientation_tolerance = 0.005;  // rad
+  double max_joint_jump = 0.5;          // rad, an IK answer further than this from the last command is refused
+  double gripper_time = 0.5;            // s, open_gripper / close_gripper duration
+  double grasp_margin = 0.003;          // m, an object "lies between the fingers" within this distance
+  double esdf_voxel_size = 0.01;        // m
+  double esdf_move_tolerance = 0.005;   // m, object motion that makes the cached ESDF stale (×10 rad)
+  int held_object_points = 40;          // collision points sampled on a held object's surface
+  double video_fps = 30.0;              // frames per simulated second
+  int video_width = 640, video_height = 480;  // pixels
+
+  template <class V>
+  void visit(V& v) {
+    v("command_rate", command_rate, "Hz, joint-target command rate");
+    v("interpolate_pos_step", interpolate_pos_step, "m, end-effector interpolation step");
+    v("interpolate_rot_step", interpolate_rot_step, "rad, end-effector interpolation step");
+    v("settle_time", settle_time, "s, longest wait for the arm after the last interpolated pose");
+    v("position_tolerance", position_tolerance, "m, target reached (ordinary action)");
+    v("rotation_tolerance", rotation_tolerance, "rad, target reached (ordinary action)");
+    v("precise_position_tolerance", precise_position_tolerance, "m, target reached (precise action)");
+    v("precise_rotation_tolerance", precise_rotation_tolerance, "rad, target reached (precise action)");
+    v("ik_position_tolerance", ik_position_tolerance, "m, IK tolerance of the controller");
+    v("ik_orientation_tolerance", ik_orientation_tolerance, "rad, IK tolerance of the controller");
+    v("max_joint_jump", max_joint_jump, "rad, largest joint change accepted from one IK step");
+    v("gripper_time", gripper_time, "s, duration of open/close");
+    v("grasp_margin", grasp_margin, "m, distance at which an object counts as between the fingers");
+    v("esdf_voxel_size", esdf_voxel_size, "m, ESDF voxel edge");
+    v("esdf_move_tolerance", esdf_move_tolerance, "m, object motion that triggers an ESDF recompute");
+    v("held_object_points", held_object_points, "collision points on a held object");
+    v("video_fps", video_fps, "frames per simulated second");
+    v("video_width", video_width, "pixels");
+    v("video_height", video_height, "pixels");
+  }
+};
+
+}  // namespace rekep::sim

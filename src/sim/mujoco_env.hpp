@@ -1,0 +1,98 @@
+// The MuJoCo world of a task (tasks/<name>/task.yaml): agent::Environment for the simulator.
+//
+// Control (paper A.2): an end-effector target is clipped to the workspace, interpolated from the current pose
+// in 5 mm / 1° steps, each step turned into joint targets by IK (seeded from the last command) and sent at
+// 20 Hz to the arm's joint position servos (with gravity compensation, as a joint impedance controller);
+// physics runs at the scene's timestep (2 ms). Assisted grasping: while the gripper is closing, an object that
+// a finger touches, or that lies between the fingers once they have closed, is welded to the hand (MuJoCo
+// equality, activated at run time); opening releases it. An Action's `open` is applied before the motion, its
+// `close` after the last interpolated pose is commanded (then gripper_time passes), so a grasp motion closes
+// the fingers around what lies between them at the end. Keypoints follow their object by ground truth.
+// The ESDF (scene without robot and held objects) is sampled from the geoms' exact signed distances and cached:
+// it is recomputed only when an object moved by more than esdf_move_tolerance or the grasp state changed.
+//
+// Stages and disturbances: the agent calls set_stage(s) (1-based, the program's stage) whenever it enters a
+// stage; the task's disturbances fire from it (simulated time since that call), once per run.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "agent/environment.hpp"
+#include "robot/ik.hpp"
+#include "sim/config.hpp"
+#include "sim/task.hpp"
+
+struct mjModel_;
+struct mjData_;
+
+namespace rekep::sim {
+
+struct SuccessReport {
+  bool success = false;
+  double tilt = 0;                  // rad, object axis from vertical
+  double lower_end_radius = 0;      // m, lower end from the container's axis
+  double lower_end_height = 0;      // m, lower end above the container's origin
+  bool released = false;
+  std::string message;              // which condition failed; empty on success
+};
+
+class MujocoEnv : public agent::Environment {
+ public:
+  // Builds the task's scene with its arm(s) (robot::compose_mjcf) and the grasp welds, and resets it to the
+  // scene's poses. `ik[i]` solves arm i in the world frame (size = task arms). Throws TaskError/ModelError.
+  MujocoEnv(Task task, std::vector<std::shared_ptr<const robot::InverseKinematics>> ik, SimConfig config = {});
+  ~MujocoEnv() override;
+
+  // agent::Environment
+  int num_arms() const override;
+  agent::Workspace workspace() const override;
+  math::Points3 register_keypoints(const math::Points3& keypoints) override;
+  agent::Observation observe() override;
+  agent::ActionReport execute(const agent::Action& action) override;
+  void open_gripper(int arm) override;
+  void close_gripper(int arm) override;
+  void sleep(double seconds) override;
+  bool is_grasping(int object) const override;
+  std::vector<perception::CameraFrame> capture(const std::vector<std::string>& cameras = {}) override;
+
+  // Back to the scene's poses (no seed) or poses drawn from the task's ranges (seeded, reproducible); arms at
+  // their reset posture, grippers open, nothing held, stage 0, disturbances re-armed, keypoints unregistered.
+  void reset(std::optional<std::uint64_t> seed = std::nullopt);
+  void set_stage(int stage);  // 1-based stage the agent is in; 0 = none
+  // The task's annotated keypoints (object frames) in world now, K × 3.
+  math::Points3 annotated_keypoints() const;
+  SuccessReport check_success() const;  // the task's criterion; throws TaskError if it has none
+
+  math::Pose object_pose(int object) const;                  // world pose of an object's body
+  void set_object_pose(int object, const math::Pose& pose);  // teleport (velocity zeroed)
+  int object_id(const std::string& name) const;              // throws std::invalid_argument if unknown
+
+  // Records `camera` (the task's record camera if empty) to an MP4 (mp4v) at config video_fps while time
+  // passes; stop_video() closes it. Throws std::runtime_error if the file cannot be opened.
+  void start_video(const std::filesystem::path& mp4, const std::string& camera = "");
+  void stop_video();
+  void save_png(const std::string& camera, const std::filesystem::path& png);
+  // One frame of a camera at any resolution up to the largest of the task's cameras and the video.
+  perception::CameraFrame render(const std::string& camera, int width, int height, bool segmentation = true);
+
+  const Task& task() const;
+  const SimConfig& config() const;
+  double time() const;          // s, simulated
+  long physics_steps() const;   // since reset
+  const mjModel_* model() const;
+  const mjData_* data() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The task's world with Panda arms: one robot::PandaIk per arm, built at the task's base placements.
+std::unique_ptr<MujocoEnv> make_panda_env(Task task, SimConfig config = {});
+
+}  // namespace rekep::sim

@@ -1,0 +1,239 @@
+#include "sim/task.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <set>
+
+namespace rekep::sim {
+
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kDeg = M_PI / 180.0;
+
+// Reads one task file; every error names the file, the key path and the line.
+class Reader {
+ public:
+  explicit Reader(fs::path file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& where, const std::string& what) const {
+    const int line = n.IsDefined() && n.Mark().line >= 0 ? n.Mark().line + 1 : 0;
+    throw TaskError(file_.string() + (line ? ":" + std::to_string(line) : "") + ": " + where + ": " + what);
+  }
+  YAML::Node need(const YAML::Node& n, const std::string& key, const std::string& where) const {
+    if (!n.IsMap()) fail(n, where, "expected a mapping");
+    YAML::Node v = n[key];
+    if (!v) fail(n, where, "missing key '" + key + "'");
+    return v;
+  }
+  void only(const YAML::Node& n, const std::set<std::string>& keys, const std::string& where) const {
+    if (!n.IsMap()) fail(n, where, "expected a mapping");
+    for (const auto& kv : n) {
+      const std::string k = kv.first.as<std::string>();
+      if (!keys.count(k)) fail(kv.first, where, "unknown key '" + k + "'");
+    }
+  }
+  std::string str(const YAML::Node& n, const std::string& where) const {
+    if (!n.IsScalar()) fail(n, where, "expected a string");
+    return n.as<std::string>();
+  }
+  double num(const YAML::Node& n, const std::string& where) const {
+    double x = 0;
+    if (!n.IsScalar() || !YAML::convert<double>::decode(n, x) || !std::isfinite(x))
+      fail(n, where, "expected a finite number, got '" + (n.IsScalar() ? n.Scalar() : std::string("?")) + "'");
+    return x;
+  }
+  int integer(const YAML::Node& n, const std::string& where) const {
+    int x = 0;
+    if (!n.IsScalar() || !YAML::convert<int>::decode(n, x)) fail(n, where, "expected an integer");
+    return x;
+  }
+  bool boolean(const YAML::Node& n, const std::string& where) const {
+    bool x = false;
+    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, x)) fail(n, where, "expected true or false");
+    return x;
+  }
+  template <int N>
+  Eigen::Matrix<double, N, 1> vec(const YAML::Node& n, const std::string& where) const {
+    if (!n.IsSequence() || n.size() != N) fail(n, where, "expected a list of " + std::to_string(N) + " numbers");
+    Eigen::Matrix<double, N, 1> v;
+    for (int i = 0; i < N; ++i) v[i] = num(n[i], where + "[" + std::to_string(i) + "]");
+    return v;
+  }
+  Eigen::Vector2d range(const YAML::Node& n, const std::string& where, double scale) const {
+    Eigen::Vector2d r = vec<2>(n, where) * scale;
+    if (r[0] > r[1]) fail(n, where, "lower end above upper end");
+    return r;
+  }
+  int object(const Task& t, const YAML::Node& n, const std::string& where) const {
+    const std::string name = str(n, where);
+    const int i = t.object_index(name);
+    if (i < 0) fail(n, where, "unknown object '" + name + "' (not in 'objects')");
+    return i;
+  }
+
+ private:
+  fs::path file_;
+};
+
+}  // namespace
+
+int Task::object_index(const std::string& n) const {
+  for (std::size_t i = 0; i < objects.size(); ++i)
+    if (objects[i].name == n) return int(i);
+  return -1;
+}
+
+Task load_task(const fs::path& dir) {
+  const fs::path file = dir / "task.yaml";
+  if (!fs::exists(file)) throw TaskError(file.string() + ": no such task file (expected <task dir>/task.yaml)");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file.string());
+  } catch (const YAML::Exception& e) {
+    throw TaskError(file.string() + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
+  }
+  const Reader r(file);
+  r.only(root, {"name", "instruction", "scene", "program", "workspace", "arms", "cameras", "vlm_camera",
+                "record_camera", "objects", "min_object_separation", "keypoints", "success", "disturbances"},
+         "task");
+  Task t;
+  t.dir = fs::absolute(dir);
+  t.name = r.str(r.need(root, "name", "task"), "name");
+  t.instruction = r.str(r.need(root, "instruction", "task"), "instruction");
+  t.scene = t.dir / r.str(r.need(root, "scene", "task"), "scene");
+  if (!fs::exists(t.scene)) r.fail(root["scene"], "scene", "file not found: " + t.scene.string());
+  if (root["program"]) t.program = t.dir / r.str(root["program"], "program");
+
+  const YAML::Node ws = r.need(root, "workspace", "task");
+  r.only(ws, {"min", "max"}, "workspace");
+  t.workspace_min = r.vec<3>(r.need(ws, "min", "workspace"), "workspace.min");
+  t.workspace_max = r.vec<3>(r.need(ws, "max", "workspace"), "workspace.max");
+  for (int i = 0; i < 3; ++i)
+    if (t.workspace_min[i] >= t.workspace_max[i]) r.fail(ws, "workspace", "min[" + std::to_string(i) + "] >= max");
+
+  const YAML::Node arms = r.need(root, "arms", "task");
+  if (!arms.IsSequence() || arms.size() == 0) r.fail(arms, "arms", "expected a non-empty list");
+  for (std::size_t i = 0; i < arms.size(); ++i) {
+    const std::string w = "arms[" + std::to_string(i) + "]";
+    r.only(arms[i], {"prefix", "base", "yaw_deg"}, w);
+    TaskArm a;
+    if (arms[i]["prefix"]) a.prefix = r.str(arms[i]["prefix"], w + ".prefix");
+    a.base_position = r.vec<3>(r.need(arms[i], "base", w), w + ".base");
+    if (arms[i]["yaw_deg"]) a.base_yaw = r.num(arms[i]["yaw_deg"], w + ".yaw_deg") * kDeg;
+    t.arms.push_back(a);
+  }
+
+  const YAML::Node cams = r.need(root, "cameras", "task");
+  if (!cams.IsSequence() || cams.size() == 0) r.fail(cams, "cameras", "expected a non-empty list");
+  for (std::size_t i = 0; i < cams.size(); ++i) {
+    const std::string w = "cameras[" + std::to_string(i) + "]";
+    r.only(cams[i], {"name", "width", "height"}, w);
+    TaskCamera c;
+    c.name = r.str(r.need(cams[i], "name", w), w + ".name");
+    if (cams[i]["width"]) c.width = r.integer(cams[i]["width"], w + ".width");
+    if (cams[i]["height"]) c.height = r.integer(cams[i]["height"], w + ".height");
+    if (c.width < 16 || c.height < 16 || c.width > 4096 || c.height > 4096)
+      r.fail(cams[i], w, "resolution must be within 16..4096 pixels");
+    t.cameras.push_back(c);
+  }
+  auto camera_ref = [&](const char* key) {
+    const std::string n = r.str(r.need(root, key, "task"), key);
+    for (const TaskCamera& c : t.cameras)
+      if (c.name == n) return n;
+    r.fail(root[key], key, "camera '" + n + "' is not listed in 'cameras'");
+  };
+  t.vlm_camera = camera_ref("vlm_camera");
+  t.record_camera = camera_ref("record_camera");
+
+  const YAML::Node objs = r.need(root, "objects", "task");
+  if (!objs.IsSequence() || objs.size() == 0) r.fail(objs, "objects", "expected a non-empty list");
+  for (std::size_t i = 0; i < objs.size(); ++i) {
+    const std::string w = "objects[" + std::to_string(i) + "]";
+    r.only(objs[i], {"name", "pose_range"}, w);
+    TaskObject o;
+    o.name = r.str(r.need(objs[i], "name", w), w + ".name");
+    if (t.object_index(o.name) >= 0) r.fail(objs[i], w, "duplicate object '" + o.name + "'");
+    if (const YAML::Node pr = objs[i]["pose_range"]) {
+      r.only(pr, {"x", "y", "yaw_deg"}, w + ".pose_range");
+      PoseRange p;
+      p.x = r.range(r.need(pr, "x", w + ".pose_range"), w + ".pose_range.x", 1.0);
+      p.y = r.range(r.need(pr, "y", w + ".pose_range"), w + ".pose_range.y", 1.0);
+      if (pr["yaw_deg"]) p.yaw = r.range(pr["yaw_deg"], w + ".pose_range.yaw_deg", kDeg);
+      o.pose_range = p;
+    }
+    t.objects.push_back(o);
+  }
+  if (root["min_object_separation"])
+    t.min_object_separation = r.num(root["min_object_separation"], "min_object_separation");
+
+  if (const YAML::Node kps = root["keypoints"]) {
+    if (!kps.IsSequence()) r.fail(kps, "keypoints", "expected a list");
+    for (std::size_t i = 0; i < kps.size(); ++i) {
+      const std::string w = "keypoints[" + std::to_string(i) + "]";
+      r.only(kps[i], {"object", "position"}, w);
+      TaskKeypoint k;
+      k.object = r.object(t, r.need(kps[i], "object", w), w + ".object");
+      k.local = r.vec<3>(r.need(kps[i], "position", w), w + ".position");
+      t.keypoints.push_back(k);
+    }
+  }
+
+  if (const YAML::Node s = root["success"]) {
+    r.only(s, {"object", "axis", "ends", "max_tilt_deg", "container", "opening_radius", "bottom_height",
+               "rim_height", "released"},
+           "success");
+    SuccessCriterion c;
+    c.object = r.object(t, r.need(s, "object", "success"), "success.object");
+    c.container = r.object(t, r.need(s, "container", "success"), "success.container");
+    c.axis = r.vec<3>(r.need(s, "axis", "success"), "success.axis");
+    if (c.axis.norm() < 1e-9) r.fail(s["axis"], "success.axis", "zero vector");
+    c.axis.normalize();
+    const YAML::Node ends = r.need(s, "ends", "success");
+    if (!ends.IsSequence() || ends.size() != 2) r.fail(ends, "success.ends", "expected two points");
+    c.end_a = r.vec<3>(ends[0], "success.ends[0]");
+    c.end_b = r.vec<3>(ends[1], "success.ends[1]");
+    c.max_tilt = r.num(r.need(s, "max_tilt_deg", "success"), "success.max_tilt_deg") * kDeg;
+    c.opening_radius = r.num(r.need(s, "opening_radius", "success"), "success.opening_radius");
+    if (s["bottom_height"]) c.bottom_height = r.num(s["bottom_height"], "success.bottom_height");
+    c.rim_height = r.num(r.need(s, "rim_height", "success"), "success.rim_height");
+    if (s["released"]) c.released = r.boolean(s["released"], "success.released");
+    t.success = c;
+  }
+
+  if (const YAML::Node ds = root["disturbances"]) {
+    if (!ds.IsSequence()) r.fail(ds, "disturbances", "expected a list");
+    for (std::size_t i = 0; i < ds.size(); ++i) {
+      const std::string w = "disturbances[" + std::to_string(i) + "]";
+      r.only(ds[i], {"stage", "object", "start_s", "duration_s", "release", "require_grasped", "waypoints"}, w);
+      Disturbance d;
+      d.stage = r.integer(r.need(ds[i], "stage", w), w + ".stage");
+      if (d.stage < 1) r.fail(ds[i]["stage"], w + ".stage", "stages count from 1");
+      d.object = r.object(t, r.need(ds[i], "object", w), w + ".object");
+      d.start = r.num(r.need(ds[i], "start_s", w), w + ".start_s");
+      d.duration = r.num(r.need(ds[i], "duration_s", w), w + ".duration_s");
+      if (d.start < 0 || d.duration <= 0) r.fail(ds[i], w, "start_s must be >= 0 and duration_s > 0");
+      if (ds[i]["release"]) d.release = r.boolean(ds[i]["release"], w + ".release");
+      if (ds[i]["require_grasped"]) d.require_grasped = r.boolean(ds[i]["require_grasped"], w + ".require_grasped");
+      const YAML::Node wps = r.need(ds[i], "waypoints", w);
+      if (!wps.IsSequence() || wps.size() == 0) r.fail(wps, w + ".waypoints", "expected a non-empty list");
+      for (std::size_t j = 0; j < wps.size(); ++j) {
+        const std::string ww = w + ".waypoints[" + std::to_string(j) + "]";
+        r.only(wps[j], {"offset", "position", "yaw_deg", "euler_deg"}, ww);
+        Waypoint p;
+        if (wps[j]["offset"]) p.offset = r.vec<3>(wps[j]["offset"], ww + ".offset");
+        if (wps[j]["position"]) p.position = r.vec<3>(wps[j]["position"], ww + ".position");
+        if (p.offset && p.position) r.fail(wps[j], ww, "give 'offset' or 'position', not both");
+        if (wps[j]["yaw_deg"]) p.yaw = r.num(wps[j]["yaw_deg"], ww + ".yaw_deg") * kDeg;
+        if (wps[j]["euler_deg"]) p.euler = r.vec<3>(wps[j]["euler_deg"], ww + ".euler_deg") * kDeg;
+        if (p.euler && wps[j]["yaw_deg"]) r.fail(wps[j], ww, "give 'yaw_deg' or 'euler_deg', not both");
+        d.waypoints.push_back(p);
+      }
+      t.disturbances.push_back(d);
+    }
+  }
+  return t;
+}
+
+}  // namespace rekep::sim

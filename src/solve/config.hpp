@@ -1,0 +1,162 @@
+// Knobs of the sub-goal (A.8) and path (A.9) solvers: every weight, margin, budget and tolerance, with the
+// reference's values (subgoal_solver.py, path_solver.py, config.yaml) as defaults. Where the paper differs
+// the paper's choice is an option; reference-behaviour.md §2–§3 lists the sources.
+#pragma once
+
+#include "config/fields.hpp"
+
+namespace rekep::solve {
+
+// How reachability enters the objective. `descents`: the reference's IK descent count (1 when solved from the
+// seed … ik_max_descents on failure) plus the reset-posture regulariser; `none`: both dropped (the reference's
+// "disable the reachability cost" advice, `--no-reachability`).
+enum class Reachability { descents, none };
+
+// Dual annealing (SciPy's generalised simulated annealing, Xiang et al. 1997) with SLSQP local searches.
+struct AnnealingConfig {
+  int max_evaluations = 5000;        // objective calls in one global solve (SciPy maxfun; local searches count)
+  int max_iterations = 1000;         // global iterations (SciPy maxiter)
+  double initial_temp = 5230.0;      // SciPy initial_temp
+  double restart_temp_ratio = 2e-5;  // re-anneal when T < initial_temp · ratio
+  double visit_param = 2.62;         // visiting-distribution parameter q_v
+  double accept = -5.0;              // acceptance parameter q_a
+  int seed = 0;                      // the generator is seeded per solve: same inputs, same result
+
+  template <class V>
+  void visit(V& v) {
+    v("max_evaluations", max_evaluations, "objective calls in a global solve (scipy maxfun)");
+    v("max_iterations", max_iterations, "global iterations (scipy maxiter)");
+    v("initial_temp", initial_temp, "initial temperature");
+    v("restart_temp_ratio", restart_temp_ratio, "re-annealing temperature ratio");
+    v("visit", visit_param, "visiting distribution parameter");
+    v("accept", accept, "acceptance distribution parameter");
+    v("seed", seed, "random seed of the annealer");
+  }
+};
+
+// NLopt LD_SLSQP, the Kraft algorithm SciPy's SLSQP wraps; gradients are analytic here.
+struct LocalSearchConfig {
+  int max_evaluations = 200;  // objective+gradient calls (stands in for SciPy's maxiter 200)
+  double ftol_abs = 1e-6;     // SciPy's SLSQP `ftol` (absolute change of the objective)
+  bool bounded = true;        // pass the [−1,1] bounds to the local search inside annealing (the reference
+                              // does not: scipy drops them when minimizer_kwargs is given; its quirk 2)
+
+  template <class V>
+  void visit(V& v) {
+    v("max_evaluations", max_evaluations, "SLSQP objective+gradient calls");
+    v("ftol_abs", ftol_abs, "SLSQP absolute objective tolerance");
+    v("bounded", bounded, "bounds passed to the local search inside annealing (reference: no)");
+  }
+};
+
+struct SubgoalSolverConfig {
+  AnnealingConfig annealing;
+  LocalSearchConfig local;
+  int max_collision_points = 60;       // farthest-point sampled down to this many
+  double constraint_tolerance = 1e-4;  // a constraint counts as satisfied at ≤ this
+  double collision_weight = 0.8;
+  double collision_margin = 0.10;      // m, added to the ESDF value (inside positive)
+  double init_pose_weight = 1.0;       // ‖p − p_ee‖ + init_pose_rot_weight · angle(R, R_ee)
+  double init_pose_rot_weight = 1.5;   // m/rad
+  double reachability_weight = 1.0;    // × number of IK descents
+  int ik_max_descents = 20;            // cost of a failed IK
+  double reset_weight = 0.2;           // × clip(‖q − q_reset‖ (wrist roll excluded), 0, reset_clip)
+  double reset_clip = 3.0;             // rad; also the cost of a failed IK
+  double grasp_weight = 10.0;          // grasp stages: × (1 − x_axis · (0, 0, −1))
+  double constraint_weight = 200.0;    // × Σ max(0, c) over sub-goal and path constraints
+  double consistency_weight = 0.0;     // paper A.8: × distance to the previous solution (reference: absent)
+  double consistency_rot_weight = 1.5; // m/rad
+  double self_collision_weight = 1.0;  // two arms: × Σ max(0, self_collision_margin − ‖a − b‖)
+  double self_collision_margin = 0.05; // m
+  double nonfinite_penalty = 1.0;      // a constraint returning NaN/inf counts as this violation
+  Reachability reachability = Reachability::descents;
+  bool paper_initial_guess = false;    // paper: x0 = centre of the bounds; reference: the current pose
+
+  template <class V>
+  void visit(V& v) {
+    v("annealing", annealing, "dual annealing (first solve of a stage)");
+    v("local", local, "SLSQP (warm solves and annealing's local searches)");
+    v("max_collision_points", max_collision_points, "collision points after farthest-point sampling");
+    v("constraint_tolerance", constraint_tolerance, "constraint value counted as satisfied");
+    v("collision_weight", collision_weight, "scene collision weight");
+    v("collision_margin", collision_margin, "m, margin added to the ESDF");
+    v("init_pose_weight", init_pose_weight, "weight of the distance to the current pose");
+    v("init_pose_rot_weight", init_pose_rot_weight, "m/rad, rotation part of that distance");
+    v("reachability_weight", reachability_weight, "weight of the IK descent count");
+    v("ik_max_descents", ik_max_descents, "IK descent count charged on failure");
+    v("reset_weight", reset_weight, "weight of the reset-posture regulariser");
+    v("reset_clip", reset_clip, "rad, clip of the reset-posture distance");
+    v("grasp_weight", grasp_weight, "top-down approach preference in grasp stages");
+    v("constraint_weight", constraint_weight, "weight of constraint violations");
+    v("consistency_weight", consistency_weight, "paper: distance to the previous solution");
+    v("consistency_rot_weight", consistency_rot_weight, "m/rad, rotation part of that distance");
+    v("self_collision_weight", self_collision_weight, "two arms: pairwise point-distance penalty");
+    v("self_collision_margin", self_collision_margin, "m, distance below which arm points collide");
+    v("nonfinite_penalty", nonfinite_penalty, "violation charged for a NaN/inf constraint value");
+    v("reachability", reachability, "reachability cost",
+      config::Choices<Reachability>{{Reachability::descents, "descents"}, {Reachability::none, "none"}});
+    v("paper_initial_guess", paper_initial_guess, "x0 = centre of the bounds (paper) instead of the current pose");
+  }
+};
+
+struct PathSolverConfig {
+  AnnealingConfig annealing;            // first solve: pure annealing (no local search), as the reference
+  LocalSearchConfig local;
+  bool global_local_search = false;     // the reference's path annealing runs no local search
+  int max_collision_points = 60;
+  double constraint_tolerance = 1e-4;
+  double opt_pos_step_size = 0.20;      // m, control-point density
+  double opt_rot_step_size = 0.78;      // rad
+  int min_control_points = 3;           // including start and goal
+  int max_control_points = 6;
+  double opt_interpolate_pos_step_size = 0.02;  // m, dense checking step
+  double opt_interpolate_rot_step_size = 0.10;  // rad
+  double collision_weight = 0.5;
+  double collision_margin = 0.20;       // m
+  double collision_ignore_radius = 0.0; // m, paper: 0.05 (skip samples this close to start/goal); reference: 0
+  double length_weight = 4.0;
+  double length_rot_weight = 1.0;       // m/rad
+  double reachability_weight = 1.0;     // × IK descents per control point (start and goal included)
+  int ik_max_descents = 20;
+  double constraint_weight = 200.0;
+  double consistency_weight = 0.0;      // paper A.9: × mean distance to the previous dense path
+  double table_clearance_weight = 0.0;  // paper A.9: × Σ max(0, table_clearance − (z − table_z))
+  double table_clearance = 0.0;         // m
+  double table_z = 0.0;                 // m, world height of the table top
+  double warm_noise = 0.01;             // normalised std of the noise on poses appended to a warm start
+  double nonfinite_penalty = 1.0;
+  Reachability reachability = Reachability::descents;
+
+  template <class V>
+  void visit(V& v) {
+    v("annealing", annealing, "dual annealing (first solve of a stage)");
+    v("local", local, "SLSQP (warm solves)");
+    v("global_local_search", global_local_search, "local searches inside the first (annealing) solve");
+    v("max_collision_points", max_collision_points, "collision points after farthest-point sampling");
+    v("constraint_tolerance", constraint_tolerance, "constraint value counted as satisfied");
+    v("opt_pos_step_size", opt_pos_step_size, "m, control-point spacing");
+    v("opt_rot_step_size", opt_rot_step_size, "rad, control-point spacing");
+    v("min_control_points", min_control_points, "control points, start and goal included (lower clip)");
+    v("max_control_points", max_control_points, "control points, start and goal included (upper clip)");
+    v("opt_interpolate_pos_step_size", opt_interpolate_pos_step_size, "m, dense sample step");
+    v("opt_interpolate_rot_step_size", opt_interpolate_rot_step_size, "rad, dense sample step");
+    v("collision_weight", collision_weight, "scene collision weight");
+    v("collision_margin", collision_margin, "m, margin added to the ESDF");
+    v("collision_ignore_radius", collision_ignore_radius, "m, samples this close to start/goal skip collision");
+    v("length_weight", length_weight, "path length weight");
+    v("length_rot_weight", length_rot_weight, "m/rad, rotation part of the length");
+    v("reachability_weight", reachability_weight, "weight of the IK descent count per control point");
+    v("ik_max_descents", ik_max_descents, "IK descent count charged on failure");
+    v("constraint_weight", constraint_weight, "weight of path-constraint violations");
+    v("consistency_weight", consistency_weight, "paper: distance to the previous dense path");
+    v("table_clearance_weight", table_clearance_weight, "paper: table clearance weight");
+    v("table_clearance", table_clearance, "m, wanted height above the table");
+    v("table_z", table_z, "m, table top height (world)");
+    v("warm_noise", warm_noise, "normalised std of noise on poses appended to a warm start");
+    v("nonfinite_penalty", nonfinite_penalty, "violation charged for a NaN/inf constraint value");
+    v("reachability", reachability, "reachability cost",
+      config::Choices<Reachability>{{Reachability::descents, "descents"}, {Reachability::none, "none"}});
+  }
+};
+
+}  // namespace rekep::solve

@@ -1,0 +1,328 @@
+#include "solve/path.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <random>
+#include <sstream>
+
+#include "math/spline.hpp"
+#include "solve/optimize.hpp"
+#include "solve/so3.hpp"
+#include "solve/subgoal.hpp"
+
+namespace rekep::solve {
+
+using math::Mat3;
+using math::Vec3;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double descents(const robot::InverseKinematics& ik, const math::Pose& target, const Eigen::VectorXd& seed,
+                int max_descents, bool* success) {
+  const robot::IkResult r = ik.solve(target, seed);
+  if (success) *success = r.success;
+  return r.success ? double(r.restarts + 1) : double(max_descents);
+}
+
+int segment_samples(const Vec3& pa, const Vec3& pb, double angle, const PathSolverConfig& cfg) {
+  const double dpos = (pb - pa).norm();
+  const int np = int(std::ceil(dpos / cfg.opt_interpolate_pos_step_size));
+  const int nr = int(std::ceil(angle / cfg.opt_interpolate_rot_step_size));
+  return std::max({np, nr, 2});
+}
+
+}  // namespace
+
+PathObjective::PathObjective(const PathProblem& p, const PathSolverConfig& cfg, int intermediate,
+                             const std::vector<math::Vec3>* previous_dense)
+    : p_(p), cfg_(cfg), n_(intermediate),
+      terms_(p.start, p.keypoints, p.movable, sample_collision_points(p.collision_points, cfg.max_collision_points),
+             p.esdf) {
+  lo_ << p.bounds_min, -M_PI, -M_PI, -M_PI;
+  hi_ << p.bounds_max, M_PI, M_PI, M_PI;
+  scale_ = (hi_ - lo_) / 2;
+  if (p.ik && cfg.reachability == Reachability::descents)
+    fixed_reachability_ = cfg.reachability_weight * (descents(*p.ik, p.start, p.joints, cfg.ik_max_descents, nullptr) +
+                                                     descents(*p.ik, p.goal, p.joints, cfg.ik_max_descents, nullptr));
+  if (previous_dense) previous_ = *previous_dense;
+  values_.assign(p.path_constraints.size(), 0.0);
+  const std::size_t nc = std::size_t(n_) + 2;
+  pos_.resize(nc);
+  gp_.resize(nc);
+  gd_.resize(nc);
+  rot_.resize(nc);
+  E_.resize(nc);
+  pos_.front() = p.start.position;
+  rot_.front() = p.start.rotation();
+  pos_.back() = p.goal.position;
+  rot_.back() = p.goal.rotation();
+}
+
+std::vector<math::Pose> PathObjective::control(const double* x) const {
+  std::vector<math::Pose> out{p_.start};
+  for (int j = 0; j < n_; ++j) {
+    const Eigen::Map<const Eigen::Matrix<double, 6, 1>> u(x + 6 * j);
+    const Eigen::Matrix<double, 6, 1> v = lo_ + (u.array() + 1.0).matrix().cwiseProduct(scale_);
+    math::Pose c;
+    c.position = v.head<3>();
+    c.orientation = math::Quat(so3::EulerMap(v.tail<3>()).R);
+    out.push_back(c);
+  }
+  out.push_back(p_.goal);
+  return out;
+}
+
+Eigen::VectorXd PathObjective::normalise(const math::Pose& p) const {
+  Eigen::Matrix<double, 6, 1> v;
+  v << p.position, math::quat_to_euler_xyz(p.orientation);
+  return ((v - lo_).cwiseQuotient(scale_).array() - 1.0).cwiseMax(-1.0).cwiseMin(1.0).matrix();
+}
+
+std::vector<math::Vec3> PathObjective::dense_positions(const double* x) const {
+  const std::vector<math::Pose> c = control(x);
+  std::vector<math::Vec3> out;
+  for (std::size_t i = 0; i + 1 < c.size(); ++i) {
+    const int m = segment_samples(c[i].position, c[i + 1].position,
+                                  math::rotation_distance(c[i].orientation, c[i + 1].orientation), cfg_);
+    for (int k = 0; k < m; ++k) {
+      const double tau = double(k) / (m - 1);
+      out.push_back((1 - tau) * c[i].position + tau * c[i + 1].position);
+    }
+  }
+  return out;
+}
+
+bool PathObjective::intermediates_reachable(const double* x) const {
+  if (!p_.ik || cfg_.reachability == Reachability::none) return true;
+  const std::vector<math::Pose> c = control(x);
+  for (std::size_t i = 1; i + 1 < c.size(); ++i)
+    if (!p_.ik->solve(c[i], p_.joints).success) return false;
+  return true;
+}
+
+double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, double* max_values) {
+  const bool g = grad != nullptr;
+  const int nc = n_ + 2;
+  for (int j = 0; j < n_; ++j) {
+    const Eigen::Map<const Eigen::Matrix<double, 6, 1>> u(x + 6 * j);
+    const Eigen::Matrix<double, 6, 1> v = lo_ + (u.array() + 1.0).matrix().cwiseProduct(scale_);
+    const so3::EulerMap em(v.tail<3>());
+    pos_[j + 1] = v.head<3>();
+    rot_[j + 1] = em.R;
+    E_[j + 1] = em.E;
+  }
+  for (int j = 0; j < nc; ++j) gp_[j].setZero(), gd_[j].setZero();
+  if (max_values)
+    for (std::size_t i = 0; i < values_.size(); ++i) max_values[i] = -1e300;
+  PathCost c;
+  const double wl = cfg_.length_weight, wr = cfg_.length_rot_weight;
+  int total_samples = 0;
+  for (int i = 0; i + 1 < nc; ++i) total_samples +=
+      segment_samples(pos_[i], pos_[i + 1], so3::log(rot_[i].transpose() * rot_[i + 1]).norm(), cfg_);
+  c.samples = total_samples;
+  const double inv_m = previous_.empty() ? 0.0 : 1.0 / total_samples;
+  int s = 0;  // global sample index
+  for (int i = 0; i + 1 < nc; ++i) {
+    const Vec3 &pa = pos_[i], &pb = pos_[i + 1];
+    const Vec3 phi = so3::log(rot_[i].transpose() * rot_[i + 1]);
+    const double theta = phi.norm();
+    const Vec3 dp = pb - pa;
+    const double dpos = dp.norm();
+    // Path length over the dense samples: lerp/slerp samples tile each segment, so their consecutive distances
+    // and angles sum to the segment's (the duplicated junction samples add 0).
+    c.length += wl * (dpos + wr * theta);
+    if (g) {
+      if (dpos > 1e-12) {
+        gp_[i + 1] += wl * dp / dpos;
+        gp_[i] -= wl * dp / dpos;
+      }
+      if (theta > 1e-12) {
+        gd_[i + 1] += wl * wr * phi / theta;
+        gd_[i] -= wl * wr * phi / theta;
+      }
+    }
+    const int m = segment_samples(pa, pb, theta, cfg_);
+    const Mat3 jri = g ? so3::right_jacobian_inverse(phi) : Mat3::Identity();
+    for (int k = 0; k < m; ++k, ++s) {
+      const double tau = double(k) / (m - 1);
+      const Vec3 ps = (1 - tau) * pa + tau * pb;
+      const Mat3 ex = so3::exp(tau * phi);
+      const Mat3 Rs = rot_[i] * ex;
+      Vec3 gt = Vec3::Zero(), gb = Vec3::Zero();
+      const bool interior = s != 0 && s != total_samples - 1;
+      if (interior) {
+        const double r = cfg_.collision_ignore_radius;
+        const bool near_end = r > 0 && ((ps - pos_.front()).norm() < r || (ps - pos_.back()).norm() < r);
+        if (!near_end && cfg_.collision_weight != 0.0) {
+          Vec3 ct = Vec3::Zero(), cb = Vec3::Zero();
+          c.collision += cfg_.collision_weight * terms_.collision(Rs, ps, cfg_.collision_margin, g ? &ct : nullptr,
+                                                                  g ? &cb : nullptr);
+          gt += cfg_.collision_weight * ct;
+          gb += cfg_.collision_weight * cb;
+        }
+        if (!p_.path_constraints.empty()) {
+          Vec3 ct = Vec3::Zero(), cb = Vec3::Zero();
+          c.path_constraints += cfg_.constraint_weight *
+                                terms_.constraints(p_.path_constraints, Rs, ps, cfg_.nonfinite_penalty, values_.data(),
+                                                   &c.nonfinite, g ? &ct : nullptr, g ? &cb : nullptr);
+          gt += cfg_.constraint_weight * ct;
+          gb += cfg_.constraint_weight * cb;
+          if (max_values)
+            for (std::size_t q = 0; q < values_.size(); ++q)
+              max_values[q] = std::isfinite(values_[q]) ? std::max(max_values[q], values_[q]) : INFINITY;
+        }
+      }
+      if (cfg_.table_clearance_weight != 0.0) {  // paper A.9: stay table_clearance above the table
+        const double gap = cfg_.table_clearance - (ps.z() - cfg_.table_z);
+        if (gap > 0) {
+          c.table_clearance += cfg_.table_clearance_weight * gap;
+          gt.z() -= cfg_.table_clearance_weight;
+        }
+      }
+      if (!previous_.empty() && cfg_.consistency_weight != 0.0) {  // paper A.9: near the previous dense path
+        double best = INFINITY;
+        Vec3 dir = Vec3::Zero();
+        for (const Vec3& q : previous_) {
+          const double d = (ps - q).norm();
+          if (d < best) {
+            best = d;
+            dir = d > 1e-12 ? Vec3((ps - q) / d) : Vec3::Zero();
+          }
+        }
+        c.consistency += cfg_.consistency_weight * inv_m * best;
+        gt += cfg_.consistency_weight * inv_m * dir;
+      }
+      if (g && (gt.squaredNorm() > 0 || gb.squaredNorm() > 0)) {
+        gp_[i] += (1 - tau) * gt;
+        gp_[i + 1] += tau * gt;
+        // R_s = R_a Exp(τ φ), φ = Log(R_aᵀ R_b): body perturbations δa, δb move the sample by
+        // Exp(τφ)ᵀ δa + τ Jr(τφ) (Jr⁻¹(φ) δb − Jl⁻¹(φ) δa), and Jl⁻¹(φ)ᵀ = Jr⁻¹(φ).
+        const Vec3 v = tau * (so3::right_jacobian(tau * phi).transpose() * gb);
+        gd_[i] += ex * gb - jri * v;
+        gd_[i + 1] += jri.transpose() * v;
+      }
+    }
+  }
+  // Reachability: IK descents at every control pose (start and goal constant, computed once).
+  if (p_.ik && cfg_.reachability == Reachability::descents) {
+    const auto t0 = Clock::now();
+    c.reachability = fixed_reachability_;
+    for (int j = 1; j <= n_; ++j) {
+      math::Pose target;
+      target.position = pos_[j];
+      target.orientation = math::Quat(rot_[j]);
+      c.reachability += cfg_.reachability_weight * descents(*p_.ik, target, p_.joints, cfg_.ik_max_descents, nullptr);
+    }
+    ik_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+  c.total = c.collision + c.length + c.reachability + c.path_constraints + c.consistency + c.table_clearance;
+  if (!std::isfinite(c.total)) c.total = 1e30;
+  if (g)
+    for (int j = 0; j < n_; ++j) {
+      Eigen::Matrix<double, 6, 1> gv;
+      gv << gp_[j + 1], E_[j + 1].transpose() * gd_[j + 1];
+      gv = gv.cwiseProduct(scale_);
+      for (int q = 0; q < 6; ++q) grad[6 * j + q] = std::isfinite(gv[q]) ? gv[q] : 0.0;
+    }
+  if (cost) *cost = c;
+  return c.total;
+}
+
+PathSolver::PathSolver(PathSolverConfig cfg) : cfg_(std::move(cfg)) {}
+
+void PathSolver::reset() {
+  has_last_ = false;
+  last_dense_.clear();
+}
+
+int PathSolver::control_points(const math::Pose& start, const math::Pose& goal) const {
+  const int n = math::linear_interpolation_steps(start, goal, cfg_.opt_pos_step_size, cfg_.opt_rot_step_size);
+  return std::clamp(n, cfg_.min_control_points, std::max(cfg_.min_control_points, cfg_.max_control_points));
+}
+
+PathResult PathSolver::solve(const PathProblem& p, bool from_scratch) {
+  const auto t0 = Clock::now();
+  PathResult r;
+  r.control = {p.start, p.goal};
+  auto finite = [](const math::Pose& q) { return q.position.allFinite() && q.orientation.coeffs().allFinite(); };
+  if (!finite(p.start) || !finite(p.goal)) {
+    r.reason = !finite(p.start) ? "start pose is not finite" : "goal pose is not finite";
+    return r;
+  }
+  if (p.movable.size() != std::size_t(p.keypoints.rows())) {
+    r.reason = "movable mask size does not match the keypoints";
+    return r;
+  }
+  if (!p.bounds_min.allFinite() || !p.bounds_max.allFinite() || !(p.bounds_min.array() < p.bounds_max.array()).all()) {
+    r.reason = "workspace bounds are not finite or min ≥ max";
+    return r;
+  }
+  const int n = control_points(p.start, p.goal) - 2;
+  PathObjective obj(p, cfg_, n, last_dense_.empty() ? nullptr : &last_dense_);
+  int evals = 0;
+  const Objective f = [&](const double* x, double* grad) {
+    ++evals;
+    return obj.evaluate(x, grad);
+  };
+  const int dim = 6 * n;
+  const Eigen::VectorXd lo = -Eigen::VectorXd::Ones(dim), hi = Eigen::VectorXd::Ones(dim);
+  OptimizeResult o;
+  if (from_scratch || !has_last_) {
+    Eigen::VectorXd x0(dim);  // the straight line start → goal (lerp + slerp), interior poses
+    for (int j = 0; j < n; ++j)
+      x0.segment<6>(6 * j) = obj.normalise(math::interpolate(p.start, p.goal, double(j + 1) / (n + 1)));
+    o = dual_annealing(f, lo, hi, x0, cfg_.annealing, cfg_.global_local_search ? &cfg_.local : nullptr);
+    r.global = true;
+  } else {
+    // The reference's warm start: keep the last 6n values, or append copies of the last pose plus noise.
+    Eigen::VectorXd x0(dim);
+    const int have = int(last_x_.size()) / 6;
+    std::mt19937_64 rng(std::uint64_t(cfg_.annealing.seed) + (++noise_calls_));
+    std::normal_distribution<double> noise(0.0, cfg_.warm_noise);
+    for (int j = 0; j < n; ++j) {
+      if (have >= n) {
+        x0.segment<6>(6 * j) = last_x_.segment<6>(6 * (have - n + j));
+      } else if (j < have) {
+        x0.segment<6>(6 * j) = last_x_.segment<6>(6 * j);
+      } else {
+        for (int q = 0; q < 6; ++q) x0[6 * j + q] = last_x_[6 * (have - 1) + q] + noise(rng);
+      }
+    }
+    o = slsqp_minimize(f, x0.cwiseMax(lo).cwiseMin(hi), lo, hi, cfg_.local);
+  }
+  r.optimizer_message = o.message;
+  r.x = o.x.cwiseMax(lo).cwiseMin(hi);
+  r.control = obj.control(r.x.data());
+  r.max_violations.assign(p.path_constraints.size(), 0.0);
+  obj.evaluate(r.x.data(), nullptr, &r.cost, r.max_violations.data());
+  r.evaluations = evals;
+  r.ik_success = obj.intermediates_reachable(r.x.data());
+  r.ik_ms = obj.ik_seconds * 1e3;
+  std::ostringstream why;
+  for (std::size_t i = 0; i < r.max_violations.size(); ++i) {
+    if (!std::isfinite(r.max_violations[i]))
+      why << "path constraint " << p.path_constraints[i]->name() << " is not finite; ";
+    else if (r.max_violations[i] > cfg_.constraint_tolerance)
+      why << "path constraint " << p.path_constraints[i]->name() << " violated by " << r.max_violations[i] << "; ";
+  }
+  for (Eigen::Index i = 0; i < p.keypoints.rows(); ++i)
+    if (!p.keypoints.row(i).allFinite()) {
+      why << "keypoint " << i << " is not finite; ";
+      break;
+    }
+  r.reason = why.str();
+  if (!r.reason.empty()) r.reason.resize(r.reason.size() - 2);
+  r.feasible = r.reason.empty();
+  r.path = math::spline_path(r.control, p.dense_pos_step, p.dense_rot_step);
+  if (r.feasible) {
+    has_last_ = true;
+    last_x_ = r.x;
+  }
+  last_dense_ = obj.dense_positions(r.x.data());
+  r.wall_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace rekep::solve

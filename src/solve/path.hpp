@@ -1,0 +1,109 @@
+// The path solver (paper A.9, reference path_solver.py; reference-behaviour.md §3): intermediate end-effector
+// poses from the current pose to the sub-goal that keep the path constraints at every dense sample, avoid the
+// scene and are short. Variables: N − 2 pose6 blocks, N = clip(steps(start, goal, 0.20 m, 0.78 rad), 3, 6),
+// normalised to [−1, 1] as the sub-goal's. Dense samples: per segment max(⌈Δp/0.02⌉, ⌈Δθ/0.10⌉, 2) lerp/slerp
+// poses, both ends included. The executed path: position + rotation splines (math/spline.hpp) through the
+// control poses, sampled at the problem's dense steps.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "math/pose.hpp"
+#include "math/sampling.hpp"
+#include "robot/ik.hpp"
+#include "scene/esdf.hpp"
+#include "solve/config.hpp"
+#include "solve/constraint.hpp"
+#include "solve/terms.hpp"
+
+namespace rekep::solve {
+
+struct PathProblem {
+  math::Pose start;                   // current end-effector pose (world)
+  math::Pose goal;                    // the sub-goal (world)
+  Eigen::VectorXd joints;             // current joint positions (rad): the IK seed
+  math::Points3 keypoints;            // K × 3 scene keypoints (world, m)
+  std::vector<bool> movable;          // K flags: moves with the gripper
+  ConstraintList path_constraints;
+  const scene::Esdf* esdf = nullptr;
+  math::Points3 collision_points;     // N × 3 world points at the start pose (FPS to the config's max)
+  Eigen::Vector3d bounds_min{-0.45, -0.75, 0.698};  // m, workspace
+  Eigen::Vector3d bounds_max{0.10, 0.60, 1.2};
+  const robot::InverseKinematics* ik = nullptr;  // null: no reachability term
+  double dense_pos_step = 0.05;       // m, executed path sampling (the agent's interpolate_pos_step_size)
+  double dense_rot_step = 0.34;       // rad
+};
+
+struct PathCost {
+  double collision = 0, length = 0, reachability = 0, path_constraints = 0, consistency = 0, table_clearance = 0;
+  double total = 0;
+  int nonfinite = 0;
+  int samples = 0;  // dense samples of this candidate
+};
+
+struct PathResult {
+  std::vector<math::Pose> control;          // start, the N − 2 solved poses, goal
+  std::vector<math::Pose> path;             // the executed path (splines), from start to goal
+  Eigen::VectorXd x;                        // normalised variables (warm start of the next solve)
+  PathCost cost;
+  std::vector<double> max_violations;       // per path constraint, largest raw value over interior samples
+  bool ik_success = true;                   // every solved control pose reachable (true when no IK)
+  bool feasible = false;                    // every constraint ≤ tolerance at every interior sample
+  std::string reason;
+  bool global = false;
+  int evaluations = 0;
+  double wall_ms = 0;
+  double ik_ms = 0;
+  std::string optimizer_message;
+};
+
+// The path objective for `intermediate` free poses. Not thread-safe.
+class PathObjective {
+ public:
+  PathObjective(const PathProblem& p, const PathSolverConfig& cfg, int intermediate,
+                const std::vector<math::Vec3>* previous_dense = nullptr);
+  int dimension() const { return 6 * n_; }
+  // Value at x (6·intermediate, normalised); gradient when non-null; breakdown when non-null;
+  // max_values (size #path constraints) receives each constraint's largest raw value over interior samples.
+  double evaluate(const double* x, double* grad, PathCost* cost = nullptr, double* max_values = nullptr);
+  std::vector<math::Pose> control(const double* x) const;  // start, intermediates, goal
+  Eigen::VectorXd normalise(const math::Pose& p) const;    // one pose6 block, clipped to [−1, 1]
+  std::vector<math::Vec3> dense_positions(const double* x) const;
+  bool intermediates_reachable(const double* x) const;
+  double ik_seconds = 0;
+
+ private:
+  const PathProblem& p_;
+  const PathSolverConfig& cfg_;
+  int n_;
+  PoseTerms terms_;
+  Eigen::Matrix<double, 6, 1> lo_, hi_, scale_;
+  double fixed_reachability_ = 0;  // start and goal: constant, computed once
+  std::vector<math::Vec3> previous_;
+  std::vector<double> values_;     // per-constraint scratch
+  std::vector<math::Vec3> pos_, gp_, gd_;
+  std::vector<math::Mat3> rot_, E_;
+};
+
+class PathSolver {
+ public:
+  explicit PathSolver(PathSolverConfig cfg = {});
+  // from_scratch: dual annealing from the straight line; else SLSQP from the last successful solution (resized
+  // to the current pose count). Never throws on bad problem data: feasible = false with a reason.
+  PathResult solve(const PathProblem& p, bool from_scratch);
+  void reset();  // forget the warm start and the previous dense path
+  const PathSolverConfig& config() const { return cfg_; }
+  // N of the reference: clip(linear_interpolation_steps(start, goal, opt steps), min, max) control poses.
+  int control_points(const math::Pose& start, const math::Pose& goal) const;
+
+ private:
+  PathSolverConfig cfg_;
+  bool has_last_ = false;
+  Eigen::VectorXd last_x_;
+  std::vector<math::Vec3> last_dense_;
+  unsigned noise_calls_ = 0;
+};
+
+}  // namespace rekep::solve

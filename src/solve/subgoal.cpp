@@ -1,0 +1,244 @@
+#include "solve/subgoal.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "solve/optimize.hpp"
+#include "solve/so3.hpp"
+
+namespace rekep::solve {
+
+using math::Mat3;
+using math::Vec3;
+using Clock = std::chrono::steady_clock;
+
+math::Points3 sample_collision_points(const math::Points3& points, int max_points) {
+  if (points.rows() <= max_points || max_points <= 0) return points;
+  const std::vector<int> idx = math::farthest_point_sampling(points, max_points);
+  math::Points3 out(Eigen::Index(idx.size()), 3);
+  for (std::size_t i = 0; i < idx.size(); ++i) out.row(Eigen::Index(i)) = points.row(idx[i]);
+  return out;
+}
+
+SubgoalObjective::SubgoalObjective(const SubgoalProblem& p, const SubgoalSolverConfig& cfg,
+                                   const math::Pose* previous)
+    : p_(p), cfg_(cfg),
+      terms_(p.ee_pose, p.keypoints, p.movable, sample_collision_points(p.collision_points, cfg.max_collision_points),
+             p.esdf) {
+  lo_ << p.bounds_min, -M_PI, -M_PI, -M_PI;
+  hi_ << p.bounds_max, M_PI, M_PI, M_PI;
+  scale_ = (hi_ - lo_) / 2;
+  R_ee_ = p.ee_pose.rotation();
+  if (previous) {
+    has_previous_ = true;
+    previous_ = *previous;
+    R_prev_ = previous->rotation();
+  }
+}
+
+math::Pose SubgoalObjective::pose(const double* x) const {
+  const Eigen::Map<const Eigen::Matrix<double, 6, 1>> u(x);
+  const Eigen::Matrix<double, 6, 1> v = lo_ + (u.array() + 1.0).matrix().cwiseProduct(scale_);
+  math::Pose out;
+  out.position = v.head<3>();
+  out.orientation = math::Quat(so3::EulerMap(v.tail<3>()).R);
+  return out;
+}
+
+Eigen::Matrix<double, 6, 1> SubgoalObjective::normalise(const math::Pose& p) const {
+  Eigen::Matrix<double, 6, 1> v;
+  v << p.position, math::quat_to_euler_xyz(p.orientation);
+  return ((v - lo_).cwiseQuotient(scale_).array() - 1.0).cwiseMax(-1.0).cwiseMin(1.0).matrix();
+}
+
+double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* cost) {
+  const Eigen::Map<const Eigen::Matrix<double, 6, 1>> u(x);
+  const Eigen::Matrix<double, 6, 1> v = lo_ + (u.array() + 1.0).matrix().cwiseProduct(scale_);
+  const Vec3 t = v.head<3>();
+  const so3::EulerMap em(v.tail<3>());
+  const Mat3& R = em.R;
+  const bool g = grad != nullptr;
+  Vec3 gt = Vec3::Zero(), gb = Vec3::Zero();  // ∂/∂t and ∂/∂δ (body rotation) of the total
+  SubgoalCost c;
+  // A weighted term whose unweighted gradient is collected into (wt, wb) by `f`.
+  auto weighted = [&](double w, auto&& f) {
+    if (w == 0.0) return 0.0;
+    Vec3 wt = Vec3::Zero(), wb = Vec3::Zero();
+    const double val = f(g ? &wt : nullptr, g ? &wb : nullptr);
+    if (g) {
+      gt += w * wt;
+      gb += w * wb;
+    }
+    return w * val;
+  };
+  // ‖t − p0‖ + rot_w · angle(R, R0): the reference's `consistency` with one pose each.
+  auto pose_distance = [&](const Vec3& p0, const Mat3& R0, double rot_w, Vec3* wt, Vec3* wb) {
+    const Vec3 dp = t - p0;
+    const double n = dp.norm();
+    Vec3 da;
+    const double a = so3::angle_and_gradient(R, R0, wb ? &da : nullptr);
+    if (wt) {
+      if (n > 1e-12) *wt += dp / n;
+      *wb += rot_w * da;
+    }
+    return n + rot_w * a;
+  };
+
+  c.collision = weighted(cfg_.collision_weight, [&](Vec3* wt, Vec3* wb) {
+    return terms_.collision(R, t, cfg_.collision_margin, wt, wb);
+  });
+  c.init_pose = weighted(cfg_.init_pose_weight, [&](Vec3* wt, Vec3* wb) {
+    return pose_distance(p_.ee_pose.position, R_ee_, cfg_.init_pose_rot_weight, wt, wb);
+  });
+  if (has_previous_)
+    c.consistency = weighted(cfg_.consistency_weight, [&](Vec3* wt, Vec3* wb) {
+      return pose_distance(previous_.position, R_prev_, cfg_.consistency_rot_weight, wt, wb);
+    });
+  if (p_.grasp_stage)  // approach axis (EE x) down: 1 − x·(0, 0, −1) = 1 + R(2, 0)
+    c.grasp = weighted(cfg_.grasp_weight, [&](Vec3*, Vec3* wb) {
+      if (wb) *wb += Vec3::UnitX().cross(R.row(2).transpose());
+      return 1.0 + R(2, 0);
+    });
+  c.subgoal_constraints = weighted(cfg_.constraint_weight, [&](Vec3* wt, Vec3* wb) {
+    return terms_.constraints(p_.subgoal_constraints, R, t, cfg_.nonfinite_penalty, nullptr, &c.nonfinite, wt, wb);
+  });
+  c.path_constraints = weighted(cfg_.constraint_weight, [&](Vec3* wt, Vec3* wb) {
+    return terms_.constraints(p_.path_constraints, R, t, cfg_.nonfinite_penalty, nullptr, &c.nonfinite, wt, wb);
+  });
+  // Reachability (reference §4): the IK's descent count and the reset-posture distance. Both are piecewise
+  // constant in the pose for a deterministic IK (the count jumps, the posture follows the IK's branch), so they
+  // contribute no gradient: SLSQP descends on the smooth terms, exactly as the reference's finite differences do
+  // between jumps. The paper's residual proxy would need the IK's Jacobian at every call for a term that is
+  // zero wherever the pose is reachable.
+  if (p_.ik && cfg_.reachability == Reachability::descents) {
+    const auto t0 = Clock::now();
+    math::Pose target;
+    target.position = t;
+    target.orientation = math::Quat(R);
+    const robot::IkResult ik = p_.ik->solve(target, p_.joints);
+    ik_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    ++ik_calls;
+    c.ik_success = ik.success;
+    const double descents = ik.success ? double(ik.restarts + 1) : double(cfg_.ik_max_descents);
+    c.reachability = cfg_.reachability_weight * descents;
+    double reset = cfg_.reset_clip;
+    const Eigen::VectorXd& q0 = p_.ik->reset_posture();
+    if (ik.success && ik.q.size() == q0.size() && q0.size() > 1) {
+      const auto n = q0.size() - 1;  // the last joint (wrist roll) is excluded, as the reference
+      reset = std::clamp((ik.q.head(n) - q0.head(n)).norm(), 0.0, cfg_.reset_clip);
+    }
+    c.reset = cfg_.reset_weight * reset;
+  }
+  c.total = c.collision + c.init_pose + c.reachability + c.reset + c.grasp + c.subgoal_constraints +
+            c.path_constraints + c.consistency;
+  if (!std::isfinite(c.total)) c.total = 1e30;  // NaN poses (never from the optimiser's own points)
+  if (g) {
+    Eigen::Matrix<double, 6, 1> gv;
+    gv << gt, em.E.transpose() * gb;
+    gv = gv.cwiseProduct(scale_);
+    for (int i = 0; i < 6; ++i) grad[i] = std::isfinite(gv[i]) ? gv[i] : 0.0;
+  }
+  if (cost) *cost = c;
+  return c.total;
+}
+
+SubgoalSolver::SubgoalSolver(SubgoalSolverConfig cfg) : cfg_(std::move(cfg)) {}
+
+void SubgoalSolver::reset() { has_last_ = false; }
+
+namespace {
+
+// Bad problem data the solver reports instead of solving blind; "" if none.
+std::string check_problem(const SubgoalProblem& p) {
+  std::ostringstream why;
+  if (!p.ee_pose.position.allFinite() || !p.ee_pose.orientation.coeffs().allFinite())
+    why << "current end-effector pose is not finite";
+  else if (!p.bounds_min.allFinite() || !p.bounds_max.allFinite() || !(p.bounds_min.array() < p.bounds_max.array()).all())
+    why << "workspace bounds are not finite or min ≥ max";
+  else if (p.movable.size() != std::size_t(p.keypoints.rows()))
+    why << "movable mask has " << p.movable.size() << " entries for " << p.keypoints.rows() << " keypoints";
+  return why.str();
+}
+
+}  // namespace
+
+SubgoalResult SubgoalSolver::solve(const SubgoalProblem& p, bool from_scratch) {
+  const auto t0 = Clock::now();
+  SubgoalResult r;
+  r.pose = p.ee_pose;
+  r.x.setZero();
+  if (const std::string bad = check_problem(p); !bad.empty()) {
+    r.reason = bad;
+    return r;
+  }
+  SubgoalObjective obj(p, cfg_, has_last_ ? &last_pose_ : nullptr);
+  int evals = 0;
+  const Objective f = [&](const double* x, double* grad) {
+    ++evals;
+    return obj.evaluate(x, grad);
+  };
+  const Eigen::VectorXd lo = -Eigen::VectorXd::Ones(6), hi = Eigen::VectorXd::Ones(6);
+  OptimizeResult o;
+  if (from_scratch || !has_last_) {
+    const Eigen::VectorXd x0 = cfg_.paper_initial_guess ? Eigen::VectorXd(Eigen::VectorXd::Zero(6))
+                                                       : Eigen::VectorXd(obj.normalise(p.ee_pose));
+    o = dual_annealing(f, lo, hi, x0, cfg_.annealing, &cfg_.local);
+    r.global = true;
+  } else {
+    o = slsqp_minimize(f, last_x_, lo, hi, cfg_.local);
+  }
+  r.optimizer_message = o.message;
+  r.x = o.x.cwiseMax(-1.0).cwiseMin(1.0);
+  r.pose = obj.pose(r.x.data());
+  r.cost = SubgoalCost{};
+  obj.evaluate(r.x.data(), nullptr, &r.cost);
+  r.evaluations = evals;
+  r.ik_ms = obj.ik_seconds * 1e3;
+
+  // Raw violations and penetration at the solution (outside the hot loop).
+  PoseTerms terms(p.ee_pose, p.keypoints, p.movable, sample_collision_points(p.collision_points, cfg_.max_collision_points),
+                  p.esdf);
+  const Mat3 R = r.pose.rotation();
+  r.subgoal_violations.assign(p.subgoal_constraints.size(), 0.0);
+  r.path_violations.assign(p.path_constraints.size(), 0.0);
+  terms.constraints(p.subgoal_constraints, R, r.pose.position, 0.0, r.subgoal_violations.data(), nullptr, nullptr,
+                    nullptr);
+  terms.constraints(p.path_constraints, R, r.pose.position, 0.0, r.path_violations.data(), nullptr, nullptr, nullptr);
+  r.max_penetration = -1e30;
+  if (p.esdf)
+    for (Eigen::Index i = 0; i < terms.collision_local().rows(); ++i)
+      r.max_penetration = std::max(
+          r.max_penetration, p.esdf->value(R * terms.collision_local().row(i).transpose() + r.pose.position));
+
+  std::ostringstream why;
+  auto check = [&](const std::vector<double>& vals, const ConstraintList& cs, const char* kind) {
+    for (std::size_t i = 0; i < vals.size(); ++i) {
+      if (!std::isfinite(vals[i]))
+        why << kind << " constraint " << cs[i]->name() << " is not finite; ";
+      else if (vals[i] > cfg_.constraint_tolerance)
+        why << kind << " constraint " << cs[i]->name() << " violated by " << vals[i] << "; ";
+    }
+  };
+  check(r.subgoal_violations, p.subgoal_constraints, "sub-goal");
+  check(r.path_violations, p.path_constraints, "path");
+  for (Eigen::Index i = 0; i < p.keypoints.rows(); ++i)
+    if (!p.keypoints.row(i).allFinite()) {
+      why << "keypoint " << i << " is not finite; ";
+      break;
+    }
+  if (!r.cost.ik_success) why << "IK failed at the sub-goal; ";
+  r.reason = why.str();
+  if (!r.reason.empty()) r.reason.resize(r.reason.size() - 2);
+  r.feasible = r.reason.empty();
+  if (r.feasible) {  // the reference caches only successful solutions
+    has_last_ = true;
+    last_x_ = r.x;
+    last_pose_ = r.pose;
+  }
+  r.wall_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace rekep::solve

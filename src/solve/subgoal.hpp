@@ -1,0 +1,104 @@
+// The sub-goal solver (paper A.8, reference subgoal_solver.py; reference-behaviour.md §2): the end-effector
+// pose that satisfies the stage's sub-goal constraints (and its path constraints), avoids the scene, stays
+// reachable and close to the current pose. Variables: pose6 [x y z rx ry rz] (Euler "xyz" extrinsic),
+// normalised to [−1, 1] over the workspace × [−π, π]³. First solve: dual annealing + SLSQP; later: SLSQP from
+// the last successful solution.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "math/pose.hpp"
+#include "math/sampling.hpp"
+#include "robot/ik.hpp"
+#include "scene/esdf.hpp"
+#include "solve/config.hpp"
+#include "solve/constraint.hpp"
+#include "solve/terms.hpp"
+
+namespace rekep::solve {
+
+struct SubgoalProblem {
+  math::Pose ee_pose;                 // current end-effector pose (world)
+  Eigen::VectorXd joints;             // current joint positions (rad): the IK seed
+  math::Points3 keypoints;            // K × 3 scene keypoints (world, m), without the end-effector row
+  std::vector<bool> movable;          // K flags: the keypoint's object is grasped and moves with the gripper
+  bool grasp_stage = false;           // adds the top-down approach preference
+  ConstraintList subgoal_constraints;
+  ConstraintList path_constraints;    // also imposed at the sub-goal, as the reference
+  const scene::Esdf* esdf = nullptr;  // null: no scene collision term
+  math::Points3 collision_points;     // N × 3 world points of gripper + grasped object (FPS to the config's max)
+  Eigen::Vector3d bounds_min{-0.45, -0.75, 0.698};  // m, workspace (world)
+  Eigen::Vector3d bounds_max{0.10, 0.60, 1.2};
+  const robot::InverseKinematics* ik = nullptr;  // null: no reachability terms
+};
+
+struct SubgoalCost {
+  double collision = 0, init_pose = 0, reachability = 0, reset = 0, grasp = 0;
+  double subgoal_constraints = 0, path_constraints = 0, consistency = 0;
+  double total = 0;
+  bool ik_success = true;  // true when reachability is off
+  int nonfinite = 0;       // constraint evaluations that returned NaN/inf
+};
+
+struct SubgoalResult {
+  math::Pose pose;                          // the sub-goal (world); the caller applies any pre-grasp offset
+  Eigen::Matrix<double, 6, 1> x;            // normalised variables (the warm start of the next solve)
+  SubgoalCost cost;                         // weighted terms at the solution
+  std::vector<double> subgoal_violations;   // raw c_i at the solution, one per sub-goal constraint
+  std::vector<double> path_violations;
+  double max_penetration = 0;               // m, largest ESDF value over the collision points (> 0: inside)
+  bool feasible = false;                    // constraints ≤ tolerance, finite, IK success
+  std::string reason;                       // why not feasible ("" when feasible)
+  bool global = false;                      // dual annealing was run (first solve)
+  int evaluations = 0;                      // objective calls
+  double wall_ms = 0;
+  double ik_ms = 0;                         // of which in IK
+  std::string optimizer_message;
+};
+
+// The objective on normalised variables, for the solver and for benchmarks/tests. Holds the centred points,
+// workspace buffers and the previous solution (consistency term). Not thread-safe.
+class SubgoalObjective {
+ public:
+  SubgoalObjective(const SubgoalProblem& p, const SubgoalSolverConfig& cfg, const math::Pose* previous = nullptr);
+  static constexpr int dimension = 6;
+  // Value at x (6, normalised); gradient (6) when non-null; breakdown when non-null. Never throws, never NaN.
+  double evaluate(const double* x, double* grad, SubgoalCost* cost = nullptr);
+  math::Pose pose(const double* x) const;           // the candidate pose of x
+  Eigen::Matrix<double, 6, 1> normalise(const math::Pose& p) const;  // clipped into [−1, 1]
+  double ik_seconds = 0;                            // accumulated time in IK
+  int ik_calls = 0;
+
+ private:
+  const SubgoalProblem& p_;
+  const SubgoalSolverConfig& cfg_;
+  PoseTerms terms_;
+  Eigen::Matrix<double, 6, 1> lo_, hi_, scale_;
+  math::Mat3 R_ee_;
+  bool has_previous_ = false;
+  math::Pose previous_;
+  math::Mat3 R_prev_;
+};
+
+class SubgoalSolver {
+ public:
+  explicit SubgoalSolver(SubgoalSolverConfig cfg = {});
+  // from_scratch (first iteration of a stage): global solve. Otherwise SLSQP from the last successful solution,
+  // or global if there is none. Never throws on bad problem data: returns feasible = false with a reason.
+  SubgoalResult solve(const SubgoalProblem& p, bool from_scratch);
+  void reset();  // forget the warm start and the consistency anchor (stage change, backtrack)
+  const SubgoalSolverConfig& config() const { return cfg_; }
+
+ private:
+  SubgoalSolverConfig cfg_;
+  bool has_last_ = false;
+  Eigen::Matrix<double, 6, 1> last_x_;
+  math::Pose last_pose_;
+};
+
+// The reference's collision points: farthest-point sampled to `max_points` when there are more.
+math::Points3 sample_collision_points(const math::Points3& points, int max_points);
+
+}  // namespace rekep::solve

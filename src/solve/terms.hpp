@@ -1,0 +1,45 @@
+// Cost terms shared by the sub-goal and path solvers (internal to solve): scene collision of points carried
+// rigidly by the end-effector, and constraint violation with the grasped object's keypoints carried along.
+// Gradients are returned w.r.t. the pose's position (g_t) and a body-frame rotation perturbation (g_body,
+// R ← R Exp(δ)); solve/so3.hpp maps them to Euler angles.
+#pragma once
+
+#include <vector>
+
+#include "math/pose.hpp"
+#include "math/sampling.hpp"
+#include "scene/esdf.hpp"
+#include "solve/constraint.hpp"
+
+namespace rekep::solve {
+
+class PoseTerms {
+ public:
+  // ee: the current end-effector pose (world); points are given in the world and re-expressed in its frame
+  // (the reference's centering by inv(T_ee)). keypoints: K × 3; movable: K flags; collision: N × 3.
+  PoseTerms(const math::Pose& ee, const math::Points3& keypoints, const std::vector<bool>& movable,
+            const math::Points3& collision, const scene::Esdf* esdf);
+
+  // Σ_points max(0, sdf(R q + t) + margin) (sdf positive inside obstacles, m).
+  double collision(const math::Mat3& R, const math::Vec3& t, double margin, math::Vec3* g_t,
+                   math::Vec3* g_body) const;
+
+  // Σ_i max(0, c_i(ee', kp')) with ee' = t and movable keypoints moved rigidly; a non-finite c_i costs
+  // `penalty` and counts in *nonfinite. values (size cs.size(), may be null) receives every raw c_i.
+  double constraints(const ConstraintList& cs, const math::Mat3& R, const math::Vec3& t, double penalty,
+                     double* values, int* nonfinite, math::Vec3* g_t, math::Vec3* g_body);
+
+  int num_keypoints() const { return int(kp_.rows()); }
+  const math::Points3& collision_local() const { return collision_local_; }
+  const scene::Esdf* esdf() const { return esdf_; }
+
+ private:
+  const scene::Esdf* esdf_;
+  math::Points3 collision_local_;     // N × 3, in the current EE frame
+  math::Points3 kp_;                  // K × 3 world keypoints, movable rows rewritten per evaluation
+  std::vector<int> movable_;          // rows of kp_ that follow the pose
+  math::Points3 movable_local_;       // those rows in the current EE frame
+  std::vector<double> d_kp_;          // 3K gradient buffer
+};
+
+}  // namespace rekep::solve

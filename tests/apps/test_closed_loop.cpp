@@ -1,0 +1,92 @@
+// The whole of ReKep on the pen-in-holder task in simulation: cached program, annotated keypoints, Algorithm 1,
+// the task's success criterion (tasks/pen/task.yaml). The behaviour a user relies on from `rekep run`.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "trial.hpp"
+
+namespace fs = std::filesystem;
+using rekep::app::TrialRequest;
+using rekep::app::run_trial;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("rekep_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+std::vector<nlohmann::json> read_log(const fs::path& dir) {
+  std::vector<nlohmann::json> lines;
+  std::ifstream in(dir / "log.jsonl");
+  for (std::string l; std::getline(in, l);) lines.push_back(nlohmann::json::parse(l));
+  return lines;
+}
+
+}  // namespace
+
+TEST(ClosedLoop, PenTaskSucceeds) {
+  TrialRequest r;
+  r.task = REKEP_SOURCE_DIR "/tasks/pen";
+  r.out = fresh_dir("pen").string();
+  r.quiet = true;
+  const auto s = run_trial(r);
+  EXPECT_TRUE(s.completed) << s.failure;
+  EXPECT_TRUE(s.success) << s.failure;
+  EXPECT_EQ(s.stages_visited, (std::vector<int>{1, 2, 3}));
+  EXPECT_EQ(s.backtracks, 0);
+  // The run folder a user reads: summary, one log line per iteration with planning time, overlay, config.
+  std::ifstream sum(fs::path(r.out) / "summary.json");
+  const auto j = nlohmann::json::parse(sum);
+  EXPECT_EQ(j["success"], s.success);
+  EXPECT_TRUE(j.contains("planning_ms_p95"));
+  // One line per iteration (plan, backtrack or advance), plus a stage_end line per stage and the end line.
+  const auto log = read_log(r.out);
+  const auto iterations = std::count_if(log.begin(), log.end(), [](const nlohmann::json& l) { return l.contains("iteration"); });
+  EXPECT_EQ(iterations, s.iterations);
+  EXPECT_EQ(std::count_if(log.begin(), log.end(), [](const nlohmann::json& l) { return l["event"] == "stage_end"; }), 3);
+  EXPECT_EQ(log.back()["event"], "end");
+  EXPECT_TRUE(log.front().contains("planning_ms"));
+  EXPECT_TRUE(fs::exists(fs::path(r.out) / "overlay.png"));
+  EXPECT_TRUE(fs::exists(fs::path(r.out) / "config.yaml"));
+  fs::remove_all(r.out);
+}
+
+TEST(ClosedLoop, RecoversWhenThePenIsPulledFromTheGripper) {
+  TrialRequest r;
+  r.task = REKEP_SOURCE_DIR "/tasks/pen";
+  r.out = fresh_dir("pen_disturb").string();
+  r.quiet = true;
+  r.disturb = true;
+  r.disturb_stage = 2;  // the reference's grasp removal: the held pen is put back on the table
+  const auto s = run_trial(r);
+  EXPECT_GE(s.backtracks, 1);
+  // The loop went back to the grasp stage after entering stage 2, and finished.
+  const auto& v = s.stages_visited;
+  const auto first2 = std::find(v.begin(), v.end(), 2);
+  ASSERT_NE(first2, v.end());
+  EXPECT_NE(std::find(first2, v.end(), 1), v.end());
+  EXPECT_TRUE(s.success) << s.failure;
+  bool logged = false;
+  for (const auto& line : read_log(r.out)) logged = logged || line["event"] == "backtrack";
+  EXPECT_TRUE(logged);
+  fs::remove_all(r.out);
+}
+
+TEST(ClosedLoop, MissingProgramIsAClearError) {
+  TrialRequest r;
+  r.task = REKEP_SOURCE_DIR "/tasks/pen";
+  r.program = "/nonexistent/answer.md";
+  r.out = fresh_dir("noprog").string();
+  try {
+    run_trial(r);
+    FAIL() << "no error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/answer.md"), std::string::npos) << e.what();
+  }
+}

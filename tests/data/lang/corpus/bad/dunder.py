@@ -1,0 +1,9 @@
+# expect: 5: dunder names are not allowed
+num_stages = 1
+
+def stage1_subgoal_constraint1(end_effector, keypoints):
+    cls = keypoints.__class__
+    return np.linalg.norm(end_effector - keypoints[0])
+
+grasp_keypoints = [-1]
+release_keypoints = [-1]

@@ -1,0 +1,9 @@
+# expect: 2: import of 'os' is not allowed
+import os
+num_stages = 1
+
+def stage1_subgoal_constraint1(end_effector, keypoints):
+    return np.linalg.norm(end_effector - keypoints[0])
+
+grasp_keypoints = [-1]
+release_keypoints = [-1]

@@ -1,0 +1,164 @@
+// The Panda IK: solves reachable poses to the tolerances, stays in the joint limits, is deterministic and
+// thread-safe, resolves redundancy toward the reset posture, and fails cleanly on bad or unreachable targets.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <thread>
+
+#include "robot/panda_ik.hpp"
+
+namespace rekep::robot {
+namespace {
+
+Joints random_joints(const PandaModel& arm, std::mt19937& rng) {
+  Joints q;
+  for (int j = 0; j < kArmDof; ++j) q[j] = std::uniform_real_distribution<double>(arm.lower()[j], arm.upper()[j])(rng);
+  return q;
+}
+
+// Checks a result against an independent FK of its joints.
+void expect_consistent(const PandaIk& ik, const math::Pose& target, const IkResult& r) {
+  ASSERT_EQ(r.q.size(), kArmDof);
+  EXPECT_TRUE(((r.q.array() >= ik.arm().lower().array()) && (r.q.array() <= ik.arm().upper().array())).all());
+  const math::Pose p = ik.forward(r.q);
+  EXPECT_NEAR((p.position - target.position).norm(), r.position_error, 1e-9);
+  EXPECT_NEAR(math::rotation_distance(p.rotation(), target.rotation()), r.orientation_error, 1e-6);
+  if (r.success) {
+    EXPECT_LE(r.position_error, ik.config().position_tolerance);
+    EXPECT_LE(r.orientation_error, ik.config().orientation_tolerance);
+  }
+}
+
+TEST(Ik, SolvesReachablePosesFromTheResetPosture) {
+  const PandaIk ik;
+  std::mt19937 rng(3);
+  int solved = 0;
+  const int n = 300;
+  for (int k = 0; k < n; ++k) {
+    const math::Pose target = ik.forward(random_joints(ik.arm(), rng));
+    const IkResult r = ik.solve(target, ik.reset_posture());
+    expect_consistent(ik, target, r);
+    solved += r.success;
+  }
+  EXPECT_GE(solved, 0.98 * n);
+}
+
+TEST(Ik, SolvesFromANearbySeedAtTightTolerances) {
+  IkConfig c;
+  // 20× tighter than the reference's (what arm control needs); the decaying null-space pull allows this.
+  c.position_tolerance = 5e-4;
+  c.orientation_tolerance = 2.5e-3;
+  const PandaIk ik(std::make_shared<const PandaModel>(), c);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  for (int k = 0; k < 100; ++k) {
+    const Joints q = random_joints(ik.arm(), rng);
+    const math::Pose target = ik.forward(q);
+    Eigen::VectorXd seed = q;
+    for (int j = 0; j < kArmDof; ++j) seed[j] += noise(rng);
+    const IkResult r = ik.solve(target, seed);
+    EXPECT_TRUE(r.success) << "pose " << k << ": error " << r.position_error << " m, " << r.orientation_error << " rad";
+    expect_consistent(ik, target, r);
+  }
+}
+
+TEST(Ik, SeedAtTheSolutionNeedsNoIteration) {
+  const PandaIk ik;
+  const math::Pose target = ik.forward(ik.reset_posture());
+  const IkResult r = ik.solve(target, ik.reset_posture());
+  EXPECT_TRUE(r.success);
+  EXPECT_EQ(r.iterations, 0);
+  EXPECT_EQ(r.restarts, 0);
+  EXPECT_LT((r.q - ik.reset_posture()).norm(), 1e-15);
+}
+
+TEST(Ik, WorksInTheWorldFrameOfAMovedBase) {
+  ArmPlacement p;
+  p.base.position = {-0.7, 0.2, 0.685};
+  p.base.orientation = math::Quat(Eigen::AngleAxisd(2.0, math::Vec3::UnitZ()));
+  const PandaIk moved(std::make_shared<const PandaModel>(p));
+  const PandaIk origin;
+  std::mt19937 rng(9);
+  for (int k = 0; k < 20; ++k) {
+    const Joints q = random_joints(origin.arm(), rng);
+    const math::Pose local = origin.forward(q);
+    const math::Pose world = moved.forward(q);
+    EXPECT_NEAR(((p.base * local).position - world.position).norm(), 0, 1e-12);
+    EXPECT_TRUE(moved.solve(world, q + Joints::Constant(0.05)).success);
+  }
+}
+
+TEST(Ik, NullSpacePullKeepsSolutionsNearerTheResetPosture) {
+  IkConfig pull, none;
+  none.nullspace_gain = 0.0;
+  pull.nullspace_gain = 0.2;
+  pull.position_tolerance = none.position_tolerance = 1e-4;
+  pull.orientation_tolerance = none.orientation_tolerance = 1e-3;
+  const auto arm = std::make_shared<const PandaModel>();
+  const PandaIk with(arm, pull), without(arm, none);
+  std::mt19937 rng(13);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  double d_with = 0, d_without = 0;
+  for (int k = 0; k < 50; ++k) {
+    // Targets near the reset pose, seeds displaced from it: the pull should bring the redundant joints back.
+    Joints q = arm->reset_posture();
+    for (int j = 0; j < kArmDof; ++j) q[j] += 0.3 * noise(rng);
+    const math::Pose target = with.forward(arm->reset_posture() + 0.2 * (q - arm->reset_posture()));
+    const IkResult a = with.solve(target, q), b = without.solve(target, q);
+    ASSERT_TRUE(a.success && b.success) << k;
+    d_with += (a.q - arm->reset_posture()).norm();
+    d_without += (b.q - arm->reset_posture()).norm();
+  }
+  EXPECT_LT(d_with, 0.8 * d_without);
+}
+
+TEST(Ik, DeterministicAndThreadSafe) {
+  const PandaIk ik;
+  std::mt19937 rng(17);
+  std::vector<math::Pose> targets;
+  for (int k = 0; k < 64; ++k) targets.push_back(ik.forward(random_joints(ik.arm(), rng)));
+  std::vector<IkResult> serial;
+  for (const auto& t : targets) serial.push_back(ik.solve(t, ik.reset_posture()));
+  std::vector<std::vector<IkResult>> parallel(4);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (const auto& target : targets) parallel[t].push_back(ik.solve(target, ik.reset_posture()));
+    });
+  for (auto& th : threads) th.join();
+  for (int t = 0; t < 4; ++t)
+    for (std::size_t k = 0; k < targets.size(); ++k) {
+      EXPECT_EQ(parallel[t][k].q, serial[k].q);
+      EXPECT_EQ(parallel[t][k].iterations, serial[k].iterations);
+      EXPECT_EQ(parallel[t][k].success, serial[k].success);
+    }
+}
+
+TEST(Ik, BadAndUnreachableTargetsFailWithoutThrowing) {
+  const PandaIk ik;
+  math::Pose nan_target;
+  nan_target.position.x() = std::nan("");
+  IkResult r = ik.solve(nan_target, ik.reset_posture());
+  EXPECT_FALSE(r.success);
+  EXPECT_EQ(r.q, ik.reset_posture());
+
+  math::Pose far;
+  far.position = {2.0, 0.0, 0.5};
+  r = ik.solve(far, ik.reset_posture());
+  EXPECT_FALSE(r.success);
+  EXPECT_EQ(r.restarts, ik.config().num_restarts);
+  EXPECT_GT(r.position_error, 1.0);
+  expect_consistent(ik, far, r);
+
+  // A seed of the wrong size or with NaN starts from the reset posture.
+  const math::Pose target = ik.forward(ik.reset_posture());
+  EXPECT_TRUE(ik.solve(target, Eigen::VectorXd::Zero(3)).success);
+  Eigen::VectorXd nan_seed = ik.reset_posture();
+  nan_seed[2] = std::nan("");
+  r = ik.solve(target, nan_seed);
+  EXPECT_TRUE(r.success);
+  EXPECT_EQ(r.iterations, 0);
+}
+
+}  // namespace
+}  // namespace rekep::robot

@@ -1,0 +1,96 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "scene/esdf.hpp"
+
+using rekep::scene::Esdf;
+using rekep::scene::GridSpec;
+
+namespace {
+
+GridSpec small_grid(Eigen::Vector3d spacing) {
+  GridSpec s;
+  s.origin = {-0.1, 0.2, 0.5};
+  s.shape = {9, 7, 11};
+  s.spacing = spacing;
+  s.voxel_size = spacing.x();
+  return s;
+}
+
+// Brute force signed distance between voxel centres: the definition from_occupancy implements.
+double brute(const GridSpec& s, const std::vector<unsigned char>& occ, int i, int j, int k) {
+  const bool in = occ[s.index(i, j, k)] != 0;
+  double best = 1e300;
+  for (int a = 0; a < s.shape.x(); ++a)
+    for (int b = 0; b < s.shape.y(); ++b)
+      for (int c = 0; c < s.shape.z(); ++c)
+        if ((occ[s.index(a, b, c)] != 0) != in) best = std::min(best, (s.point(a, b, c) - s.point(i, j, k)).norm());
+  return in ? best : -best;
+}
+
+}  // namespace
+
+TEST(Esdf, ExactTransformMatchesBruteForceOnAnisotropicGrid) {
+  for (const Eigen::Vector3d& sp : {Eigen::Vector3d(0.01, 0.01, 0.01), Eigen::Vector3d(0.01, 0.013, 0.007)}) {
+    const GridSpec s = small_grid(sp);
+    std::mt19937 rng(3);
+    std::bernoulli_distribution occ_d(0.08);
+    std::vector<unsigned char> occ(s.size());
+    for (auto& o : occ) o = occ_d(rng);
+    const Esdf e = Esdf::from_occupancy(s, occ);
+    for (int i = 0; i < s.shape.x(); ++i)
+      for (int j = 0; j < s.shape.y(); ++j)
+        for (int k = 0; k < s.shape.z(); ++k)
+          ASSERT_NEAR(e.values()[s.index(i, j, k)], brute(s, occ, i, j, k), 1e-12) << i << " " << j << " " << k;
+  }
+}
+
+TEST(Esdf, TrilinearIsExactOnAffineFieldsAndGradientMatchesFiniteDifferences) {
+  const GridSpec s = small_grid({0.01, 0.013, 0.007});
+  const Eigen::Vector3d g(0.3, -1.2, 0.7);
+  const Esdf lin = Esdf::from_function(s, [&](const Eigen::Vector3d& p) { return g.dot(p) + 0.1; });
+  const Esdf curved =
+      Esdf::from_function(s, [&](const Eigen::Vector3d& p) { return 0.05 - (p - Eigen::Vector3d(0, 0.24, 0.53)).norm(); });
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.02, 0.98);
+  const Eigen::Vector3d extent(8 * 0.01, 6 * 0.013, 10 * 0.007);
+  for (int n = 0; n < 200; ++n) {
+    const Eigen::Vector3d p = s.origin + Eigen::Vector3d(u(rng), u(rng), u(rng)).cwiseProduct(extent);
+    Eigen::Vector3d grad;
+    EXPECT_NEAR(lin.value(p, &grad), g.dot(p) + 0.1, 1e-12);
+    EXPECT_LT((grad - g).norm(), 1e-9);
+    curved.value(p, &grad);
+    for (int a = 0; a < 3; ++a) {
+      const double h = 1e-7;
+      Eigen::Vector3d dp = Eigen::Vector3d::Zero();
+      dp[a] = h;
+      const double fd = (curved.value(p + dp) - curved.value(p - dp)) / (2 * h);
+      EXPECT_NEAR(grad[a], fd, 1e-5);
+    }
+  }
+}
+
+TEST(Esdf, OutsideGridGivesOutsideValueAndZeroGradient) {
+  const GridSpec s = small_grid({0.01, 0.01, 0.01});
+  const Esdf e(s, std::vector<double>(s.size(), 0.5), -7.0);
+  Eigen::Vector3d grad(1, 1, 1);
+  EXPECT_EQ(e.value(s.origin - Eigen::Vector3d(0.001, 0, 0), &grad), -7.0);
+  EXPECT_EQ(grad.norm(), 0.0);
+  EXPECT_EQ(e.value(Eigen::Vector3d(NAN, 0, 0), &grad), -7.0);
+  EXPECT_EQ(e.value(s.point(8, 6, 10)), 0.5);  // the far corner belongs to the grid
+  EXPECT_EQ(e.value(s.point(0, 0, 0)), 0.5);
+}
+
+TEST(Esdf, RejectsSizeMismatch) {
+  const GridSpec s = small_grid({0.01, 0.01, 0.01});
+  EXPECT_THROW(Esdf(s, std::vector<double>(5)), std::invalid_argument);
+  EXPECT_THROW(Esdf::from_occupancy(s, std::vector<unsigned char>(5)), std::invalid_argument);
+}
+
+TEST(Esdf, CoveringMatchesReferenceShape) {
+  // The reference's pen task: bounds [-0.45,-0.75,0.698]..[0.1,0.6,1.2] at 1 cm gives 55 x 135 x 51.
+  const GridSpec s = GridSpec::covering({-0.45, -0.75, 0.698}, {0.1, 0.6, 1.2}, 0.01);
+  EXPECT_EQ(s.shape, Eigen::Vector3i(55, 135, 51));
+}

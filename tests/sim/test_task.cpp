@@ -1,0 +1,100 @@
+// The task loader: the shipped pen task loads with the values the brief asks for; bad files fail with the file,
+// the key and the reason in the message.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "sim/task.hpp"
+
+namespace rekep::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kPen = fs::path(REKEP_SOURCE_DIR) / "tasks" / "pen";
+
+// A copy of the pen task with task.yaml's text passed through `edit`.
+fs::path edited_task(const std::string& name, const std::function<std::string(std::string)>& edit) {
+  const fs::path dir = fs::temp_directory_path() / ("rekep_task_" + name + "_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  fs::copy_file(kPen / "scene.xml", dir / "scene.xml", fs::copy_options::overwrite_existing);
+  std::ifstream in(kPen / "task.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::ofstream(dir / "task.yaml") << edit(text);
+  return dir;
+}
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto i = s.find(from);
+  EXPECT_NE(i, std::string::npos) << from;
+  return i == std::string::npos ? s : s.replace(i, from.size(), to);
+}
+
+std::string load_error(const fs::path& dir) {
+  try {
+    load_task(dir);
+  } catch (const TaskError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Task, PenTaskLoads) {
+  const Task t = load_task(kPen);
+  EXPECT_EQ(t.instruction, "reorient the white pen and drop it upright into the black pen holder");
+  ASSERT_EQ(t.objects.size(), 2u);
+  EXPECT_EQ(t.object_index("pen"), 0);
+  EXPECT_EQ(t.object_index("holder"), 1);
+  ASSERT_EQ(t.keypoints.size(), 7u);
+  EXPECT_EQ(t.keypoints[0].object, 0);
+  EXPECT_EQ(t.keypoints[2].object, 1);
+  // Keypoints 3..6 are the rim at 90°: their mean is the rim centre on the holder axis.
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (int i = 3; i < 7; ++i) mean += t.keypoints[i].local / 4;
+  EXPECT_NEAR(mean.head<2>().norm(), 0.0, 1e-12);
+  EXPECT_NEAR(mean.z(), 0.11, 1e-12);
+  ASSERT_TRUE(t.success);
+  EXPECT_NEAR(t.success->max_tilt, 15 * M_PI / 180, 1e-12);
+  EXPECT_EQ(t.disturbances.size(), 3u);
+  EXPECT_TRUE(t.disturbances[1].release && t.disturbances[1].require_grasped);
+  EXPECT_LT(t.workspace_min.z(), t.workspace_max.z());
+  EXPECT_EQ(t.vlm_camera, "vlm");
+  EXPECT_TRUE(fs::exists(t.scene));
+}
+
+TEST(Task, MissingFileNamesIt) {
+  const std::string e = load_error("/nonexistent/task");
+  EXPECT_NE(e.find("/nonexistent/task/task.yaml"), std::string::npos) << e;
+}
+
+TEST(Task, MalformedYamlNamesLine) {
+  const auto dir = edited_task("malformed", [](std::string s) { return s + "\nworkspace: [1, 2\n"; });
+  const std::string e = load_error(dir);
+  EXPECT_NE(e.find("malformed YAML"), std::string::npos) << e;
+  EXPECT_NE(e.find("task.yaml:"), std::string::npos) << e;
+}
+
+TEST(Task, BadValuesNameTheKey) {
+  struct Case {
+    std::string from, to, expect;
+  };
+  const std::vector<Case> cases = {
+      {"min: [-0.45, -0.45, 0.692]", "min: [-0.45, -0.45]", "workspace.min"},
+      {"min: [-0.45, -0.45, 0.692]", "min: [0.45, -0.45, 0.692]", "min[0] >= max"},
+      {"{object: pen, position: [0, 0, -0.07]}", "{object: cup, position: [0, 0, -0.07]}", "unknown object 'cup'"},
+      {"vlm_camera: vlm", "vlm_camera: nope", "camera 'nope'"},
+      {"max_tilt_deg: 15", "max_tilt_deg: fifteen", "success.max_tilt_deg"},
+      {"scene: scene.xml", "scene: missing.xml", "file not found"},
+      {"name: pen\n", "name: pen\ncolour: red\n", "unknown key 'colour'"},
+      {"start_s: 0.5", "start_s: -1", "start_s must be >= 0"},
+  };
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const auto dir = edited_task("bad" + std::to_string(i), [&](std::string s) { return replace(s, cases[i].from, cases[i].to); });
+    const std::string e = load_error(dir);
+    EXPECT_NE(e.find(cases[i].expect), std::string::npos) << "case " << i << ": " << e;
+    EXPECT_NE(e.find("task.yaml"), std::string::npos) << e;
+  }
+}
+
+}  // namespace
+}  // namespace rekep::sim

@@ -1,0 +1,107 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "solve/optimize.hpp"
+
+using namespace rekep::solve;
+
+namespace {
+
+// Standard global-optimisation test functions with their known minima (value 0 at the origin unless noted).
+double rastrigin(const double* x, double* g, int n) {
+  double f = 10.0 * n;
+  for (int i = 0; i < n; ++i) {
+    f += x[i] * x[i] - 10.0 * std::cos(2 * M_PI * x[i]);
+    if (g) g[i] = 2 * x[i] + 20 * M_PI * std::sin(2 * M_PI * x[i]);
+  }
+  return f;
+}
+
+double ackley(const double* x, double* g, int n) {
+  double s2 = 0, sc = 0;
+  for (int i = 0; i < n; ++i) {
+    s2 += x[i] * x[i];
+    sc += std::cos(2 * M_PI * x[i]);
+  }
+  const double r = std::sqrt(s2 / n);
+  const double e1 = std::exp(-0.2 * r), e2 = std::exp(sc / n);
+  if (g)
+    for (int i = 0; i < n; ++i)
+      g[i] = (r > 1e-300 ? 20 * 0.2 * e1 * x[i] / (n * r) : 0.0) + e2 * 2 * M_PI * std::sin(2 * M_PI * x[i]) / n;
+  return -20 * e1 - e2 + 20 + M_E;
+}
+
+// Styblinski–Tang: minimum −39.16617 n at x_i = −2.903534.
+double styblinski_tang(const double* x, double* g, int n) {
+  double f = 0;
+  for (int i = 0; i < n; ++i) {
+    f += 0.5 * (std::pow(x[i], 4) - 16 * x[i] * x[i] + 5 * x[i]);
+    if (g) g[i] = 0.5 * (4 * std::pow(x[i], 3) - 32 * x[i] + 5);
+  }
+  return f;
+}
+
+Objective wrap(double (*fn)(const double*, double*, int), int n) {
+  return [fn, n](const double* x, double* g) { return fn(x, g, n); };
+}
+
+}  // namespace
+
+TEST(DualAnnealing, FindsGlobalMinimaOfStandardFunctions) {
+  struct Case {
+    const char* name;
+    double (*fn)(const double*, double*, int);
+    double lo, hi, fmin, xstar;
+  };
+  const Case cases[] = {{"rastrigin", rastrigin, -5.12, 5.12, 0.0, 0.0},
+                        {"ackley", ackley, -32.768, 32.768, 0.0, 0.0},
+                        {"styblinski_tang", styblinski_tang, -5.0, 5.0, -39.16617 * 6, -2.903534}};
+  const LocalSearchConfig local;
+  for (const Case& c : cases) {
+    const int n = 6;
+    AnnealingConfig cfg;
+    cfg.max_evaluations = 20000;
+    const Eigen::VectorXd lo = Eigen::VectorXd::Constant(n, c.lo), hi = Eigen::VectorXd::Constant(n, c.hi);
+    const Eigen::VectorXd x0 = Eigen::VectorXd::Constant(n, c.hi * 0.7);
+    const OptimizeResult r = dual_annealing(wrap(c.fn, n), lo, hi, x0, cfg, &local);
+    EXPECT_NEAR(r.value, c.fmin, 1e-4) << c.name;
+    EXPECT_LT((r.x - Eigen::VectorXd::Constant(n, c.xstar)).cwiseAbs().maxCoeff(), 1e-3) << c.name;
+    EXPECT_LE(r.evaluations, cfg.max_evaluations + local.max_evaluations) << c.name;
+  }
+}
+
+TEST(DualAnnealing, DeterministicForASeedAndRespectsTheBudget) {
+  AnnealingConfig cfg;
+  cfg.max_evaluations = 3000;
+  const Eigen::VectorXd lo = Eigen::VectorXd::Constant(4, -5.12), hi = -lo;
+  const LocalSearchConfig local;
+  const OptimizeResult a = dual_annealing(wrap(rastrigin, 4), lo, hi, Eigen::VectorXd(), cfg, &local);
+  const OptimizeResult b = dual_annealing(wrap(rastrigin, 4), lo, hi, Eigen::VectorXd(), cfg, &local);
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.evaluations, b.evaluations);
+  EXPECT_GE(a.evaluations, cfg.max_evaluations);
+  // Without local search the budget stops annealing exactly at the call that reaches it.
+  const OptimizeResult c = dual_annealing(wrap(rastrigin, 4), lo, hi, Eigen::VectorXd(), cfg, nullptr);
+  EXPECT_EQ(c.evaluations, cfg.max_evaluations);
+  EXPECT_TRUE((c.x.array() >= lo.array()).all() && (c.x.array() <= hi.array()).all());
+  cfg.seed = 1;
+  const OptimizeResult d = dual_annealing(wrap(rastrigin, 4), lo, hi, Eigen::VectorXd(), cfg, nullptr);
+  EXPECT_NE(c.x, d.x);
+}
+
+TEST(Slsqp, ConvergesOnABoundedQuadraticAndStopsAtTheBound) {
+  const Objective f = [](const double* x, double* g) {
+    if (g) {
+      g[0] = 2 * (x[0] - 0.3);
+      g[1] = 2 * (x[1] - 2.0);
+    }
+    return (x[0] - 0.3) * (x[0] - 0.3) + (x[1] - 2.0) * (x[1] - 2.0);
+  };
+  const Eigen::VectorXd lo = -Eigen::VectorXd::Ones(2), hi = Eigen::VectorXd::Ones(2);
+  const OptimizeResult r = slsqp_minimize(f, Eigen::Vector2d(-0.9, -0.9), lo, hi, LocalSearchConfig{});
+  EXPECT_NEAR(r.x[0], 0.3, 1e-5);
+  EXPECT_NEAR(r.x[1], 1.0, 1e-9);
+  EXPECT_NEAR(r.value, 1.0, 1e-8);
+  EXPECT_LT(r.evaluations, 50);
+}

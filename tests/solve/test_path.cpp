@@ -1,0 +1,147 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "helpers.hpp"
+#include "solve/path.hpp"
+
+using namespace rekep;
+using namespace rekep::solve;
+
+namespace {
+
+scene::Esdf ball_scene() {  // table at z = 0.685 and a ball between start and goal
+  const auto spec = scene::GridSpec::covering({-0.45, -0.75, 0.6}, {0.10, 0.60, 1.2}, 0.01);
+  return scene::Esdf::from_function(spec, [](const Eigen::Vector3d& p) {
+    return std::max(0.685 - p.z(), 0.08 - (p - Eigen::Vector3d(-0.25, 0.0, 0.9)).norm());
+  });
+}
+
+PathProblem carry_problem(const scene::Esdf& esdf) {
+  PathProblem p;
+  p.start.position = {-0.3, -0.3, 0.95};
+  p.start.orientation = math::euler_xyz_to_quat({M_PI, 0.1, 0.2});
+  p.goal.position = {-0.25, 0.3, 0.9};
+  p.goal.orientation = math::euler_xyz_to_quat({M_PI - 0.3, -0.2, 1.1});
+  p.joints = Eigen::VectorXd::Zero(4);
+  p.keypoints.resize(3, 3);
+  p.keypoints << -0.3, -0.3, 0.85, -0.3, -0.3, 0.80, -0.25, 0.3, 0.7;  // 0, 1: a held pen below the gripper
+  p.movable = {true, true, false};
+  // "The pen stays upright within 0.2" along the path: a constraint on moved keypoints.
+  p.path_constraints = {solve::testing::make("upright", [](const Eigen::Vector3d&, const Eigen::MatrixXd& kp) {
+    const Eigen::Vector3d axis = (kp.row(1) - kp.row(0)).transpose();
+    return axis.normalized().cross(Eigen::Vector3d::UnitZ()).norm() - 0.6;
+  })};
+  p.esdf = &esdf;
+  p.collision_points.resize(8, 3);
+  for (int i = 0; i < 8; ++i)
+    p.collision_points.row(i) =
+        p.start.position.transpose() + 0.03 * Eigen::RowVector3d(std::cos(i), std::sin(i), (i % 3) - 1.0);
+  return p;
+}
+
+}  // namespace
+
+TEST(PathObjective, GradientMatchesCentralDifferencesForEveryTerm) {
+  const scene::Esdf esdf = ball_scene();
+  PathProblem p = carry_problem(esdf);
+  PathSolverConfig cfg;
+  cfg.collision_margin = 0.3;
+  cfg.table_clearance_weight = 2.0;
+  cfg.table_clearance = 0.3;
+  cfg.table_z = 0.685;
+  cfg.consistency_weight = 3.0;
+  const std::vector<math::Vec3> previous{{-0.3, -0.2, 1.0}, {-0.35, 0.0, 1.05}, {-0.3, 0.2, 0.95}};
+  PathObjective obj(p, cfg, 3, &previous);
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-0.8, 0.8);
+  int checked = 0;
+  for (int trial = 0; trial < 15; ++trial) {
+    Eigen::VectorXd x(18);
+    for (int i = 0; i < 18; ++i) x[i] = u(rng) * ((i % 6) == 4 ? 0.7 : 1.0);
+    Eigen::VectorXd g(18);
+    PathCost c;
+    obj.evaluate(x.data(), g.data(), &c);
+    EXPECT_GT(c.length, 0);
+    auto fd = [&](int i, double h) {
+      Eigen::VectorXd a = x, b = x;
+      a[i] += h;
+      b[i] -= h;
+      return (obj.evaluate(a.data(), nullptr) - obj.evaluate(b.data(), nullptr)) / (2 * h);
+    };
+    for (int i = 0; i < 18; ++i) {
+      const double f1 = fd(i, 1e-6), f2 = fd(i, 2e-6);
+      if (std::fabs(f1 - f2) > 1e-5 * (1 + std::fabs(f1))) continue;  // a kink: sample count, max(0, ·), voxel face
+      EXPECT_NEAR(g[i], f1, 3e-4 * (1 + std::fabs(f1))) << "trial " << trial << " var " << i;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 150);
+}
+
+TEST(PathObjective, DenseSamplesAndLengthFollowTheReference) {
+  const scene::Esdf esdf = ball_scene();
+  PathProblem p = carry_problem(esdf);
+  p.esdf = nullptr;
+  p.path_constraints.clear();
+  PathSolverConfig cfg;
+  PathObjective obj(p, cfg, 1);
+  // One intermediate pose at the midpoint: the length is that of the straight line.
+  const math::Pose mid = math::interpolate(p.start, p.goal, 0.5);
+  const Eigen::VectorXd x = obj.normalise(mid);
+  PathCost c;
+  obj.evaluate(x.data(), nullptr, &c);
+  const double dist = (p.goal.position - p.start.position).norm();
+  const double ang = math::rotation_distance(p.start.orientation, p.goal.orientation);
+  EXPECT_NEAR(c.length, 4.0 * (dist + ang), 1e-6);
+  const int per_segment = std::max({int(std::ceil(dist / 2 / 0.02)), int(std::ceil(ang / 2 / 0.10)), 2});
+  EXPECT_EQ(c.samples, 2 * per_segment);
+}
+
+TEST(PathSolver, AvoidsTheObstacleKeepsConstraintsAndWarmStarts) {
+  const scene::Esdf esdf = ball_scene();
+  PathProblem p = carry_problem(esdf);
+  PathSolver solver;
+  const int n = std::clamp(math::linear_interpolation_steps(p.start, p.goal, 0.20, 0.78), 3, 6);
+  EXPECT_EQ(solver.control_points(p.start, p.goal), n);
+  const PathResult first = solver.solve(p, true);
+  EXPECT_TRUE(first.feasible) << first.reason;
+  EXPECT_TRUE(first.global);
+  ASSERT_EQ(first.control.size(), std::size_t(n));
+  EXPECT_EQ(first.evaluations, 5000);
+  // The executed path starts and ends at start and goal.
+  EXPECT_LT((first.path.front().position - p.start.position).norm(), 1e-9);
+  EXPECT_LT((first.path.back().position - p.goal.position).norm(), 1e-9);
+  EXPECT_LT(first.path.back().orientation.angularDistance(p.goal.orientation), 1e-9);
+  // The ball (radius 8 cm at (-0.25, 0, 0.9)) is cleared by the gripper's origin.
+  for (const math::Pose& q : first.path) EXPECT_GT((q.position - Eigen::Vector3d(-0.25, 0.0, 0.9)).norm(), 0.08);
+  const PathResult warm = solver.solve(p, false);
+  EXPECT_FALSE(warm.global);
+  EXPECT_TRUE(warm.feasible) << warm.reason;
+  EXPECT_LE(warm.cost.total, first.cost.total + 1e-9);
+  EXPECT_LT(warm.evaluations, 200);
+}
+
+TEST(PathSolver, BadInputReportsAReason) {
+  const scene::Esdf esdf = ball_scene();
+  PathSolverConfig cfg;
+  cfg.annealing.max_evaluations = 500;
+  {
+    PathProblem p = carry_problem(esdf);
+    p.goal.position.y() = NAN;
+    const PathResult r = PathSolver(cfg).solve(p, true);
+    EXPECT_FALSE(r.feasible);
+    EXPECT_NE(r.reason.find("goal"), std::string::npos);
+  }
+  {
+    PathProblem p = carry_problem(esdf);
+    p.path_constraints.push_back(solve::testing::make(
+        "domain", [](const Eigen::Vector3d&, const Eigen::MatrixXd&) { return std::acos(1.0000001); }));
+    const PathResult r = PathSolver(cfg).solve(p, true);
+    EXPECT_FALSE(r.feasible);
+    EXPECT_NE(r.reason.find("domain"), std::string::npos) << r.reason;
+    EXPECT_TRUE(std::isfinite(r.cost.total));
+    for (const math::Pose& q : r.path) EXPECT_TRUE(q.position.allFinite());
+  }
+}

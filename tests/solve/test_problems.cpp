@@ -1,0 +1,80 @@
+// Issue 9 on the project's copy of the pen problems (tests/data/solve/pen-problems, from
+// ../shared/bench/pen-problems): the reference's inputs solve to feasible sub-goals and paths.
+#include <gtest/gtest.h>
+
+#include "lang/program.hpp"
+#include "robot/panda_ik.hpp"
+#include "solve/problem_files.hpp"
+
+using namespace rekep;
+using namespace rekep::solve;
+
+namespace {
+const std::string kDir = std::string(REKEP_TEST_DATA) + "/solve/pen-problems";
+
+void expect_solves(const ProblemSet& set, const ProblemCase& c, const lang::Program& program,
+                   const robot::InverseKinematics* ik) {
+  SubgoalSolver subgoal;
+  const SubgoalProblem sp = subgoal_problem(set, c, program, ik);
+  const SubgoalResult r = subgoal.solve(sp, true);
+  EXPECT_TRUE(r.feasible) << c.name << (ik ? " with" : " without") << " reachability: " << r.reason;
+  for (double v : r.subgoal_violations) EXPECT_LE(v, 1e-4) << c.name;
+  for (double v : r.path_violations) EXPECT_LE(v, 1e-4) << c.name;
+  // Collision is a soft term in the reference's objective (0.8 × Σ max(0, sdf + 0.10) against 200 × violation):
+  // at its optimum of stage 3 the held pen's lower tip (extended 1 cm) sits 1.4 cm into the holder's top, which
+  // the SDF models as solid. Bound the depth at two voxels rather than claim "no contact".
+  EXPECT_LE(r.max_penetration, 0.02) << c.name << ": a collision point is deep inside the scene";
+  EXPECT_GE(r.evaluations, 5000);
+  const SubgoalResult warm = subgoal.solve(sp, false);
+  EXPECT_TRUE(warm.feasible) << warm.reason;
+  EXPECT_LE(warm.cost.total, r.cost.total + 1e-6);
+  PathSolver path;
+  const PathProblem pp = path_problem(set, c, program, ik, r.pose);
+  const PathResult pr = path.solve(pp, true);
+  EXPECT_TRUE(pr.feasible) << c.name << " path: " << pr.reason;
+  EXPECT_LT((pr.path.back().position - r.pose.position).norm(), 1e-9);
+  const PathResult pw = path.solve(pp, false);
+  EXPECT_TRUE(pw.feasible) << pw.reason;
+  EXPECT_LE(pw.cost.total, pr.cost.total + 1e-6);
+}
+}  // namespace
+
+TEST(ProblemFiles, LoadsThePenProblemsWithTheReferenceGrid) {
+  const ProblemSet set = load_problems(kDir);
+  ASSERT_EQ(set.cases.size(), 3u);
+  const ProblemCase& c = set.cases[2];
+  EXPECT_EQ(c.name, "stage3");
+  EXPECT_EQ(c.keypoints.rows(), 7);
+  EXPECT_EQ(c.collision_points.rows(), 60);
+  EXPECT_TRUE(c.movable[0] && c.movable[1] && !c.movable[2]);
+  EXPECT_TRUE(c.held[0] && c.held[1] && !c.held[2]);
+  EXPECT_EQ(c.esdf.spec().shape, Eigen::Vector3i(55, 135, 51));
+  // linspace(min, max, n): the last sample sits on bounds_max.
+  EXPECT_NEAR(c.esdf.spec().point(54, 134, 50).x(), 0.10, 1e-12);
+  EXPECT_NEAR(c.esdf.spec().point(54, 134, 50).z(), 1.2, 1e-12);
+  EXPECT_EQ(c.esdf.value(Eigen::Vector3d(0.2, 0, 1)), 0.0);  // outside: the reference's fill value
+  EXPECT_NEAR(set.robot_base.position.x(), -0.7, 1e-12);
+}
+
+TEST(ProblemFiles, BadFilesGiveClearErrors) {
+  EXPECT_THROW(
+      {
+        try {
+          load_problems("/nonexistent");
+        } catch (const std::runtime_error& e) {
+          EXPECT_NE(std::string(e.what()).find("problems.json"), std::string::npos);
+          throw;
+        }
+      },
+      std::runtime_error);
+}
+
+TEST(ProblemFiles, Stage3SolvesFeasiblyWithAndWithoutReachability) {
+  const ProblemSet set = load_problems(kDir);
+  const lang::Program program = lang::load_program(kDir + "/program.md", 7);
+  robot::ArmPlacement placement;
+  placement.base = set.robot_base;
+  const robot::PandaIk ik(std::make_shared<const robot::PandaModel>(placement));
+  expect_solves(set, set.cases[2], program, nullptr);
+  expect_solves(set, set.cases[2], program, &ik);
+}

@@ -1,0 +1,201 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "helpers.hpp"
+#include "solve/subgoal.hpp"
+
+using namespace rekep;
+using namespace rekep::solve;
+using solve::testing::ToyArm;
+
+namespace {
+
+// A table top at z = 0.685 and a sphere obstacle, exact signed distance (inside positive), on a 1 cm grid.
+scene::Esdf table_scene() {
+  const auto spec = scene::GridSpec::covering({-0.45, -0.75, 0.6}, {0.10, 0.60, 1.2}, 0.01);
+  return scene::Esdf::from_function(spec, [](const Eigen::Vector3d& p) {
+    const double table = 0.685 - p.z();
+    const double ball = 0.06 - (p - Eigen::Vector3d(-0.1, 0.3, 0.8)).norm();
+    return std::max(table, ball);
+  });
+}
+
+math::Points3 gripper_points() {  // a small cloud around the EE origin, in world at the start pose
+  math::Points3 pts(24, 3);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.04, 0.04);
+  for (int i = 0; i < 24; ++i) pts.row(i) = Eigen::RowVector3d(-0.35 + u(rng), -0.2 + u(rng), 1.0 + u(rng));
+  return pts;
+}
+
+SubgoalProblem pen_grasp_problem(const scene::Esdf& esdf) {
+  SubgoalProblem p;
+  p.ee_pose.position = {-0.35, -0.2, 1.0};
+  p.ee_pose.orientation = math::euler_xyz_to_quat({0.3, 0.2, -0.4});
+  p.joints = Eigen::VectorXd::Zero(4);
+  p.keypoints.resize(7, 3);
+  // The pen task's stage-1 keypoints (pen 0–1 lying on the table, holder rim 2–6).
+  p.keypoints << -0.258, -0.236, 0.691, -0.267, -0.094, 0.712, -0.272, 0.084, 0.715, -0.266, 0.082, 0.810, -0.361,
+      0.186, 0.718, -0.262, 0.196, 0.687, -0.318, 0.218, 0.791;
+  p.movable.assign(7, false);
+  p.grasp_stage = true;
+  p.subgoal_constraints = {solve::testing::ee_at_keypoint(1)};
+  p.esdf = &esdf;
+  p.collision_points = gripper_points();
+  return p;
+}
+
+double fd(SubgoalObjective& obj, Eigen::Matrix<double, 6, 1> x, int i, double h) {
+  Eigen::Matrix<double, 6, 1> a = x, b = x;
+  a[i] += h;
+  b[i] -= h;
+  return (obj.evaluate(a.data(), nullptr) - obj.evaluate(b.data(), nullptr)) / (2 * h);
+}
+
+}  // namespace
+
+TEST(SubgoalObjective, GradientMatchesCentralDifferencesForEveryTerm) {
+  const scene::Esdf esdf = table_scene();
+  SubgoalProblem p = pen_grasp_problem(esdf);
+  // Stage-3-like: the pen (keypoints 0, 1) is held, so it moves with the gripper; sub-goal + path constraints.
+  p.movable[0] = p.movable[1] = true;
+  p.subgoal_constraints = {solve::testing::pen_above_holder(), solve::testing::pen_upright(),
+                           solve::testing::ee_at_keypoint(4)};
+  p.path_constraints = {solve::testing::make("low", [](const Eigen::Vector3d& ee, const Eigen::MatrixXd&) {
+    return 0.8 - ee.z();
+  })};
+  SubgoalSolverConfig cfg;
+  cfg.consistency_weight = 0.7;
+  cfg.collision_margin = 0.3;  // many points active
+  math::Pose previous;
+  previous.position = {-0.2, 0.1, 0.9};
+  previous.orientation = math::euler_xyz_to_quat({-0.5, 0.1, 1.0});
+  SubgoalObjective obj(p, cfg, &previous);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(-0.9, 0.9);
+  int checked = 0, with_collision = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    Eigen::Matrix<double, 6, 1> x;
+    for (int i = 0; i < 6; ++i) x[i] = u(rng);
+    x[4] *= 0.8;  // keep away from the Euler gimbal lock, where the body Jacobian is singular
+    Eigen::Matrix<double, 6, 1> g;
+    SubgoalCost c;
+    obj.evaluate(x.data(), g.data(), &c);
+    with_collision += c.collision > 0.0;
+    ASSERT_GT(c.consistency, 0.0);
+    for (int i = 0; i < 6; ++i) {
+      const double f1 = fd(obj, x, i, 1e-6), f2 = fd(obj, x, i, 2e-6);
+      if (std::fabs(f1 - f2) > 1e-5 * (1 + std::fabs(f1))) continue;  // a kink (max(0, ·), voxel face) nearby
+      EXPECT_NEAR(g[i], f1, 2e-4 * (1 + std::fabs(f1))) << "trial " << trial << " var " << i;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 200);
+  EXPECT_GT(with_collision, 10);
+}
+
+TEST(SubgoalObjective, TermsMatchTheReferenceFormulas) {
+  const scene::Esdf esdf = table_scene();
+  SubgoalProblem p = pen_grasp_problem(esdf);
+  ToyArm arm({-0.7, 0.0, 0.685}, 0.85);
+  p.ik = &arm;
+  SubgoalSolverConfig cfg;
+  SubgoalObjective obj(p, cfg);
+  // At the current pose: init-pose term 0, collision = Σ max(0, sdf + 0.10) over the (unmoved) points.
+  const Eigen::Matrix<double, 6, 1> x = obj.normalise(p.ee_pose);
+  SubgoalCost c;
+  obj.evaluate(x.data(), nullptr, &c);
+  EXPECT_NEAR(c.init_pose, 0.0, 1e-9);
+  double coll = 0;
+  for (int i = 0; i < p.collision_points.rows(); ++i)
+    coll += std::max(0.0, esdf.value(p.collision_points.row(i).transpose()) + 0.10);
+  EXPECT_NEAR(c.collision, 0.8 * coll, 1e-9);
+  const math::Mat3 R = p.ee_pose.rotation();
+  EXPECT_NEAR(c.grasp, 10 * (1 - R.col(0).dot(Eigen::Vector3d(0, 0, -1))), 1e-9);
+  EXPECT_NEAR(c.subgoal_constraints, 200 * (p.ee_pose.position - p.keypoints.row(1).transpose()).norm(), 1e-9);
+  // Toy arm: 0.73 m from its base → one restart, two descents; reset = ‖q[:-1]‖ clipped at 3.
+  const double d = (p.ee_pose.position - Eigen::Vector3d(-0.7, 0.0, 0.685)).norm();
+  EXPECT_NEAR(c.reachability, d <= 0.425 ? 1.0 : 2.0, 0);
+  EXPECT_NEAR(c.reset, 0.2 * std::min(3.0, (p.ee_pose.position - Eigen::Vector3d(-0.7, 0.0, 0.685)).norm()), 1e-9);
+  EXPECT_TRUE(c.ik_success);
+}
+
+TEST(SubgoalSolver, SolvesAGraspSubgoalThenWarmStarts) {
+  const scene::Esdf esdf = table_scene();
+  SubgoalProblem p = pen_grasp_problem(esdf);
+  ToyArm arm({-0.7, 0.0, 0.685}, 0.85);
+  p.ik = &arm;
+  SubgoalSolver solver;
+  const SubgoalResult first = solver.solve(p, true);
+  EXPECT_TRUE(first.feasible) << first.reason << " | " << first.optimizer_message << " coll " << first.cost.collision
+                              << " grasp " << first.cost.grasp << " init " << first.cost.init_pose << " c "
+                              << first.cost.subgoal_constraints << " total " << first.cost.total;
+  EXPECT_TRUE(first.global);
+  EXPECT_LT((first.pose.position - p.keypoints.row(1).transpose()).norm(), 1e-4);
+  EXPECT_LT(first.pose.rotation().col(0).z(), -0.8);  // top-down approach preferred
+  EXPECT_GE(first.evaluations, 5000);
+  // Warm: the keypoint moved 1 cm; SLSQP from the last solution follows it.
+  p.keypoints(1, 0) += 0.01;
+  const SubgoalResult warm = solver.solve(p, false);
+  EXPECT_FALSE(warm.global);
+  EXPECT_TRUE(warm.feasible) << warm.reason;
+  EXPECT_LT(warm.evaluations, 200);
+  EXPECT_LT((warm.pose.position - p.keypoints.row(1).transpose()).norm(), 1e-4);
+  EXPECT_LE(warm.cost.total, first.cost.total + 0.05);
+}
+
+TEST(SubgoalSolver, BadInputGivesBestPoseWithReasonNeverNaN) {
+  const scene::Esdf esdf = table_scene();
+  SubgoalSolverConfig cfg;
+  cfg.annealing.max_evaluations = 1500;
+  {  // infeasible: the sub-goal is outside the workspace
+    SubgoalProblem p = pen_grasp_problem(esdf);
+    p.keypoints.row(1) << 2.0, 0.0, 0.9;
+    SubgoalSolver s(cfg);
+    const SubgoalResult r = s.solve(p, true);
+    EXPECT_FALSE(r.feasible);
+    EXPECT_NE(r.reason.find("ee_at_kp1"), std::string::npos) << r.reason;
+    EXPECT_TRUE(r.pose.position.allFinite());
+    EXPECT_LE(r.evaluations, 1500 + cfg.local.max_evaluations);
+  }
+  {  // NaN keypoints
+    SubgoalProblem p = pen_grasp_problem(esdf);
+    p.keypoints(1, 2) = NAN;
+    SubgoalSolver s(cfg);
+    const SubgoalResult r = s.solve(p, true);
+    EXPECT_FALSE(r.feasible);
+    EXPECT_NE(r.reason.find("not finite"), std::string::npos) << r.reason;
+    EXPECT_TRUE(r.pose.position.allFinite() && std::isfinite(r.cost.total));
+  }
+  {  // a domain error inside a constraint (arccos of 1.0000001 → NaN)
+    SubgoalProblem p = pen_grasp_problem(esdf);
+    p.subgoal_constraints.push_back(solve::testing::make(
+        "arccos", [](const Eigen::Vector3d&, const Eigen::MatrixXd&) { return std::acos(1.0000001); }));
+    SubgoalSolver s(cfg);
+    const SubgoalResult r = s.solve(p, true);
+    EXPECT_FALSE(r.feasible);
+    EXPECT_NE(r.reason.find("arccos"), std::string::npos) << r.reason;
+    EXPECT_TRUE(std::isfinite(r.cost.total));
+    EXPECT_EQ(r.cost.subgoal_constraints, 200 * (cfg.nonfinite_penalty +
+                                                 (r.pose.position - p.keypoints.row(1).transpose()).norm()));
+  }
+  {  // no constraints at all: stays near the current pose, feasible
+    SubgoalProblem p = pen_grasp_problem(esdf);
+    p.subgoal_constraints.clear();
+    p.grasp_stage = false;
+    SubgoalSolver s(cfg);
+    const SubgoalResult r = s.solve(p, true);
+    EXPECT_TRUE(r.feasible) << r.reason;
+    EXPECT_LT((r.pose.position - p.ee_pose.position).norm(), 1e-3);
+  }
+  {  // a non-finite current pose
+    SubgoalProblem p = pen_grasp_problem(esdf);
+    p.ee_pose.position.x() = NAN;
+    SubgoalSolver s(cfg);
+    const SubgoalResult r = s.solve(p, true);
+    EXPECT_FALSE(r.feasible);
+    EXPECT_NE(r.reason.find("end-effector"), std::string::npos);
+  }
+}
