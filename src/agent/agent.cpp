@@ -44,6 +44,7 @@ struct Agent::Impl {
 
   int stage = 1;  // 1-based
   bool first_iter = true;
+  int rechecks = 0;  // re-plans this stage took from the sub-goal re-check
   std::deque<Action> queue;
   std::vector<math::Pose> last_subgoal;  // per arm, for stage_advance = near_subgoal
   Summary summary;
@@ -87,6 +88,7 @@ struct Agent::Impl {
     }
     queue.clear();
     first_iter = true;
+    rechecks = 0;
     if (owner->on_stage) owner->on_stage(s);
     progress("stage " + std::to_string(s) + "/" + std::to_string(program.num_stages));
   }
@@ -217,9 +219,36 @@ struct Agent::Impl {
     return ms_since(t0);
   }
 
+  // Largest sub-goal constraint of the stage on `obs`, each arm's end-effector taken where its sub-goal puts it
+  // (grasp stages: half the grasp depth ahead of the pre-grasp standoff).
+  double worst_subgoal_violation(const Observation& obs) {
+    double worst = -INFINITY;
+    for (int a = 0; a < program.num_arms; ++a) {
+      math::Vec3 ee = obs.arms[a].ee_pose.position;
+      if (grasp_stage(a)) ee += 0.5 * main.grasp_depth * (obs.arms[a].ee_pose.orientation * math::Vec3::UnitX());
+      for (const lang::Constraint& c : arm_stage(a).subgoal) {
+        const double v = c.tape.value(ee.data(), obs.keypoints.data(), held, ws);
+        worst = std::isnan(v) ? INFINITY : std::max(worst, v);
+      }
+    }
+    return worst;
+  }
+
   // The end of a stage (reference §1.3 step 5): grasp motion, release, then the next stage or the end.
-  void finish_stage(bool& done, RunLog& log) {
-    const Observation obs = env.observe();
+  // Returns false (and ends nothing) when the sub-goal re-check finds the world moved: the loop re-plans.
+  bool finish_stage(bool& done, RunLog& log) {
+    Observation obs = env.observe();
+    update_grasp_state(obs);
+    if (main.subgoal_recheck_tolerance > 0 && rechecks < main.subgoal_recheck_max) {
+      const double worst = worst_subgoal_violation(obs);
+      if (worst > main.subgoal_recheck_tolerance) {
+        ++rechecks;
+        log.append({{"event", "recheck"}, {"stage", stage}, {"time", obs.time}, {"violation", worst}});
+        progress("stage " + std::to_string(stage) + ": sub-goal constraint at " + std::to_string(worst) +
+                 " after the path; re-planning");
+        return false;
+      }
+    }
     nlohmann::json ees = nlohmann::json::array();
     for (const ArmState& a : obs.arms) ees.push_back(pose_json(a.ee_pose));
     log.append({{"event", "stage_end"}, {"stage", stage}, {"time", obs.time}, {"ee", ees},
@@ -242,9 +271,10 @@ struct Agent::Impl {
     if (stage == program.num_stages) {
       env.sleep(main.final_sleep);
       done = true;
-      return;
+      return true;
     }
     enter_stage(stage + 1);
+    return true;
   }
 
   Summary run(RunLog& log) {

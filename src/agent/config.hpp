@@ -23,6 +23,12 @@ struct AgentConfig {
   int seed = 0;
   StageAdvance stage_advance = StageAdvance::path_exhausted;
   double subgoal_epsilon = 0.02;            // m, for stage_advance = near_subgoal (paper's ε; not given there)
+  // Before a stage ends, its sub-goal constraints are evaluated again on a fresh observation (at the sub-goal
+  // end-effector position: in grasp stages, the pre-grasp standoff ahead); if one exceeds this the world moved
+  // during the last actions (a disturbance) and the loop re-plans instead, at most subgoal_recheck_max times a
+  // stage. Not in the reference, which ends a stage once its path is executed; <= 0 turns it off.
+  double subgoal_recheck_tolerance = 0.03;
+  int subgoal_recheck_max = 3;
   // Budgets that end a run which cannot finish (not in the reference, which loops until done).
   int max_iterations = 300;                 // loop iterations in one run
   double max_time = 300.0;                  // s of environment time in one run
@@ -43,6 +49,9 @@ struct AgentConfig {
       config::Choices<StageAdvance>{{StageAdvance::path_exhausted, "path_exhausted"},
                                     {StageAdvance::near_subgoal, "near_subgoal"}});
     v("subgoal_epsilon", subgoal_epsilon, "m, distance to the sub-goal that ends a stage (near_subgoal)");
+    v("subgoal_recheck_tolerance", subgoal_recheck_tolerance,
+      "sub-goal constraint value that makes a finished stage re-plan (<= 0: off, as the reference)");
+    v("subgoal_recheck_max", subgoal_recheck_max, "re-plans a stage may take from that check");
     v("max_iterations", max_iterations, "loop iterations after which a run gives up");
     v("max_time", max_time, "s of environment time after which a run gives up");
     v("final_sleep", final_sleep, "s waited after the last stage before the run ends");
