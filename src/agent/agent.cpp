@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "math/statistics.hpp"
 #include "solve/lang_constraint.hpp"
 #include "solve/path.hpp"
 #include "solve/subgoal.hpp"
@@ -349,13 +350,8 @@ struct Agent::Impl {
     summary.iterations = iter;
     summary.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
     summary.sim_s = env.observe().time - env_t0;
-    if (!planning_ms.empty()) {
-      std::vector<double> s = planning_ms;
-      std::sort(s.begin(), s.end());
-      auto pct = [&](double p) { return s[std::min(s.size() - 1, static_cast<std::size_t>(p / 100.0 * (s.size() - 1) + 0.5))]; };
-      summary.planning_ms_p50 = pct(50);
-      summary.planning_ms_p95 = pct(95);
-    }
+    summary.planning_ms_p50 = math::percentile(planning_ms, 50);
+    summary.planning_ms_p95 = math::percentile(planning_ms, 95);
     return summary;
   }
 };

@@ -4,7 +4,10 @@
 
 #include <httplib.h>
 
+#include <openssl/evp.h>
+
 #include <algorithm>
+#include <cstdint>
 #include <chrono>
 #include <condition_variable>
 #include <functional>
@@ -132,6 +135,17 @@ inline void stream_events(httplib::Response& res, std::vector<std::string> event
     sink.done();
     return true;
   });
+}
+
+// Decodes a base64 string (a data URL's payload) to bytes; empty on malformed input.
+inline std::vector<std::uint8_t> decode_base64(const std::string& s) {
+  std::vector<std::uint8_t> out(s.size() / 4 * 3 + 3);
+  const int n = EVP_DecodeBlock(out.data(), reinterpret_cast<const unsigned char*>(s.data()), static_cast<int>(s.size()));
+  if (n < 0) return {};
+  std::size_t pad = 0;
+  for (std::size_t i = s.size(); i > 0 && s[i - 1] == '='; --i) ++pad;
+  out.resize(static_cast<std::size_t>(n) - pad);
+  return out;
 }
 
 inline std::string error_json(const std::string& message, const std::string& code) {

@@ -14,6 +14,7 @@ namespace rekep::vlm {
 namespace {
 
 using testing::FakeServer;
+using testing::decode_base64;
 
 const char* const kKey = "sk-test-0123456789-secret";
 
@@ -31,16 +32,6 @@ ClientOptions options_for(const FakeServer& s, std::vector<double>* waits = null
     if (waits) waits->push_back(s);
   };
   return o;
-}
-
-std::vector<std::uint8_t> decode_base64(const std::string& s) {
-  std::vector<std::uint8_t> out(s.size() / 4 * 3 + 3);
-  const int n = EVP_DecodeBlock(out.data(), reinterpret_cast<const unsigned char*>(s.data()), static_cast<int>(s.size()));
-  if (n < 0) return {};
-  std::size_t pad = 0;
-  for (std::size_t i = s.size(); i > 0 && s[i - 1] == '='; --i) ++pad;
-  out.resize(static_cast<std::size_t>(n) - pad);
-  return out;
 }
 
 cv::Mat test_image() {

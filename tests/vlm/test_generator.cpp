@@ -23,6 +23,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using testing::FakeServer;
+using testing::decode_base64;
 
 const char* const kInstruction = "reorient the white pen and drop it upright into the black pen holder";
 
@@ -43,16 +44,6 @@ std::string bad_pen_answer() {
   EXPECT_NE(at, std::string::npos);
   a.replace(at, from.size(), "    axis = keypoints[1] - keypoints[12]\n    return np.linalg.norm(np.cross(axis");
   return a;
-}
-
-std::vector<std::uint8_t> decode_base64(const std::string& s) {
-  std::vector<std::uint8_t> out(s.size() / 4 * 3 + 3);
-  const int n = EVP_DecodeBlock(out.data(), reinterpret_cast<const unsigned char*>(s.data()), static_cast<int>(s.size()));
-  if (n < 0) return {};
-  std::size_t pad = 0;
-  for (std::size_t i = s.size(); i > 0 && s[i - 1] == '='; --i) ++pad;
-  out.resize(static_cast<std::size_t>(n) - pad);
-  return out;
 }
 
 Query pen_query(int arms = 1) {

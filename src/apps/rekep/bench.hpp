@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "math/statistics.hpp"
+
 namespace rekep::app {
 
 struct BenchReport {
@@ -25,9 +27,7 @@ class BenchRegistry {
   CLI::App& bench_;
 };
 
-// Median of a sample (copied), for timing figures.
-double median(std::vector<double> xs);
-// Percentile p ∈ [0, 100] by nearest rank.
-double percentile(std::vector<double> xs, double p);
+using math::median;      // timing figures: math/statistics.hpp
+using math::percentile;
 
 }  // namespace rekep::app

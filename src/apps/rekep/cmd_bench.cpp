@@ -22,15 +22,6 @@ CLI::App* BenchRegistry::add(const std::string& name, const std::string& descrip
   return sub;
 }
 
-double median(std::vector<double> xs) { return percentile(std::move(xs), 50.0); }
-
-double percentile(std::vector<double> xs, double p) {
-  if (xs.empty()) return 0.0;
-  std::sort(xs.begin(), xs.end());
-  const auto k = static_cast<std::size_t>(std::clamp(p / 100.0 * (xs.size() - 1) + 0.5, 0.0, xs.size() - 1.0));
-  return xs[k];
-}
-
 void add_bench_command(CLI::App& app) {
   CLI::App* bench = app.add_subcommand("bench", "run one benchmark and print its figures (--list names them)");
   bench->require_subcommand(0, 1);
