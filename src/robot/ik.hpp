@@ -24,6 +24,9 @@ class InverseKinematics {
   // Joint positions that put the end-effector frame at `target` (world frame), starting from `seed` (rad,
   // size dof()). Deterministic for the same inputs. Never throws; a non-finite target returns success = false.
   virtual IkResult solve(const math::Pose& target, const Eigen::VectorXd& seed) const = 0;
+  // True only when solve() cannot succeed for this target whatever the seed (a cheap necessary test, e.g.
+  // beyond the arm's reach): callers that need only success skip the solve. false = may be reachable.
+  virtual bool out_of_reach(const math::Pose& target) const { return !target.position.allFinite(); }
   // The reset posture (rad) the null space pulls toward and the reset regulariser measures against.
   virtual const Eigen::VectorXd& reset_posture() const = 0;
 };

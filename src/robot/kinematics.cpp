@@ -53,6 +53,19 @@ PandaModel::PandaModel(const ArmPlacement& placement, const std::string& arm_fil
   for (int j = 0; j < kArmDof; ++j)
     if (!(reset_[j] >= lower_[j] && reset_[j] <= upper_[j]))
       throw ModelError(arm_file + ": the reset posture lies outside the range of joint " + std::to_string(j + 1));
+
+  // The reach bound from the joint anchors at the reset posture (the lengths do not depend on the joints).
+  mjData* d = mj_makeData(m);
+  for (int j = 0; j < kArmDof; ++j) d->qpos[qpos_adr_[j]] = reset_[j];
+  mj_kinematics(m, d);
+  auto anchor = [&](int j) { return math::Vec3(Eigen::Map<const math::Vec3>(d->xanchor + 3 * joint_id_[j])); };
+  const math::Vec3 axis1 = Eigen::Map<const math::Vec3>(d->xaxis + 3 * joint_id_[0]);
+  shoulder_ = anchor(1);
+  has_reach_bound_ = (shoulder_ - anchor(0)).cross(axis1).norm() < 1e-9;
+  for (int j = 1; j + 1 < kArmDof; ++j) reach_ += (anchor(j + 1) - anchor(j)).norm();
+  const math::Pose ee = pose_of(d->site_xpos + 3 * ee_site_, d->site_xmat + 9 * ee_site_);
+  wrist_in_ee_ = ee.inverse() * anchor(kArmDof - 1);
+  mj_deleteData(d);
 }
 
 PandaKinematics::PandaKinematics(std::shared_ptr<const PandaModel> arm) : arm_(std::move(arm)) {

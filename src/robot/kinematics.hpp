@@ -37,6 +37,15 @@ class PandaModel {
   int ee_site() const { return ee_site_; }
   int joint_id(int j) const { return joint_id_[j]; }        // j = 0..6
   int qpos_address(int j) const { return qpos_adr_[j]; }
+  // A bound on reach, for rejecting targets cheaply. The wrist point (joint 7's anchor) is fixed in the EE frame
+  // (wrist_in_ee, m) and the shoulder point (joint 2's anchor, on joint 1's axis) is fixed in the world; at any
+  // joints, |wrist − shoulder| ≤ reach (m), the sum of the anchor-to-anchor lengths of joints 2…7 (the
+  // triangle inequality; joint limits only shorten it). has_reach_bound() is false for an arm whose joint 2
+  // anchor is off joint 1's axis.
+  bool has_reach_bound() const { return has_reach_bound_; }
+  const math::Vec3& shoulder() const { return shoulder_; }
+  const math::Vec3& wrist_in_ee() const { return wrist_in_ee_; }
+  double reach() const { return reach_; }
 
  private:
   ArmPlacement placement_;
@@ -45,6 +54,9 @@ class PandaModel {
   int ee_site_ = -1;
   int joint_id_[kArmDof] = {};
   int qpos_adr_[kArmDof] = {};
+  bool has_reach_bound_ = false;
+  math::Vec3 shoulder_ = math::Vec3::Zero(), wrist_in_ee_ = math::Vec3::Zero();
+  double reach_ = 0.0;
 };
 
 // A workspace (private mjData) on a PandaModel: not thread-safe, make one a thread. No allocation per call.

@@ -103,6 +103,16 @@ IkResult PandaIk::solve(const math::Pose& target, const Eigen::VectorXd& seed) c
   return result;
 }
 
+bool PandaIk::out_of_reach(const math::Pose& target) const {
+  if (!finite(target) || target.orientation.norm() < 1e-9) return true;
+  if (!arm_->has_reach_bound()) return false;
+  // Within tolerance, the EE may sit position_tolerance from the target and turned by up to
+  // orientation_tolerance about it, which moves the wrist point by at most that angle × its lever.
+  const math::Vec3 wrist = target.position + target.orientation.normalized() * arm_->wrist_in_ee();
+  const double slack = config_.position_tolerance + config_.orientation_tolerance * arm_->wrist_in_ee().norm();
+  return (wrist - arm_->shoulder()).norm() > arm_->reach() + slack;
+}
+
 Joints PandaIk::aim(PandaKinematics& kin, Joints q, const math::Pose& goal) const {
   // Turn the base joint so the arm faces the target's azimuth (about the base z axis, in the base frame), then
   // the flange joint so the fingers' closing axis lines up with the target's about the approach axis.

@@ -29,6 +29,9 @@ class PandaIk final : public InverseKinematics {
   // joint 7 to its closing axis). restarts = descents after the seed's; on failure q is the best joints met.
   IkResult solve(const math::Pose& target, const Eigen::VectorXd& seed) const override;
   const Eigen::VectorXd& reset_posture() const override { return reset_; }
+  // The wrist point the target implies is farther from the shoulder than the arm's reach plus what the
+  // tolerances allow (PandaModel::reach): no joints meet both tolerances.
+  bool out_of_reach(const math::Pose& target) const override;
 
   // World pose of the EE at joints q (size 7, rad).
   math::Pose forward(const Eigen::VectorXd& q) const;

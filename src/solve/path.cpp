@@ -21,6 +21,10 @@ namespace {
 
 double descents(const robot::InverseKinematics& ik, const math::Pose& target, const Eigen::VectorXd& seed,
                 int max_descents, bool* success) {
+  if (ik.out_of_reach(target)) {  // the same cost as the failed solve it saves
+    if (success) *success = false;
+    return double(max_descents);
+  }
   const robot::IkResult r = ik.solve(target, seed);
   if (success) *success = r.success;
   return r.success ? double(r.restarts + 1) : double(max_descents);
@@ -98,7 +102,7 @@ bool PathObjective::intermediates_reachable(const double* x) const {
   if (!p_.ik || cfg_.reachability == Reachability::none) return true;
   const std::vector<math::Pose> c = control(x);
   for (std::size_t i = 1; i + 1 < c.size(); ++i)
-    if (!p_.ik->solve(c[i], p_.joints).success) return false;
+    if (p_.ik->out_of_reach(c[i]) || !p_.ik->solve(c[i], p_.joints).success) return false;
   return true;
 }
 

@@ -117,7 +117,8 @@ double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* co
     math::Pose target;
     target.position = t;
     target.orientation = math::Quat(R);
-    const robot::IkResult ik = p_.ik->solve(target, p_.joints);
+    robot::IkResult ik;  // failed unless solved; a target out of reach skips the solve (same cost)
+    if (!p_.ik->out_of_reach(target)) ik = p_.ik->solve(target, p_.joints);
     ik_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
     ++ik_calls;
     c.ik_success = ik.success;

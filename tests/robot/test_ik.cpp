@@ -160,5 +160,29 @@ TEST(Ik, BadAndUnreachableTargetsFailWithoutThrowing) {
   EXPECT_EQ(r.iterations, 0);
 }
 
+// The reach screen is a necessary condition: no pose the arm can take (FK of random joints) is screened out,
+// targets screened out are exactly those IK cannot solve, and targets far away are screened out.
+TEST(Ik, OutOfReachNeverRejectsAReachablePoseAndAgreesWithIk) {
+  const PandaIk ik;
+  std::mt19937 rng(21);
+  for (int k = 0; k < 2000; ++k) EXPECT_FALSE(ik.out_of_reach(ik.forward(random_joints(ik.arm(), rng))));
+  // Poses around the border of the workspace: whatever is screened out, IK fails on too.
+  std::uniform_real_distribution<double> u(-1.2, 1.2);
+  int screened = 0;
+  for (int k = 0; k < 300; ++k) {
+    math::Pose target = ik.forward(random_joints(ik.arm(), rng));
+    target.position += math::Vec3(u(rng), u(rng), u(rng)) * 0.5;
+    if (!ik.out_of_reach(target)) continue;
+    ++screened;
+    EXPECT_FALSE(ik.solve(target, ik.reset_posture()).success) << "sample " << k;
+  }
+  EXPECT_GT(screened, 20);
+  math::Pose far;
+  far.position = {2.0, 0.0, 0.5};
+  EXPECT_TRUE(ik.out_of_reach(far));
+  far.position.x() = std::nan("");
+  EXPECT_TRUE(ik.out_of_reach(far));
+}
+
 }  // namespace
 }  // namespace rekep::robot
