@@ -1,5 +1,7 @@
 #include "agent/agent.hpp"
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -139,6 +141,27 @@ struct Agent::Impl {
     return m;
   }
 
+  // The principal axis of the object this arm is about to grasp, from the keypoints of its rigid group (PCA of
+  // their positions; world, unit); zero when the group has one keypoint or they spread under 2 cm. It stands
+  // in for a grasp detector's yaw (solve::SubgoalProblem::grasp_axis).
+  math::Vec3 grasp_axis(int arm, const Observation& obs) const {
+    const int g = arm_stage(arm).grasp_keypoint;
+    if (g < 0 || g >= static_cast<int>(obs.keypoint_object.size()) || obs.keypoint_object[g] < 0) return math::Vec3::Zero();
+    std::vector<math::Vec3> pts;
+    for (int i = 0; i < program.num_keypoints; ++i)
+      if (i < static_cast<int>(obs.keypoint_object.size()) && obs.keypoint_object[i] == obs.keypoint_object[g] &&
+          (i >= static_cast<int>(obs.keypoint_valid.size()) || obs.keypoint_valid[i]))
+        pts.push_back(obs.keypoints.row(i).transpose());
+    if (pts.size() < 2) return math::Vec3::Zero();
+    math::Vec3 mean = math::Vec3::Zero();
+    for (const math::Vec3& p : pts) mean += p / double(pts.size());
+    math::Mat3 cov = math::Mat3::Zero();
+    for (const math::Vec3& p : pts) cov += (p - mean) * (p - mean).transpose();
+    const Eigen::SelfAdjointEigenSolver<math::Mat3> eig(cov / double(pts.size()));
+    if (!(std::sqrt(std::max(0.0, eig.eigenvalues()[2])) >= 0.01)) return math::Vec3::Zero();  // σ ≥ 1 cm
+    return eig.eigenvectors().col(2).normalized();
+  }
+
   // Sub-goal and path for every arm; fills the action queue. Returns planning time (ms).
   double plan(const Observation& obs, nlohmann::json& rec) {
     const auto t0 = Clock::now();
@@ -153,6 +176,7 @@ struct Agent::Impl {
       sp.keypoints = obs.keypoints;
       sp.movable = movable_for(a, obs);
       sp.grasp_stage = grasp_stage(a);
+      if (sp.grasp_stage) sp.grasp_axis = grasp_axis(a, obs);
       // Built anew each plan: the grasp state the tapes read is a snapshot of this observation.
       sp.subgoal_constraints = solve::stage_constraints(program, stage - 1, false, held, a);
       sp.path_constraints = solve::stage_constraints(program, stage - 1, true, held, a);
@@ -333,7 +357,8 @@ struct Agent::Impl {
         nlohmann::json targets = nlohmann::json::array();
         for (const auto& t : act.targets) targets.push_back(pose_json(t));
         acts.push_back({{"targets", targets}, {"precise", act.precise}, {"reached", r.reached},
-                        {"position_error", r.position_error}, {"orientation_error", r.orientation_error}});
+                        {"position_error", r.position_error}, {"orientation_error", r.orientation_error},
+                        {"message", r.message}});
       }
       rec["actions"] = std::move(acts);
       std::ostringstream line;

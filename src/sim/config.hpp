@@ -17,7 +17,9 @@ struct SimConfig {
   double precise_rotation_tolerance = 0.035;  // rad
   double ik_position_tolerance = 0.001;  // m, IK tolerance of the controller (tighter than the planner's)
   double ik_orientation_tolerance = 0.005;  // rad
-  double max_joint_jump = 0.5;          // rad, an IK answer further than this from the last command is refused
+  double max_joint_jump = 0.5;          // rad, an IK answer further than this from the last command is not
+                                        // stepped to: the arm re-configures to it through joint space instead
+  double reconfigure_speed = 1.0;       // rad/s, fastest joint of such a re-configuration
   double gripper_time = 0.5;            // s, open_gripper / close_gripper duration
   double grasp_margin = 0.003;          // m, an object "lies between the fingers" within this distance
   double esdf_voxel_size = 0.01;        // m
@@ -38,7 +40,8 @@ struct SimConfig {
     v("precise_rotation_tolerance", precise_rotation_tolerance, "rad, target reached (precise action)");
     v("ik_position_tolerance", ik_position_tolerance, "m, IK tolerance of the controller");
     v("ik_orientation_tolerance", ik_orientation_tolerance, "rad, IK tolerance of the controller");
-    v("max_joint_jump", max_joint_jump, "rad, largest joint change accepted from one IK step");
+    v("max_joint_jump", max_joint_jump, "rad, largest joint change of one IK step; beyond it, re-configure");
+    v("reconfigure_speed", reconfigure_speed, "rad/s, fastest joint while re-configuring to another IK branch");
     v("gripper_time", gripper_time, "s, duration of open/close");
     v("grasp_margin", grasp_margin, "m, distance at which an object counts as between the fingers");
     v("esdf_voxel_size", esdf_voxel_size, "m, ESDF voxel edge");

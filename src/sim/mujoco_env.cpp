@@ -435,6 +435,17 @@ struct MujocoEnv::Impl {
     restore_released_contacts();
     update_grasps();
   }
+  // Joint-space motion of one arm's command to q, no joint faster than cfg.reconfigure_speed, the others
+  // proportionally (a straight line in joint space); the other arms hold their commands.
+  void reconfigure(int a, const Eigen::VectorXd& q) {
+    const Eigen::VectorXd from = arms[a].q_cmd;
+    const double per_period = cfg.reconfigure_speed / cfg.command_rate;
+    const int n = std::max(1, int(std::ceil((q - from).cwiseAbs().maxCoeff() / per_period)));
+    for (int k = 1; k <= n; ++k) {
+      arms[a].q_cmd = from + (q - from) * (double(k) / n);
+      command_period();
+    }
+  }
   void run_for(double seconds) {
     const double t_end = d->time + seconds;
     while (d->time < t_end - 1e-9) command_period();
@@ -697,8 +708,15 @@ agent::ActionReport MujocoEnv::execute(const agent::Action& action) {
       Impl::Arm& arm = s.arms[a];
       const math::Pose p = math::interpolate(start[a], targets[a], double(k) / n);
       const robot::IkResult r = arm.ik->solve(p, arm.q_cmd);
-      const bool near = r.q.size() == kArmDof && r.q.allFinite() &&
-                        (r.q - arm.q_cmd).cwiseAbs().maxCoeff() <= s.cfg.max_joint_jump;
+      const bool valid = r.q.size() == kArmDof && r.q.allFinite();
+      bool near = valid && (r.q - arm.q_cmd).cwiseAbs().maxCoeff() <= s.cfg.max_joint_jump;
+      if (valid && !near && r.success) {
+        // The pose lies on another IK branch than the arm's (the seed's descent met a joint limit): move there
+        // through joint space at reconfigure_speed, as a position-controlled arm would, then go on along the
+        // path. Without it the arm stays where the branch ends and every later action fails the same way.
+        s.reconfigure(int(a), r.q);
+        near = true;
+      }
       if (near) arm.q_cmd = r.q;
       if ((!r.success || !near) && ik_failure[a].empty()) {
         std::ostringstream m;

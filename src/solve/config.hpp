@@ -63,6 +63,10 @@ struct SubgoalSolverConfig {
   double reset_weight = 0.2;           // × clip(‖q − q_reset‖ (wrist roll excluded), 0, reset_clip)
   double reset_clip = 3.0;             // rad; also the cost of a failed IK
   double grasp_weight = 10.0;          // grasp stages: × (1 − x_axis · (0, 0, −1))
+  // Grasp stages: × (y_axis · object axis)², fingers closing across the object to grasp. Not in the reference
+  // (OmniGibson's assisted grasp holds at any yaw; the paper takes grasps from a grasp detector): our stand-in
+  // for the detector's choice of yaw. 0 = the reference's behaviour.
+  double grasp_axis_weight = 5.0;
   double constraint_weight = 200.0;    // × Σ max(0, c) over sub-goal and path constraints
   double consistency_weight = 0.0;     // paper A.8: × distance to the previous solution (reference: absent)
   double consistency_rot_weight = 1.5; // m/rad
@@ -87,6 +91,7 @@ struct SubgoalSolverConfig {
     v("reset_weight", reset_weight, "weight of the reset-posture regulariser");
     v("reset_clip", reset_clip, "rad, clip of the reset-posture distance");
     v("grasp_weight", grasp_weight, "top-down approach preference in grasp stages");
+    v("grasp_axis_weight", grasp_axis_weight, "grasp stages: fingers closing across the object's axis (0 = reference)");
     v("constraint_weight", constraint_weight, "weight of constraint violations");
     v("consistency_weight", consistency_weight, "paper: distance to the previous solution");
     v("consistency_rot_weight", consistency_rot_weight, "m/rad, rotation part of that distance");

@@ -101,6 +101,12 @@ double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* co
       if (wb) *wb += Vec3::UnitX().cross(R.row(2).transpose());
       return 1.0 + R(2, 0);
     });
+  if (p_.grasp_stage && p_.grasp_axis.squaredNorm() > 0)  // fingers across the object: (y · a)², y = R e_y
+    c.grasp_axis = weighted(cfg_.grasp_axis_weight, [&](Vec3*, Vec3* wb) {
+      const double ya = R.col(1).dot(p_.grasp_axis);
+      if (wb) *wb += 2.0 * ya * Vec3::UnitY().cross(R.transpose() * p_.grasp_axis);
+      return ya * ya;
+    });
   c.subgoal_constraints = weighted(cfg_.constraint_weight, [&](Vec3* wt, Vec3* wb) {
     return terms_.constraints(p_.subgoal_constraints, R, t, cfg_.nonfinite_penalty, nullptr, &c.nonfinite, wt, wb);
   });
@@ -132,7 +138,7 @@ double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* co
     }
     c.reset = cfg_.reset_weight * reset;
   }
-  c.total = c.collision + c.init_pose + c.reachability + c.reset + c.grasp + c.subgoal_constraints +
+  c.total = c.collision + c.init_pose + c.reachability + c.reset + c.grasp + c.grasp_axis + c.subgoal_constraints +
             c.path_constraints + c.consistency;
   if (!std::isfinite(c.total)) c.total = 1e30;  // NaN poses (never from the optimiser's own points)
   if (g) {

@@ -25,6 +25,9 @@ struct SubgoalProblem {
   math::Points3 keypoints;            // K × 3 scene keypoints (world, m), without the end-effector row
   std::vector<bool> movable;          // K flags: the keypoint's object is grasped and moves with the gripper
   bool grasp_stage = false;           // adds the top-down approach preference
+  // Grasp stages: the principal axis (world, unit) of the object to grasp near the grasp point, e.g. from its
+  // keypoints; the fingers should close across it (closing axis EE +y ⟂ axis). Zero: unknown, no term.
+  math::Vec3 grasp_axis = math::Vec3::Zero();
   ConstraintList subgoal_constraints;
   ConstraintList path_constraints;    // also imposed at the sub-goal, as the reference
   const scene::Esdf* esdf = nullptr;  // null: no scene collision term
@@ -35,7 +38,7 @@ struct SubgoalProblem {
 };
 
 struct SubgoalCost {
-  double collision = 0, init_pose = 0, reachability = 0, reset = 0, grasp = 0;
+  double collision = 0, init_pose = 0, reachability = 0, reset = 0, grasp = 0, grasp_axis = 0;
   double subgoal_constraints = 0, path_constraints = 0, consistency = 0;
   double total = 0;
   bool ik_success = true;  // true when reachability is off

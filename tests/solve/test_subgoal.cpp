@@ -66,6 +66,7 @@ TEST(SubgoalObjective, GradientMatchesCentralDifferencesForEveryTerm) {
   p.path_constraints = {solve::testing::make("low", [](const Eigen::Vector3d& ee, const Eigen::MatrixXd&) {
     return 0.8 - ee.z();
   })};
+  p.grasp_axis = Eigen::Vector3d(0.3, 0.9, 0.1).normalized();
   SubgoalSolverConfig cfg;
   cfg.consistency_weight = 0.7;
   cfg.collision_margin = 0.3;  // many points active
@@ -114,6 +115,11 @@ TEST(SubgoalObjective, TermsMatchTheReferenceFormulas) {
   EXPECT_NEAR(c.collision, 0.8 * coll, 1e-9);
   const math::Mat3 R = p.ee_pose.rotation();
   EXPECT_NEAR(c.grasp, 10 * (1 - R.col(0).dot(Eigen::Vector3d(0, 0, -1))), 1e-9);
+  EXPECT_EQ(c.grasp_axis, 0.0);  // no object axis given
+  p.grasp_axis = Eigen::Vector3d(0, 1, 0);
+  SubgoalObjective with_axis(p, cfg);
+  with_axis.evaluate(x.data(), nullptr, &c);
+  EXPECT_NEAR(c.grasp_axis, 5 * std::pow(R.col(1).dot(p.grasp_axis), 2), 1e-9);
   EXPECT_NEAR(c.subgoal_constraints, 200 * (p.ee_pose.position - p.keypoints.row(1).transpose()).norm(), 1e-9);
   // Toy arm: 0.73 m from its base → one restart, two descents; reset = ‖q[:-1]‖ clipped at 3.
   const double d = (p.ee_pose.position - Eigen::Vector3d(-0.7, 0.0, 0.685)).norm();

@@ -33,7 +33,8 @@ double ns_per_call(int n, F&& f) {
 nlohmann::json breakdown(const solve::SubgoalCost& c) {
   return {{"collision", c.collision},         {"init_pose", c.init_pose},
           {"reachability", c.reachability},   {"reset", c.reset},
-          {"grasp", c.grasp},                 {"subgoal_constraints", c.subgoal_constraints},
+          {"grasp", c.grasp},                 {"grasp_axis", c.grasp_axis},
+          {"subgoal_constraints", c.subgoal_constraints},
           {"path_constraints", c.path_constraints}, {"total", c.total}};
 }
 
