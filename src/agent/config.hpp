@@ -10,6 +10,10 @@ namespace rekep::agent {
 // When a stage ends: the reference advances once the planned path is executed; the paper (Algorithm 1, line 7)
 // once the end-effector is within `subgoal_epsilon` of the sub-goal.
 enum class StageAdvance { path_exhausted, near_subgoal };
+// Where observed keypoints and the ESDF come from (agent::PerceivedEnvironment): the environment's own answer
+// (the simulator's ground truth, as the reference in simulation) or the paper's vision over its cameras.
+enum class KeypointSource { ground_truth, tracker };
+enum class EsdfSource { ground_truth, fused };
 
 struct AgentConfig {
   double interpolate_pos_step_size = 0.05;  // m, dense path step (reference _process_path)
@@ -33,6 +37,8 @@ struct AgentConfig {
   int max_iterations = 300;                 // loop iterations in one run
   double max_time = 300.0;                  // s of environment time in one run
   double final_sleep = 2.0;                 // s waited after the last stage (the reference: 2 s)
+  KeypointSource keypoint_source = KeypointSource::ground_truth;
+  EsdfSource esdf_source = EsdfSource::ground_truth;
 
   template <class V>
   void visit(V& v) {
@@ -55,6 +61,11 @@ struct AgentConfig {
     v("max_iterations", max_iterations, "loop iterations after which a run gives up");
     v("max_time", max_time, "s of environment time after which a run gives up");
     v("final_sleep", final_sleep, "s waited after the last stage before the run ends");
+    v("keypoint_source", keypoint_source, "observed keypoints: the environment's, or the vision tracker's (A.7)",
+      config::Choices<KeypointSource>{{KeypointSource::ground_truth, "ground_truth"},
+                                      {KeypointSource::tracker, "tracker"}});
+    v("esdf_source", esdf_source, "collision ESDF: the environment's, or fused from its depth cameras (A.8)",
+      config::Choices<EsdfSource>{{EsdfSource::ground_truth, "ground_truth"}, {EsdfSource::fused, "fused"}});
   }
 };
 

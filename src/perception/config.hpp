@@ -92,12 +92,16 @@ struct FusionConfig {
   double surface_band = 0.005;   // m, a voxel centre this close in front of a measured surface is not carved free
   double max_depth = 0.0;        // m, returns farther than this are ignored; 0 = no limit
   bool carve = true;             // occupy the space hidden behind surfaces unless some camera sees it free
+  // m, the fused grid reaches this far past the workspace on every side, so that surfaces just outside it (the
+  // table top under a workspace that starts above it) are obstacles the distances inside account for.
+  double grid_padding = 0.05;
 
   template <class V>
   void visit(V& v) {
     v("surface_band", surface_band, "m, tolerance in front of a measured surface before space counts as free");
     v("max_depth", max_depth, "m, ignore depth beyond this (0 = no limit)");
     v("carve", carve, "fill space behind surfaces that no camera sees free (else surfaces only)");
+    v("grid_padding", grid_padding, "m, fused grid margin beyond the workspace (surfaces just outside count)");
   }
 };
 

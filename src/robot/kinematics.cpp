@@ -2,6 +2,8 @@
 
 #include <mujoco/mujoco.h>
 
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 
 namespace rekep::robot {
@@ -54,6 +56,31 @@ PandaModel::PandaModel(const ArmPlacement& placement, const std::string& arm_fil
     if (!(reset_[j] >= lower_[j] && reset_[j] <= upper_[j]))
       throw ModelError(arm_file + ": the reset posture lies outside the range of joint " + std::to_string(j + 1));
 
+  // The chain from the EE site's body up to the world, stored root first.
+  for (int b = m->site_bodyid[ee_site_]; b > 0; b = m->body_parentid[b]) {
+    Link link;
+    link.offset = Eigen::Map<const math::Vec3>(m->body_pos + 3 * b);
+    link.rotation = math::Quat(m->body_quat[4 * b], m->body_quat[4 * b + 1], m->body_quat[4 * b + 2],
+                               m->body_quat[4 * b + 3]).normalized().toRotationMatrix();
+    if (m->body_jntnum[b] > 1)
+      throw ModelError(arm_file + ": body \"" + std::string(mj_id2name(m, mjOBJ_BODY, b)) + "\" has several joints");
+    if (m->body_jntnum[b] == 1) {
+      const int id = m->body_jntadr[b];
+      const int* j = std::find(joint_id_, joint_id_ + kArmDof, id);
+      if (j == joint_id_ + kArmDof)
+        throw ModelError(arm_file + ": the end-effector moves with joint \"" +
+                         std::string(mj_id2name(m, mjOBJ_JOINT, id)) + "\", not an arm joint");
+      link.joint = int(j - joint_id_);
+      link.axis = Eigen::Map<const math::Vec3>(m->jnt_axis + 3 * id).normalized();
+      link.anchor = Eigen::Map<const math::Vec3>(m->jnt_pos + 3 * id);
+      link.q0 = m->qpos0[m->jnt_qposadr[id]];
+    }
+    chain_.insert(chain_.begin(), link);
+  }
+  site_offset_ = Eigen::Map<const math::Vec3>(m->site_pos + 3 * ee_site_);
+  site_rotation_ = math::Quat(m->site_quat[4 * ee_site_], m->site_quat[4 * ee_site_ + 1], m->site_quat[4 * ee_site_ + 2],
+                              m->site_quat[4 * ee_site_ + 3]).normalized().toRotationMatrix();
+
   // The reach bound from the joint anchors at the reset posture (the lengths do not depend on the joints).
   mjData* d = mj_makeData(m);
   for (int j = 0; j < kArmDof; ++j) d->qpos[qpos_adr_[j]] = reset_[j];
@@ -66,6 +93,31 @@ PandaModel::PandaModel(const ArmPlacement& placement, const std::string& arm_fil
   const math::Pose ee = pose_of(d->site_xpos + 3 * ee_site_, d->site_xmat + 9 * ee_site_);
   wrist_in_ee_ = ee.inverse() * anchor(kArmDof - 1);
   mj_deleteData(d);
+}
+
+math::Pose PandaModel::ee_pose(const Joints& q, Jacobian* J) const {
+  math::Mat3 R = math::Mat3::Identity();
+  math::Vec3 p = math::Vec3::Zero();
+  math::Vec3 axes[kArmDof], anchors[kArmDof];
+  for (const Link& link : chain_) {
+    p += R * link.offset;
+    R = R * link.rotation;
+    if (link.joint < 0) continue;
+    const math::Vec3 anchor = p + R * link.anchor;
+    axes[link.joint] = R * link.axis;
+    anchors[link.joint] = anchor;
+    R = R * Eigen::AngleAxisd(q[link.joint] - link.q0, link.axis).toRotationMatrix();
+    p = anchor - R * link.anchor;
+  }
+  math::Pose ee;
+  ee.position = p + R * site_offset_;
+  ee.orientation = math::Quat(R * site_rotation_);
+  if (J)
+    for (int j = 0; j < kArmDof; ++j) {
+      J->block<3, 1>(0, j) = axes[j].cross(ee.position - anchors[j]);
+      J->block<3, 1>(3, j) = axes[j];
+    }
+  return ee;
 }
 
 PandaKinematics::PandaKinematics(std::shared_ptr<const PandaModel> arm) : arm_(std::move(arm)) {
@@ -92,22 +144,6 @@ math::Pose PandaKinematics::site_pose_now(int site) const {
   return pose_of(data_->site_xpos + 3 * site, data_->site_xmat + 9 * site);
 }
 
-math::Pose PandaKinematics::ee_pose(const Joints& q) {
-  forward(q, 0.0);
-  return site_pose_now(arm_->ee_site());
-}
-
-math::Pose PandaKinematics::ee_pose(const Joints& q, Jacobian& jacobian) {
-  forward(q, 0.0);
-  const math::Pose ee = site_pose_now(arm_->ee_site());
-  for (int j = 0; j < kArmDof; ++j) {
-    const int id = arm_->joint_id(j);
-    const Eigen::Map<const math::Vec3> axis(data_->xaxis + 3 * id), anchor(data_->xanchor + 3 * id);
-    jacobian.block<3, 1>(0, j) = axis.cross(ee.position - anchor);
-    jacobian.block<3, 1>(3, j) = axis;
-  }
-  return ee;
-}
 
 math::Pose PandaKinematics::site_pose(int site, const Joints& q, double opening) {
   forward(q, opening);

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "math/pose.hpp"
 #include "robot/mjcf.hpp"
@@ -35,6 +36,9 @@ class PandaModel {
   const Joints& velocity_limit() const { return velocity_limit_; }  // rad/s
   const Joints& reset_posture() const { return reset_; }            // rad
   int ee_site() const { return ee_site_; }
+  // World pose of the EE site at joints q and, when J is non-null, its Jacobian (column j = [a_j × (p − o_j); a_j]
+  // from the world hinge axes a_j and anchors o_j). Thread-safe and allocation-free: the hot path of IK.
+  math::Pose ee_pose(const Joints& q, Jacobian* J = nullptr) const;
   int joint_id(int j) const { return joint_id_[j]; }        // j = 0..6
   int qpos_address(int j) const { return qpos_adr_[j]; }
   // A bound on reach, for rejecting targets cheaply. The wrist point (joint 7's anchor) is fixed in the EE frame
@@ -54,6 +58,20 @@ class PandaModel {
   int ee_site_ = -1;
   int joint_id_[kArmDof] = {};
   int qpos_adr_[kArmDof] = {};
+  // The kinematic chain world → EE site's body, root first, read from the compiled model: each body's fixed
+  // offset in its parent and its hinge (MuJoCo's convention: rotation by q − qpos0 about `axis` through
+  // `anchor`, both in the body frame). mj_kinematics walks every body, geom and site with quaternion algebra
+  // (≈ 750 ns with the Jacobian); this chain is the seven rotations (tests hold the two to 1e-12).
+  struct Link {
+    math::Mat3 rotation = math::Mat3::Identity();
+    math::Vec3 offset = math::Vec3::Zero();
+    int joint = -1;  // 0..6, or −1 for a fixed body
+    math::Vec3 axis = math::Vec3::UnitZ(), anchor = math::Vec3::Zero();
+    double q0 = 0.0;
+  };
+  std::vector<Link> chain_;
+  math::Mat3 site_rotation_ = math::Mat3::Identity();
+  math::Vec3 site_offset_ = math::Vec3::Zero();
   bool has_reach_bound_ = false;
   math::Vec3 shoulder_ = math::Vec3::Zero(), wrist_in_ee_ = math::Vec3::Zero();
   double reach_ = 0.0;
@@ -68,11 +86,6 @@ class PandaKinematics {
   PandaKinematics& operator=(const PandaKinematics&) = delete;
 
   const PandaModel& arm() const { return *arm_; }
-  // World pose of the EE site (fingertip centre; +x approach, +y closing axis) at joints q.
-  math::Pose ee_pose(const Joints& q);
-  // EE pose and its Jacobian at q: column j = [a_j × (p − o_j); a_j] from the hinge axes a_j and anchors o_j
-  // of mj_kinematics (what mj_jacSite computes, without the mj_comPos pass it needs; tests compare the two).
-  math::Pose ee_pose(const Joints& q, Jacobian& jacobian);
   // World pose of any site of the model at q (e.g. "flange"); site = mj_name2id index. The fingers stay at
   // `opening` (m, 0..0.08) for sites on them.
   math::Pose site_pose(int site, const Joints& q, double opening = 0.0);

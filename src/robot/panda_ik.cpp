@@ -29,16 +29,6 @@ bool finite(const math::Pose& p) { return p.position.allFinite() && p.orientatio
 
 }  // namespace
 
-// A workspace taken from the pool for one call and returned when the call ends.
-struct PandaIk::Lease {
-  const PandaIk& ik;
-  std::unique_ptr<PandaKinematics> kin;
-  explicit Lease(const PandaIk& owner) : ik(owner), kin(owner.borrow()) {}
-  ~Lease() { ik.give_back(std::move(kin)); }
-  Lease(const Lease&) = delete;
-  Lease& operator=(const Lease&) = delete;
-};
-
 PandaIk::PandaIk(std::shared_ptr<const PandaModel> arm, const IkConfig& config)
     : arm_(std::move(arm)), config_(config), reset_(arm_->reset_posture()) {
   // Restart starts as Lula draws them: Irwin–Hall of order 2 over the joint ranges, fixed seed.
@@ -48,31 +38,12 @@ PandaIk::PandaIk(std::shared_ptr<const PandaModel> arm, const IkConfig& config)
   for (Joints& q : restart_seeds_)
     for (int j = 0; j < kArmDof; ++j)
       q[j] = arm_->lower()[j] + 0.5 * (u(rng) + u(rng)) * (arm_->upper()[j] - arm_->lower()[j]);
-  pool_.reserve(64);
 }
 
 PandaIk::~PandaIk() = default;
 
-std::unique_ptr<PandaKinematics> PandaIk::borrow() const {
-  {
-    std::lock_guard lock(pool_mutex_);
-    if (!pool_.empty()) {
-      auto k = std::move(pool_.back());
-      pool_.pop_back();
-      return k;
-    }
-  }
-  return std::make_unique<PandaKinematics>(arm_);  // first call of a new concurrent caller only
-}
-
-void PandaIk::give_back(std::unique_ptr<PandaKinematics> k) const {
-  std::lock_guard lock(pool_mutex_);
-  pool_.push_back(std::move(k));
-}
-
 math::Pose PandaIk::forward(const Eigen::VectorXd& q) const {
-  Lease lease(*this);
-  return lease.kin->ee_pose(Joints(q));
+  return arm_->ee_pose(Joints(q));
 }
 
 IkResult PandaIk::solve(const math::Pose& target, const Eigen::VectorXd& seed) const {
@@ -85,12 +56,11 @@ IkResult PandaIk::solve(const math::Pose& target, const Eigen::VectorXd& seed) c
     return result;
   }
   const math::Pose goal{target.position, target.orientation.normalized()};
-  Lease lease(*this);
   Best best;
   const int descents = 1 + static_cast<int>(restart_seeds_.size());
   for (int d = 0; d < descents; ++d) {
-    Joints q = d == 0 ? q_seed : aim(*lease.kin, restart_seeds_[static_cast<std::size_t>(d - 1)], goal);
-    if (descend(*lease.kin, goal, q, result.iterations, best)) {
+    Joints q = d == 0 ? q_seed : aim(restart_seeds_[static_cast<std::size_t>(d - 1)], goal);
+    if (descend(goal, q, result.iterations, best)) {
       result.success = true;
       result.restarts = d;
       break;
@@ -113,17 +83,17 @@ bool PandaIk::out_of_reach(const math::Pose& target) const {
   return (wrist - arm_->shoulder()).norm() > arm_->reach() + slack;
 }
 
-Joints PandaIk::aim(PandaKinematics& kin, Joints q, const math::Pose& goal) const {
+Joints PandaIk::aim(Joints q, const math::Pose& goal) const {
   // Turn the base joint so the arm faces the target's azimuth (about the base z axis, in the base frame), then
   // the flange joint so the fingers' closing axis lines up with the target's about the approach axis.
   const math::Pose& base = arm_->placement().base;
   const math::Vec3 t = base.inverse() * goal.position;
-  const math::Vec3 s = base.inverse() * kin.ee_pose(q).position;
+  const math::Vec3 s = base.inverse() * arm_->ee_pose(q).position;
   if (t.head<2>().norm() > 0.05 && s.head<2>().norm() > 0.05) {
     const double turn = std::remainder(std::atan2(t.y(), t.x()) - std::atan2(s.y(), s.x()), 2 * M_PI);
     q[0] = std::clamp(q[0] + turn, arm_->lower()[0], arm_->upper()[0]);
   }
-  const math::Mat3 R = kin.ee_pose(q).rotation(), Rt = goal.rotation();
+  const math::Mat3 R = arm_->ee_pose(q).rotation(), Rt = goal.rotation();
   const math::Vec3 axis = R.col(0);
   const math::Vec3 yt = Rt.col(1) - Rt.col(1).dot(axis) * axis;
   if (yt.norm() > 0.1) {
@@ -134,14 +104,14 @@ Joints PandaIk::aim(PandaKinematics& kin, Joints q, const math::Pose& goal) cons
   return q;
 }
 
-bool PandaIk::descend(PandaKinematics& kin, const math::Pose& goal, Joints q, int& iterations, Best& best) const {
+bool PandaIk::descend(const math::Pose& goal, Joints q, int& iterations, Best& best) const {
   const IkConfig& c = config_;
   const Joints& lo = arm_->lower();
   const Joints& hi = arm_->upper();
   Jacobian J;
   double history[kStallWindow] = {};
   for (int it = 0;; ++it) {
-    const math::Pose p = kin.ee_pose(q, J);
+    const math::Pose p = arm_->ee_pose(q, &J);
     Vec6 e;
     e.head<3>() = goal.position - p.position;
     const math::Vec3 w = rotation_error(goal.orientation, p.orientation);

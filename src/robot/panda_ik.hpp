@@ -1,13 +1,12 @@
 // Inverse kinematics of the Panda (robot/ik.hpp): damped least squares (Levenberg–Marquardt with error-based
 // damping, Sugihara 2011) on the EE Jacobian, joint limits by clamping, a null-space pull toward the reset
 // posture, and deterministic restarts. A descent ends when it meets both tolerances, after max_iterations, or when
-// 6 iterations cut the error by less than 10 %. Thread-safe: each concurrent call borrows its own workspace
-// (made on a caller's first concurrent use; after that a solve allocates only IkResult::q).
+// 6 iterations cut the error by less than 10 %. Thread-safe (the kinematics is PandaModel's const chain); a
+// solve allocates only IkResult::q.
 #pragma once
 
 #include <limits>
 #include <memory>
-#include <mutex>
 #include <vector>
 
 #include "robot/config.hpp"
@@ -39,7 +38,6 @@ class PandaIk final : public InverseKinematics {
   const IkConfig& config() const { return config_; }
 
  private:
-  struct Lease;
   struct Best {  // lowest error met so far; cost = position / tolerance + rotation / tolerance
     double cost = std::numeric_limits<double>::infinity();
     Joints q = Joints::Zero();
@@ -48,21 +46,17 @@ class PandaIk final : public InverseKinematics {
   static constexpr int kStallWindow = 6;
   static constexpr double kStallRatio = 0.9;
   // One damped least-squares descent from q; true when it meets the tolerances (best then holds its solution).
-  bool descend(PandaKinematics& kin, const math::Pose& goal, Joints q, int& iterations, Best& best) const;
+  bool descend(const math::Pose& goal, Joints q, int& iterations, Best& best) const;
   // One damped least-squares step (rad) for the weighted error e and Jacobian J, plus the joint motion `pull`
   // (rad) projected on J's null space; scaled down to max_step.
   Joints step(const Jacobian& J, const Eigen::Matrix<double, 6, 1>& e, const Joints& pull) const;
   // A restart's start turned toward the goal (joint 1 to its azimuth, joint 7 to its closing axis).
-  Joints aim(PandaKinematics& kin, Joints q, const math::Pose& goal) const;
-  std::unique_ptr<PandaKinematics> borrow() const;
-  void give_back(std::unique_ptr<PandaKinematics> k) const;
+  Joints aim(Joints q, const math::Pose& goal) const;
 
   std::shared_ptr<const PandaModel> arm_;
   IkConfig config_;
   Eigen::VectorXd reset_;
   std::vector<Joints> restart_seeds_;
-  mutable std::mutex pool_mutex_;
-  mutable std::vector<std::unique_ptr<PandaKinematics>> pool_;
 };
 
 }  // namespace rekep::robot

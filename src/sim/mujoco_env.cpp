@@ -459,7 +459,12 @@ struct MujocoEnv::Impl {
         w = std::max(w, c.width);
         h = std::max(h, c.height);
       }
-      renderer = std::make_unique<Renderer>(m(), w, h, geom_object);
+      // Segmentation ids: objects by index, the arms' geoms perception::kRobotSegment, the rest -1.
+      std::vector<int> segment = geom_object;
+      for (int g = 0; g < m()->ngeom; ++g)
+        for (const Arm& arm : arms)
+          if (in_subtree(m(), m()->geom_bodyid[g], arm.base_body)) segment[g] = perception::kRobotSegment;
+      renderer = std::make_unique<Renderer>(m(), w, h, std::move(segment));
     }
     return *renderer;
   }

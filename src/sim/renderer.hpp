@@ -22,9 +22,9 @@ class RenderError : public std::runtime_error {
 class Renderer {
  public:
   // Creates the EGL context and MuJoCo's GL resources for `m`, whose offscreen buffer is raised to at least
-  // max_width × max_height pixels (it edits m->vis.global.offwidth/offheight). `geom_object[g]` is the object
-  // id written to the segmentation for geom g (-1 = background/unknown). Throws RenderError when EGL or the
-  // GL context cannot be created (the message says why).
+  // max_width × max_height pixels (it edits m->vis.global.offwidth/offheight). `geom_object[g]` is the id
+  // written to the segmentation for geom g (object id, perception::kRobotSegment, -1 = background/unknown).
+  // Throws RenderError when EGL or the GL context cannot be created (the message says why).
   Renderer(mjModel_* m, int max_width, int max_height, std::vector<int> geom_object);
   ~Renderer();
   Renderer(const Renderer&) = delete;

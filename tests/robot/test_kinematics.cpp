@@ -69,25 +69,29 @@ TEST(Kinematics, LimitsAndResetPostureMatchTheDescription) {
 
 TEST(Kinematics, EndEffectorPoseMatchesTheDhChainAtRandomJoints) {
   const DhChain dh;
-  PandaKinematics kin(arm_at(dh.base));
+  const auto arm = arm_at(dh.base);
+  PandaKinematics kin(arm);  // MuJoCo's mj_kinematics
   std::mt19937 rng(7);
-  double worst_p = 0, worst_r = 0;
+  double worst_p = 0, worst_r = 0, worst_mj = 0;
   for (int k = 0; k < 1000; ++k) {
     const Joints q = dh.random(rng);
     const math::Mat4 T = dh.fk(q);
-    const math::Pose p = kin.ee_pose(q);
+    const math::Pose p = arm->ee_pose(q);
     worst_p = std::max(worst_p, (p.position - T.block<3, 1>(0, 3)).norm());
     worst_r = std::max(worst_r, (p.rotation() - T.block<3, 3>(0, 0)).cwiseAbs().maxCoeff());
+    const math::Pose mj = kin.site_pose(arm->ee_site(), q);
+    worst_mj = std::max({worst_mj, (p.position - mj.position).norm(), (p.rotation() - mj.rotation()).cwiseAbs().maxCoeff()});
   }
   EXPECT_LE(worst_p, 1e-9);
   EXPECT_LE(worst_r, 1e-9);
+  EXPECT_LE(worst_mj, 1e-12);
 }
 
 TEST(Kinematics, EndEffectorFrameConvention) {
   // At the reset posture the fingers point straight down: +x (approach) = −z world, and the fingertip centre is
   // 0.1034 m past the flange along the approach axis.
   PandaKinematics kin(std::make_shared<const PandaModel>());
-  const math::Pose ee = kin.ee_pose(panda_reset_posture());
+  const math::Pose ee = kin.arm().ee_pose(panda_reset_posture());
   EXPECT_NEAR((ee.rotation().col(0) - math::Vec3(0, 0, -1)).norm(), 0, 1e-9);
   EXPECT_NEAR((ee.position - math::Vec3(0.30689, 0, 0.48688)).norm(), 0, 1e-4);
   const int flange = mj_name2id(kin.arm().model(), mjOBJ_SITE, "flange");
@@ -99,7 +103,6 @@ TEST(Kinematics, EndEffectorFrameConvention) {
 TEST(Kinematics, JacobianMatchesMujocoJacSiteAndFiniteDifferences) {
   const DhChain dh;
   const auto arm = arm_at(dh.base);
-  PandaKinematics kin(arm);
   const mjModel* m = arm->model();
   mjData* d = mj_makeData(m);
   Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor> jacp(3, m->nv), jacr(3, m->nv);
@@ -108,7 +111,7 @@ TEST(Kinematics, JacobianMatchesMujocoJacSiteAndFiniteDifferences) {
   for (int k = 0; k < 50; ++k) {
     const Joints q = dh.random(rng);
     Jacobian J;
-    const math::Pose p0 = kin.ee_pose(q, J);
+    const math::Pose p0 = arm->ee_pose(q, &J);
     for (int j = 0; j < kArmDof; ++j) d->qpos[arm->qpos_address(j)] = q[j];
     mj_kinematics(m, d);
     mj_comPos(m, d);
@@ -122,7 +125,7 @@ TEST(Kinematics, JacobianMatchesMujocoJacSiteAndFiniteDifferences) {
       Joints qp = q, qm = q;
       qp[j] += h;
       qm[j] -= h;
-      const math::Pose pp = kin.ee_pose(qp), pm = kin.ee_pose(qm);
+      const math::Pose pp = arm->ee_pose(qp), pm = arm->ee_pose(qm);
       const math::Vec3 dp = (pp.position - pm.position) / (2 * h);
       // Angular velocity from the rotation change: log(R+ R−ᵀ) / 2h, world frame.
       const Eigen::AngleAxisd aa(pp.rotation() * pm.rotation().transpose());
@@ -130,7 +133,7 @@ TEST(Kinematics, JacobianMatchesMujocoJacSiteAndFiniteDifferences) {
       EXPECT_NEAR((J.block<3, 1>(0, j) - dp).norm(), 0, 1e-7) << "sample " << k << " joint " << j;
       EXPECT_NEAR((J.block<3, 1>(3, j) - dw).norm(), 0, 1e-7) << "sample " << k << " joint " << j;
     }
-    EXPECT_NEAR((p0.position - kin.ee_pose(q).position).norm(), 0, 1e-15);
+    EXPECT_NEAR((p0.position - arm->ee_pose(q).position).norm(), 0, 1e-15);
   }
   mj_deleteData(d);
 }

@@ -69,7 +69,7 @@ TEST(Render, DepthBackProjectsOntoTheTableAndObjects) {
   }
 }
 
-TEST(Render, SegmentationMarksThePenAndHolder) {
+TEST(Render, SegmentationMarksThePenHolderAndRobot) {
   std::vector<perception::CameraFrame> frames;
   auto env = make_panda_env(load_task(kPen));
   try {
@@ -78,14 +78,22 @@ TEST(Render, SegmentationMarksThePenAndHolder) {
     GTEST_SKIP() << "offscreen rendering unavailable: " << e.what();
   }
   const perception::CameraFrame& f = frames[0];
-  int pen = 0, holder = 0;
+  int pen = 0, holder = 0, robot = 0;
   for (int v = 0; v < f.segmentation.rows; ++v)
     for (int u = 0; u < f.segmentation.cols; ++u) {
       pen += f.segmentation.at<int>(v, u) == 0;
       holder += f.segmentation.at<int>(v, u) == 1;
+      robot += f.segmentation.at<int>(v, u) == perception::kRobotSegment;
     }
   EXPECT_GT(pen, 100);
   EXPECT_GT(holder, 500);
+  EXPECT_GT(robot, 500);  // the arm, apart from the table (-1), so depth fusion can leave it out
+  // The hand's position projects onto a robot pixel.
+  const Eigen::Vector3d h = f.world_from_camera.inverse() * env->observe().arms[0].ee_pose.position;
+  const int hu = int(std::lround(f.intrinsics.fx * h.x() / h.z() + f.intrinsics.cx));
+  const int hv = int(std::lround(f.intrinsics.fy * h.y() / h.z() + f.intrinsics.cy));
+  ASSERT_TRUE(hu >= 0 && hv >= 0 && hu < f.segmentation.cols && hv < f.segmentation.rows);
+  EXPECT_EQ(f.segmentation.at<int>(hv, hu), perception::kRobotSegment);
   // The pen's centre projects onto a pen pixel.
   const Eigen::Vector3d c = f.world_from_camera.inverse() * env->object_pose(0).position;
   const int u = int(std::lround(f.intrinsics.fx * c.x() / c.z() + f.intrinsics.cx));

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "agent/agent.hpp"
+#include "agent/perceived_environment.hpp"
 #include "config/config.hpp"
 #include "lang/program.hpp"
 #include "perception/proposal.hpp"
@@ -86,7 +87,10 @@ agent::Summary run_trial(const TrialRequest& r) {
   }
   sim::MujocoEnv env(task, ik, cfg.env);
   env.reset(r.seed);
-  const math::Points3 kp = env.register_keypoints(world_keypoints ? *world_keypoints : env.annotated_keypoints());
+  // The loop sees the world through the tracker / depth fusion when the config asks (main.keypoint_source,
+  // main.esdf_source); by default through the simulator's ground truth.
+  agent::PerceivedEnvironment perceived(env, cfg);
+  const math::Points3 kp = perceived.register_keypoints(world_keypoints ? *world_keypoints : env.annotated_keypoints());
 
   agent::RunLog log(r.out);
   {
@@ -113,7 +117,7 @@ agent::Summary run_trial(const TrialRequest& r) {
   }
   if (r.video) env.start_video(fs::path(r.out) / "video.mp4");
 
-  agent::Agent agent(env, program, ik, cfg);
+  agent::Agent agent(perceived, program, ik, cfg);
   agent.on_stage = [&env](int s) { env.set_stage(s); };
   if (!r.quiet) agent.on_progress = [](const std::string& line) { std::cerr << "rekep: " << line << "\n"; };
   agent::Summary s = agent.run(log);
