@@ -1,7 +1,7 @@
 # One closed-loop run of a task in simulation (trial.cpp): shared by `rekep run`, `rekep eval` and the tests.
 add_library(rekep_trial STATIC trial.cpp)
 target_include_directories(rekep_trial PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rekep_trial PUBLIC rekep::agent rekep::sim rekep::perception rekep::lang rekep::robot rekep::config)
+target_link_libraries(rekep_trial PUBLIC rekep::agent rekep::sim rekep::perception rekep::vlm rekep::lang rekep::robot rekep::config)
 target_compile_definitions(rekep_trial PRIVATE REKEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 rekep_warnings(rekep_trial)
 

@@ -20,11 +20,9 @@
 #include "commands.hpp"
 #include "config/config.hpp"
 #include "perception/proposal.hpp"
-#include "sim/mujoco_env.hpp"
 #include "trial.hpp"
 #include "vlm/cache.hpp"
 #include "vlm/generator.hpp"
-#include "vlm/validate.hpp"
 
 namespace fs = std::filesystem;
 
@@ -72,29 +70,6 @@ std::vector<perception::Keypoint> read_keypoints(const std::string& path, bool* 
 }
 
 // The overlay and keypoints from the task's VLM camera: render, propose (A.5), draw.
-vlm::Query query_from_task(const QueryOptions& o, const Config& base) {
-  sim::Task task = sim::load_task(resolve_task_dir(o.task));
-  Config cfg = base;
-  auto env = sim::make_panda_env(task, cfg.env);
-  env->reset(o.seed);
-  const auto frames = env->capture({task.vlm_camera});
-  if (frames.empty()) throw std::runtime_error("task '" + o.task + "': the VLM camera rendered no frame");
-  const perception::CameraFrame& frame = frames[0];
-  const perception::FeatureMap features = perception::make_feature_extractor(cfg.features)->extract(frame);
-  const perception::Proposal proposal =
-      perception::KeypointProposer(cfg.keypoint_proposer)
-          .propose(frame, features, perception::masks_from_segmentation(frame.segmentation),
-                   Eigen::AlignedBox3d(task.workspace_min, task.workspace_max));
-  if (proposal.keypoints.empty())
-    throw std::runtime_error("task '" + o.task + "': keypoint proposal found no keypoint in the VLM camera's view");
-  vlm::Query q;
-  q.instruction = o.instruction.empty() ? task.instruction : o.instruction;
-  q.overlay = proposal.overlay;
-  q.keypoints = proposal.positions();
-  q.num_arms = env->num_arms();
-  return q;
-}
-
 vlm::Query query_from_image(const QueryOptions& o) {
   if (o.keypoints.empty()) throw std::invalid_argument("--image needs --keypoints KP.json");
   if (o.instruction.empty()) throw std::invalid_argument("--image needs --instruction TEXT");
@@ -115,28 +90,13 @@ vlm::Query query_from_image(const QueryOptions& o) {
 void run_query(const QueryOptions& o) {
   if (o.task.empty() == o.image.empty()) throw std::invalid_argument("give either --task NAME or --image PNG");
   const Config cfg = o.config_file.empty() ? Config{} : config::load_file(o.config_file);
-  vlm::ClientOptions client = vlm::client_options(cfg.constraint_generator);  // fails early without a key
-  if (!o.quiet) {
-    client.progress = vlm::stderr_progress();
-    client.notice = [](const std::string& line) { std::cerr << "\nrekep: " << line << "\n"; };
-  }
-  const vlm::Query q = o.task.empty() ? query_from_image(o) : query_from_task(o, cfg);
+  vlm::client_options(cfg.constraint_generator);  // fails early (no key) before rendering anything
+  const vlm::Query q = o.task.empty() ? query_from_image(o) : task_query(o.task, o.seed, cfg, o.instruction);
   const fs::path out = o.out.empty() ? fs::path("vlm_query") / vlm::cache_folder_name(q.instruction) : fs::path(o.out);
-  if (!o.quiet)
-    std::cerr << "rekep: asking " << client.model << " at " << client.base_url << " (" << q.keypoints.rows()
-              << " keypoints)\n";
-  const vlm::ConstraintGenerator generator(cfg.constraint_generator, vlm::ChatClient(client),
-                                           vlm::lang_validator(static_cast<int>(q.keypoints.rows()), q.num_arms));
-  const vlm::Generation g = generator.generate(q, out);
-  if (!g.valid) {
-    std::string errors;
-    for (const std::string& e : g.rounds.back().errors) errors += "\n  " + e;
-    throw std::runtime_error("the answer is still invalid after " + std::to_string(g.rounds.size() - 1) +
-                             " repair round(s); everything is recorded in " + out.string() + ":" + errors);
-  }
-  std::cout << g.answer << (g.answer.empty() || g.answer.back() == '\n' ? "" : "\n");
-  std::cerr << "rekep: valid program (" << g.rounds.size() << " round(s)) written to " << out.string()
-            << "; run it with: rekep run --program " << out.string() << "\n";
+  const std::string answer = generate_program(q, cfg, out, o.quiet);
+  std::cout << answer << (answer.empty() || answer.back() == '\n' ? "" : "\n");
+  std::cerr << "rekep: valid program written to " << out.string() << "; run it with: rekep run --program "
+            << out.string() << "\n";
 }
 
 }  // namespace

@@ -27,6 +27,9 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--task", r->task, "task name under tasks/ or a task folder")->capture_default_str();
   cmd->add_option("--program", r->program, "constraint program: a VLM answer (.md/.txt) or a cached folder "
                                             "(default: the task's cached program)");
+  cmd->add_flag("--auto", r->auto_program, "the paper's auto mode: propose keypoints on the VLM camera and ask the "
+                                           "VLM for the program (OPENAI_API_KEY, OPENAI_BASE_URL); it lands in "
+                                           "<out>/program");
   cmd->add_option("--config", r->config_file, "YAML over the default configuration");
   cmd->add_option("--seed", *seed, "draw object poses from the task's ranges with this seed (default: scene poses)");
   cmd->add_flag("--disturb", r->disturb, "apply the task's disturbances");

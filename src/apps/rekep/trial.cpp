@@ -17,6 +17,8 @@
 #include "perception/proposal.hpp"
 #include "robot/panda_ik.hpp"
 #include "sim/mujoco_env.hpp"
+#include "vlm/generator.hpp"
+#include "vlm/validate.hpp"
 
 #ifndef REKEP_SOURCE_DIR
 #define REKEP_SOURCE_DIR "."
@@ -60,7 +62,51 @@ std::optional<math::Points3> folder_keypoints(const std::string& program) {
 
 }  // namespace
 
-agent::Summary run_trial(const TrialRequest& r) {
+vlm::Query task_query(const std::string& task_name, std::optional<std::uint64_t> seed, const Config& cfg,
+                      const std::string& instruction) {
+  const sim::Task task = sim::load_task(resolve_task_dir(task_name));
+  auto env = sim::make_panda_env(task, cfg.env);
+  env->reset(seed);
+  const auto frames = env->capture({task.vlm_camera});
+  if (frames.empty()) throw std::runtime_error("task '" + task_name + "': the VLM camera rendered no frame");
+  const perception::CameraFrame& frame = frames[0];
+  const perception::FeatureMap features = perception::make_feature_extractor(cfg.features)->extract(frame);
+  const perception::Proposal proposal =
+      perception::KeypointProposer(cfg.keypoint_proposer)
+          .propose(frame, features, perception::masks_from_segmentation(frame.segmentation),
+                   Eigen::AlignedBox3d(task.workspace_min, task.workspace_max));
+  if (proposal.keypoints.empty())
+    throw std::runtime_error("task '" + task_name + "': keypoint proposal found no keypoint in the VLM camera's view");
+  vlm::Query q;
+  q.instruction = instruction.empty() ? task.instruction : instruction;
+  q.overlay = proposal.overlay;
+  q.keypoints = proposal.positions();
+  q.num_arms = env->num_arms();
+  return q;
+}
+
+std::string generate_program(const vlm::Query& q, const Config& cfg, const std::string& out, bool quiet) {
+  vlm::ClientOptions client = vlm::client_options(cfg.constraint_generator);
+  if (!quiet) {
+    client.progress = vlm::stderr_progress();
+    client.notice = [](const std::string& line) { std::cerr << "\nrekep: " << line << "\n"; };
+    std::cerr << "rekep: asking " << client.model << " at " << client.base_url << " (" << q.keypoints.rows()
+              << " keypoints)\n";
+  }
+  const vlm::ConstraintGenerator generator(cfg.constraint_generator, vlm::ChatClient(client),
+                                           vlm::lang_validator(static_cast<int>(q.keypoints.rows()), q.num_arms));
+  const vlm::Generation g = generator.generate(q, out);
+  if (!g.valid) {
+    std::string errors;
+    for (const std::string& e : g.rounds.back().errors) errors += "\n  " + e;
+    throw std::runtime_error("the answer is still invalid after " + std::to_string(g.rounds.size() - 1) +
+                             " repair round(s); everything is recorded in " + out + ":" + errors);
+  }
+  return g.answer;
+}
+
+agent::Summary run_trial(const TrialRequest& request) {
+  TrialRequest r = request;
   sim::Task task = sim::load_task(resolve_task_dir(r.task));
   if (!r.disturb) task.disturbances.clear();
   if (r.disturb_stage > 0)
@@ -70,6 +116,13 @@ agent::Summary run_trial(const TrialRequest& r) {
   cfg.main.bounds_min = task.workspace_min;
   cfg.main.bounds_max = task.workspace_max;
 
+  if (r.auto_program) {
+    if (!r.program.empty()) throw std::invalid_argument("auto mode asks the VLM for the program: give no program");
+    fs::create_directories(r.out);
+    r.program = (fs::path(r.out) / "program").string();
+    vlm::client_options(cfg.constraint_generator);  // no key: fail before rendering
+    generate_program(task_query(r.task, r.seed, cfg), cfg, r.program, r.quiet);
+  }
   const std::string program_path = r.program.empty() ? task.program.string() : r.program;
   if (program_path.empty() || !fs::exists(program_path))
     throw std::invalid_argument("no constraint program: '" + program_path + "' does not exist (pass --program)");

@@ -6,12 +6,17 @@
 #include <string>
 
 #include "agent/run_log.hpp"
+#include "config/config.hpp"
+#include "vlm/generator.hpp"
 
 namespace rekep::app {
 
 struct TrialRequest {
   std::string task = "pen";          // a name under the project's tasks/ folder, or a path to a task folder
   std::string program;               // answer .md/.txt or a cached folder; empty = the task's cached program
+  // The paper's "auto" mode: keypoints proposed on the VLM camera and the program from a live VLM query
+  // (generate_program into out/program), instead of the annotated keypoints and the cached program.
+  bool auto_program = false;
   std::string config_file;           // YAML over the defaults; empty = defaults
   std::optional<std::uint64_t> seed; // object poses drawn from the task's ranges; none = the scene's poses
   bool disturb = false;              // apply the task's disturbances
@@ -23,6 +28,16 @@ struct TrialRequest {
 
 // Runs it, writes the run folder, returns the summary (success from the task's criterion).
 agent::Summary run_trial(const TrialRequest& r);
+
+// What the VLM is asked about a task: its VLM camera rendered at the seed's object poses (the scene's without),
+// keypoints proposed on it (perception, config keypoint_proposer/features) and drawn as numbered marks, the
+// instruction (the task's if empty). Throws naming what failed (no frame, no keypoint).
+vlm::Query task_query(const std::string& task, std::optional<std::uint64_t> seed, const Config& config,
+                      const std::string& instruction = "");
+// Asks the VLM (config constraint_generator; OPENAI_API_KEY, OPENAI_BASE_URL) with repair rounds and writes the
+// reference's cache folder to `out`; returns the valid answer. Throws vlm::VlmError (no key, dead endpoint, …)
+// or std::runtime_error when the answer is still invalid after the repair rounds (everything kept in `out`).
+std::string generate_program(const vlm::Query& query, const Config& config, const std::string& out, bool quiet);
 
 // The task folder for a name or path; throws std::invalid_argument listing where it looked.
 std::string resolve_task_dir(const std::string& task);
