@@ -30,6 +30,11 @@ double ns_per_call(int n, F&& f) {
   return std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / n;
 }
 
+nlohmann::json pose7_json(const math::Pose& p) {
+  const math::Pose7 v = p.pose7();
+  return std::vector<double>(v.data(), v.data() + v.size());
+}
+
 nlohmann::json breakdown(const solve::SubgoalCost& c) {
   return {{"collision", c.collision},         {"init_pose", c.init_pose},
           {"reachability", c.reachability},   {"reset", c.reset},
@@ -107,7 +112,7 @@ BenchReport run(const SolveBenchOptions& o) {
                         {"path_warm_objective", pwarm.cost.total},
                         {"path_feasible", pfirst.feasible && pwarm.feasible},
                         {"path_control_poses", pfirst.control.size()},
-                        {"subgoal_pose7", std::vector<double>(first.pose.pose7().data(), first.pose.pose7().data() + 7)}};
+                        {"subgoal_pose7", pose7_json(first.pose)}};
     if (o.multistart > 0) {  // a long multi-start reference: seeds 1…N at 4× the budget
       double best = first.cost.total;
       for (int s = 1; s <= o.multistart; ++s) {
