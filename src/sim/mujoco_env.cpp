@@ -131,6 +131,7 @@ struct MujocoEnv::Impl {
   SimConfig cfg;
   robot::ModelPtr model;
   mjData* d = nullptr;
+  mjData* video_data = nullptr;  // scratch copy of d that video frames are rendered from
   std::vector<Arm> arms;
   std::vector<Object> objects;
   std::vector<int> geom_object;          // per geom: object id or -1
@@ -152,6 +153,7 @@ struct MujocoEnv::Impl {
   double next_frame = 0;
 
   ~Impl() {
+    if (video_data) mj_deleteData(video_data);
     if (d) mj_deleteData(d);
   }
 
@@ -483,8 +485,15 @@ struct MujocoEnv::Impl {
     return {640, 480};
   }
   void write_video_frame() {
-    mj_forward(m(), d);
-    const perception::CameraFrame f = render().render(d, video_camera, cfg.video_width, cfg.video_height, false);
+    // Rendered from a copy of the state: computing anything on `d` between steps (mj_forward's solver warm
+    // start, the kinematics the grasp checks read) would make a recorded run drift from the same run unrecorded.
+    if (!video_data) video_data = mj_makeData(m());
+    mj_copyData(video_data, m(), d);
+    mj_kinematics(m(), video_data);
+    mj_comPos(m(), video_data);
+    mj_camlight(m(), video_data);
+    const perception::CameraFrame f =
+        render().render(video_data, video_camera, cfg.video_width, cfg.video_height, false);
     cv::Mat bgr;
     cv::cvtColor(f.rgb, bgr, cv::COLOR_RGB2BGR);
     video.write(bgr);

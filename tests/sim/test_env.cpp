@@ -309,6 +309,29 @@ TEST(Env, RecordsVideoAndPng) {
   fs::remove_all(dir);
 }
 
+TEST(Env, RecordingDoesNotChangeThePhysics) {
+  // The same motion with and without video: bit-identical states (a recorded run is the run a user evaluates).
+  auto run = [](bool record) {
+    auto env = pen_env();
+    const fs::path dir = fs::temp_directory_path() / ("rekep_sim_same_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    if (record) env->start_video(dir / "run.mp4");
+    const math::Pose e = env->observe().arms[0].ee_pose;
+    env->execute(action(e.position + Eigen::Vector3d(0.05, -0.1, -0.15), e.orientation, agent::Gripper::close));
+    if (record) env->stop_video();
+    fs::remove_all(dir);
+    const mjData* d = env->data();
+    return std::vector<double>(d->qpos, d->qpos + env->model()->nq);
+  };
+  std::vector<double> recorded;
+  try {
+    recorded = run(true);
+  } catch (const RenderError& e) {
+    GTEST_SKIP() << "offscreen rendering unavailable: " << e.what();
+  }
+  EXPECT_EQ(recorded, run(false));
+}
+
 }  // namespace
 }  // namespace rekep::sim
 
