@@ -7,14 +7,16 @@
 
 namespace rekep::config {
 
-Config load_yaml(const std::string& text, const std::string& source) {
+Config load_yaml(const std::string& text, const std::string& source) { return load_yaml(text, source, Config{}); }
+
+Config load_yaml(const std::string& text, const std::string& source, Config base) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw ConfigError(source + ": not valid YAML: " + e.what());
   }
-  Config c;
+  Config c = std::move(base);
   try {
     YamlReader r(root, "");
     c.visit(r);
@@ -25,12 +27,14 @@ Config load_yaml(const std::string& text, const std::string& source) {
   return c;
 }
 
-Config load_file(const std::string& path) {
+Config load_file(const std::string& path) { return load_file(path, Config{}); }
+
+Config load_file(const std::string& path, Config base) {
   std::ifstream in(path);
   if (!in) throw ConfigError("config file '" + path + "' cannot be read");
   std::stringstream ss;
   ss << in.rdbuf();
-  return load_yaml(ss.str(), path);
+  return load_yaml(ss.str(), path, std::move(base));
 }
 
 std::string dump_yaml(const Config& c) {

@@ -43,7 +43,10 @@ struct Config {
 namespace config {
 // Parse YAML text (`source` names it in errors). Absent keys keep their defaults; unknown keys throw ConfigError.
 Config load_yaml(const std::string& text, const std::string& source);
+// The same over `base` instead of the defaults (layers: defaults < a task's `config:` < the user's file).
+Config load_yaml(const std::string& text, const std::string& source, Config base);
 Config load_file(const std::string& path);  // throws ConfigError naming the path if it cannot be read
+Config load_file(const std::string& path, Config base);
 std::string dump_yaml(const Config& c);     // loads back to the same Config, and dumps to the same bytes
 }  // namespace config
 

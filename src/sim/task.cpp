@@ -96,7 +96,8 @@ Task load_task(const fs::path& dir) {
   }
   const Reader r(file);
   r.only(root, {"name", "instruction", "scene", "program", "workspace", "arms", "cameras", "vlm_camera",
-                "record_camera", "objects", "min_object_separation", "keypoints", "success", "disturbances"},
+                "record_camera", "objects", "min_object_separation", "keypoints", "success", "disturbances",
+                "config"},
          "task");
   Task t;
   t.dir = fs::absolute(dir);
@@ -105,6 +106,12 @@ Task load_task(const fs::path& dir) {
   t.scene = t.dir / r.str(r.need(root, "scene", "task"), "scene");
   if (!fs::exists(t.scene)) r.fail(root["scene"], "scene", "file not found: " + t.scene.string());
   if (root["program"]) t.program = t.dir / r.str(root["program"], "program");
+  if (root["config"]) {
+    if (!root["config"].IsMap()) r.fail(root["config"], "config", "expected a mapping of config sections");
+    YAML::Emitter e;
+    e << root["config"];
+    t.config_yaml = e.c_str();
+  }
 
   const YAML::Node ws = r.need(root, "workspace", "task");
   r.only(ws, {"min", "max"}, "workspace");

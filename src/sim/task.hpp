@@ -87,6 +87,9 @@ struct Task {
   std::vector<TaskKeypoint> keypoints;
   std::optional<SuccessCriterion> success;
   std::vector<Disturbance> disturbances;
+  // The task's `config:` section, YAML text in the format of `rekep config --dump` (empty if none): settings this
+  // task needs over the defaults; a user's --config file goes over it (app::task_config).
+  std::string config_yaml;
 
   int object_index(const std::string& name) const;  // -1 if unknown
 };

@@ -62,3 +62,7 @@ disturbances:                 # reference section 1.7, applied by `rekep run --d
     duration_s: 0.2
     waypoints:
       - {offset: [-0.02, -0.15, 0]}
+config:                       # this task's settings over the defaults (a user's --config file goes over these)
+  keypoint_proposer:
+    min_dist_bt_keypoints: 0.04  # m; the reference's 0.06 merges the 14 cm pen's candidates into one mark,
+                                 # 0.04 keeps one at each end, which the program's constraints need

@@ -60,6 +60,8 @@ TEST(Task, PenTaskLoads) {
   EXPECT_LT(t.workspace_min.z(), t.workspace_max.z());
   EXPECT_EQ(t.vlm_camera, "vlm");
   EXPECT_TRUE(fs::exists(t.scene));
+  // Its config section: a mapping kept as YAML text for the config loader.
+  EXPECT_NE(t.config_yaml.find("min_dist_bt_keypoints: 0.04"), std::string::npos) << t.config_yaml;
 }
 
 TEST(Task, MissingFileNamesIt) {
@@ -87,6 +89,7 @@ TEST(Task, BadValuesNameTheKey) {
       {"scene: scene.xml", "scene: missing.xml", "file not found"},
       {"name: pen\n", "name: pen\ncolour: red\n", "unknown key 'colour'"},
       {"start_s: 0.5", "start_s: -1", "start_s must be >= 0"},
+      {"  keypoint_proposer:\n    min_dist_bt_keypoints: 0.04", "  - keypoint_proposer", "config: expected a mapping"},
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const auto dir = edited_task("bad" + std::to_string(i), [&](std::string s) { return replace(s, cases[i].from, cases[i].to); });

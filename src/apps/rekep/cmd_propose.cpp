@@ -4,7 +4,6 @@
 // writes DIR/overlay.png (the numbered marks) and DIR/keypoints.json ({"init_keypoint_positions": K×3 world m,
 // "pixels": K×[u, v], "groups": object id per keypoint, "objects": their names, ...}, which
 // `rekep query --image DIR/overlay.png --keypoints DIR/keypoints.json` reads).
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -19,7 +18,6 @@
 #include "config/config.hpp"
 #include "perception/features.hpp"
 #include "perception/proposal.hpp"
-#include "sim/mujoco_env.hpp"
 #include "trial.hpp"
 
 namespace fs = std::filesystem;
@@ -33,29 +31,13 @@ struct ProposeOptions {
 };
 
 void run_propose(const ProposeOptions& o) {
-  Config cfg = o.config_file.empty() ? Config{} : config::load_file(o.config_file);
+  const sim::Task task = sim::load_task(resolve_task_dir(o.task));
+  Config cfg = task_config(task, o.config_file);
   if (!o.features.empty()) cfg.features = perception::parse_feature_spec(o.features, cfg.features);
-  const auto extractor = perception::make_feature_extractor(cfg.features);  // fails early on a bad model
-  sim::Task task = sim::load_task(resolve_task_dir(o.task));
-  const std::string task_name = task.name;
-  auto env = sim::make_panda_env(task, cfg.env);
-  env->reset(o.seed);
-  const std::vector<perception::CameraFrame> frames = env->capture({env->task().vlm_camera});
-  if (frames.empty()) throw std::runtime_error("task '" + task_name + "': the VLM camera rendered no frame");
-  const perception::CameraFrame& frame = frames[0];
-
-  using clock = std::chrono::steady_clock;
-  const auto t0 = clock::now();
-  const perception::FeatureMap features = extractor->extract(frame);
-  const auto t1 = clock::now();
-  const Eigen::AlignedBox3d workspace(env->task().workspace_min, env->task().workspace_max);
-  const perception::Proposal p = perception::KeypointProposer(cfg.keypoint_proposer)
-                                     .propose(frame, features, perception::masks_from_segmentation(frame.segmentation),
-                                              workspace);
-  const auto t2 = clock::now();
-  if (p.keypoints.empty())
-    throw std::runtime_error("task '" + task_name + "': keypoint proposal found no keypoint in camera '" +
-                             frame.camera + "'");
+  const TaskProposal t = propose_on_task(task, o.seed, cfg);
+  const perception::Proposal& p = t.proposal;
+  const perception::CameraFrame& frame = t.frame;
+  const std::string& task_name = task.name;
 
   const fs::path out(o.out);
   fs::create_directories(out);
@@ -66,7 +48,7 @@ void run_propose(const ProposeOptions& o) {
   nlohmann::json j;
   j["task"] = task_name;
   j["camera"] = frame.camera;
-  j["features"] = extractor->name();
+  j["features"] = t.features;
   j["init_keypoint_positions"] = nlohmann::json::array();
   j["pixels"] = nlohmann::json::array();
   j["groups"] = nlohmann::json::array();
@@ -75,7 +57,7 @@ void run_propose(const ProposeOptions& o) {
     j["init_keypoint_positions"].push_back({k.position.x(), k.position.y(), k.position.z()});
     j["pixels"].push_back({k.pixel.x(), k.pixel.y()});
     j["groups"].push_back(k.group);
-    const auto& objs = env->task().objects;
+    const auto& objs = task.objects;
     j["objects"].push_back(k.group >= 0 && k.group < int(objs.size()) ? objs[std::size_t(k.group)].name : "");
   }
   const fs::path json = out / "keypoints.json";
@@ -83,11 +65,8 @@ void run_propose(const ProposeOptions& o) {
   file << j.dump(2) << "\n";
   if (!file) throw std::runtime_error("cannot write '" + json.string() + "'");
 
-  const auto ms = [](clock::time_point a, clock::time_point b) {
-    return std::chrono::duration<double, std::milli>(b - a).count();
-  };
   std::cout << "keypoints (" << p.keypoints.size() << " from " << p.candidates << " candidates on " << p.masks_used
-            << " masks; features " << extractor->name() << " " << ms(t0, t1) << " ms, proposal " << ms(t1, t2)
+            << " masks; features " << t.features << " " << t.features_ms << " ms, proposal " << t.proposal_ms
             << " ms):\n";
   for (std::size_t i = 0; i < p.keypoints.size(); ++i) {
     const perception::Keypoint& k = p.keypoints[i];

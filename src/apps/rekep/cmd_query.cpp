@@ -89,9 +89,12 @@ vlm::Query query_from_image(const QueryOptions& o) {
 
 void run_query(const QueryOptions& o) {
   if (o.task.empty() == o.image.empty()) throw std::invalid_argument("give either --task NAME or --image PNG");
-  const Config cfg = o.config_file.empty() ? Config{} : config::load_file(o.config_file);
+  const std::optional<sim::Task> task =
+      o.task.empty() ? std::nullopt : std::optional<sim::Task>(sim::load_task(resolve_task_dir(o.task)));
+  const Config cfg = task ? task_config(*task, o.config_file)
+                          : (o.config_file.empty() ? Config{} : config::load_file(o.config_file));
   vlm::client_options(cfg.constraint_generator);  // fails early (no key) before rendering anything
-  const vlm::Query q = o.task.empty() ? query_from_image(o) : task_query(o.task, o.seed, cfg, o.instruction);
+  const vlm::Query q = task ? task_query(*task, o.seed, cfg, o.instruction) : query_from_image(o);
   const fs::path out = o.out.empty() ? fs::path("vlm_query") / vlm::cache_folder_name(q.instruction) : fs::path(o.out);
   const std::string answer = generate_program(q, cfg, out, o.quiet);
   std::cout << answer << (answer.empty() || answer.back() == '\n' ? "" : "\n");

@@ -1,6 +1,7 @@
 #include "trial.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -62,26 +63,46 @@ std::optional<math::Points3> folder_keypoints(const std::string& program) {
 
 }  // namespace
 
-vlm::Query task_query(const std::string& task_name, std::optional<std::uint64_t> seed, const Config& cfg,
-                      const std::string& instruction) {
-  const sim::Task task = sim::load_task(resolve_task_dir(task_name));
+Config task_config(const sim::Task& task, const std::string& user_file) {
+  Config cfg = task.config_yaml.empty() ? Config{}
+                                        : config::load_yaml(task.config_yaml, (task.dir / "task.yaml").string() +
+                                                                                  " (section config)");
+  return user_file.empty() ? cfg : config::load_file(user_file, std::move(cfg));
+}
+
+TaskProposal propose_on_task(const sim::Task& task, std::optional<std::uint64_t> seed, const Config& cfg) {
+  const auto extractor = perception::make_feature_extractor(cfg.features);  // fails early on a bad model
   auto env = sim::make_panda_env(task, cfg.env);
   env->reset(seed);
-  const auto frames = env->capture({task.vlm_camera});
-  if (frames.empty()) throw std::runtime_error("task '" + task_name + "': the VLM camera rendered no frame");
-  const perception::CameraFrame& frame = frames[0];
-  const perception::FeatureMap features = perception::make_feature_extractor(cfg.features)->extract(frame);
-  const perception::Proposal proposal =
-      perception::KeypointProposer(cfg.keypoint_proposer)
-          .propose(frame, features, perception::masks_from_segmentation(frame.segmentation),
-                   Eigen::AlignedBox3d(task.workspace_min, task.workspace_max));
-  if (proposal.keypoints.empty())
-    throw std::runtime_error("task '" + task_name + "': keypoint proposal found no keypoint in the VLM camera's view");
+  auto frames = env->capture({task.vlm_camera});
+  if (frames.empty()) throw std::runtime_error("task '" + task.name + "': the VLM camera rendered no frame");
+  TaskProposal t;
+  t.frame = std::move(frames[0]);
+  t.features = extractor->name();
+  t.num_arms = env->num_arms();
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  const perception::FeatureMap features = extractor->extract(t.frame);
+  const auto t1 = clock::now();
+  t.proposal = perception::KeypointProposer(cfg.keypoint_proposer)
+                   .propose(t.frame, features, perception::masks_from_segmentation(t.frame.segmentation),
+                            Eigen::AlignedBox3d(task.workspace_min, task.workspace_max));
+  t.features_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  t.proposal_ms = std::chrono::duration<double, std::milli>(clock::now() - t1).count();
+  if (t.proposal.keypoints.empty())
+    throw std::runtime_error("task '" + task.name + "': keypoint proposal found no keypoint in camera '" +
+                             t.frame.camera + "'");
+  return t;
+}
+
+vlm::Query task_query(const sim::Task& task, std::optional<std::uint64_t> seed, const Config& cfg,
+                      const std::string& instruction) {
+  const TaskProposal t = propose_on_task(task, seed, cfg);
   vlm::Query q;
   q.instruction = instruction.empty() ? task.instruction : instruction;
-  q.overlay = proposal.overlay;
-  q.keypoints = proposal.positions();
-  q.num_arms = env->num_arms();
+  q.overlay = t.proposal.overlay;
+  q.keypoints = t.proposal.positions();
+  q.num_arms = t.num_arms;
   return q;
 }
 
@@ -111,7 +132,7 @@ agent::Summary run_trial(const TrialRequest& request) {
   if (!r.disturb) task.disturbances.clear();
   if (r.disturb_stage > 0)
     std::erase_if(task.disturbances, [&](const sim::Disturbance& d) { return d.stage != r.disturb_stage; });
-  Config cfg = r.config_file.empty() ? Config{} : config::load_file(r.config_file);
+  Config cfg = task_config(task, r.config_file);
   // The task's workspace is the run's (the reference's bounds_min/max are per task).
   cfg.main.bounds_min = task.workspace_min;
   cfg.main.bounds_max = task.workspace_max;
@@ -121,7 +142,7 @@ agent::Summary run_trial(const TrialRequest& request) {
     fs::create_directories(r.out);
     r.program = (fs::path(r.out) / "program").string();
     vlm::client_options(cfg.constraint_generator);  // no key: fail before rendering
-    generate_program(task_query(r.task, r.seed, cfg), cfg, r.program, r.quiet);
+    generate_program(task_query(task, r.seed, cfg), cfg, r.program, r.quiet);
   }
   const std::string program_path = r.program.empty() ? task.program.string() : r.program;
   if (program_path.empty() || !fs::exists(program_path))

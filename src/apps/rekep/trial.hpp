@@ -7,6 +7,8 @@
 
 #include "agent/run_log.hpp"
 #include "config/config.hpp"
+#include "perception/proposal.hpp"
+#include "sim/task.hpp"
 #include "vlm/generator.hpp"
 
 namespace rekep::app {
@@ -29,10 +31,25 @@ struct TrialRequest {
 // Runs it, writes the run folder, returns the summary (success from the task's criterion).
 agent::Summary run_trial(const TrialRequest& r);
 
-// What the VLM is asked about a task: its VLM camera rendered at the seed's object poses (the scene's without),
-// keypoints proposed on it (perception, config keypoint_proposer/features) and drawn as numbered marks, the
-// instruction (the task's if empty). Throws naming what failed (no frame, no keypoint).
-vlm::Query task_query(const std::string& task, std::optional<std::uint64_t> seed, const Config& config,
+// The configuration of a run on `task`: the defaults, the task's `config:` section over them, then the user's
+// YAML file (if not empty) over both. Throws ConfigError naming the file and key.
+Config task_config(const sim::Task& task, const std::string& user_file);
+
+// Keypoint proposal on a task's VLM camera (what `rekep propose` shows and `rekep query` sends): the camera
+// rendered at the seed's object poses (the scene's without), keypoints proposed on the segmentation's object
+// masks within the workspace. Throws naming what failed (a bad feature model, no frame, no keypoint).
+struct TaskProposal {
+  perception::CameraFrame frame;
+  perception::Proposal proposal;
+  std::string features;                  // the feature backend's name
+  double features_ms = 0, proposal_ms = 0;
+  int num_arms = 1;
+};
+TaskProposal propose_on_task(const sim::Task& task, std::optional<std::uint64_t> seed, const Config& config);
+
+// What the VLM is asked about a task: propose_on_task's overlay and keypoints, and the instruction (the task's
+// if empty).
+vlm::Query task_query(const sim::Task& task, std::optional<std::uint64_t> seed, const Config& config,
                       const std::string& instruction = "");
 // Asks the VLM (config constraint_generator; OPENAI_API_KEY, OPENAI_BASE_URL) with repair rounds and writes the
 // reference's cache folder to `out`; returns the valid answer. Throws vlm::VlmError (no key, dead endpoint, …)
