@@ -1,13 +1,11 @@
 // `rekep run --auto` as a user runs it (the paper's auto mode): the real binary proposes keypoints on the pen
 // task's VLM camera, asks a loopback VLM for the program, and runs the closed loop on it.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
+
+#include "cli.hpp"
 
 // after Eigen: httplib.h brings <resolv.h>, whose `_res` macro breaks Eigen's headers
 #include "fake_server.hpp"
@@ -18,30 +16,8 @@ namespace {
 namespace fs = std::filesystem;
 using testing::FakeServer;
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct Auto : ::testing::Test {
-  fs::path dir;
-  void SetUp() override {
-    dir = fs::temp_directory_path() / ("rekep_auto_" +
-                                       std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
-                                       "_" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  void TearDown() override { fs::remove_all(dir); }
-  int rekep(const std::string& args) {
-    const std::string cmd = std::string(REKEP_EXE) + " " + args + " >" + (dir / "stdout").string() + " 2>" +
-                            (dir / "stderr").string();
-    const int rc = std::system(cmd.c_str());
-    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-  }
-};
+using Auto = testing::CliTest;
+const auto read = testing::read_file;
 
 TEST_F(Auto, ProposesQueriesAndRunsTheAnswer) {
   // Valid for any number of proposed keypoints: grasp keypoint 0 (on the pen or the holder), lift it 10 cm.

@@ -15,6 +15,7 @@
 #include "vlm/client.hpp"
 // after Eigen: httplib.h brings <resolv.h>, whose `_res` macro breaks Eigen's headers
 #include "fake_server.hpp"
+#include "cli.hpp"
 
 namespace rekep::vlm {
 namespace {
@@ -22,21 +23,11 @@ namespace {
 namespace fs = std::filesystem;
 using testing::FakeServer;
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+const auto read = testing::read_file;
 
-struct Cli : ::testing::Test {
-  fs::path dir;
+struct Cli : testing::CliTest {
   void SetUp() override {
-    dir = fs::temp_directory_path() /
-          ("rekep_vlm_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-           std::to_string(::getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
+    CliTest::SetUp();
     cv::Mat rgb(120, 160, CV_8UC3, cv::Scalar(200, 210, 220));
     cv::circle(rgb, {50, 60}, 20, cv::Scalar(250, 250, 250), cv::FILLED);
     image = rgb;
@@ -53,15 +44,6 @@ struct Cli : ::testing::Test {
       marks.push_back(k);
     }
     write_text(dir / "kp.json", kp.dump());
-  }
-  void TearDown() override { fs::remove_all(dir); }
-
-  // Runs rekep with `args` (OPENAI_* from the environment); stdout/stderr into files; returns the exit status.
-  int rekep(const std::string& args) {
-    const std::string cmd = std::string(REKEP_EXE) + " " + args + " >" + (dir / "stdout").string() + " 2>" +
-                            (dir / "stderr").string();
-    const int rc = std::system(cmd.c_str());
-    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
   }
   std::string query_args() const {
     return "query --image " + (dir / "frame.png").string() + " --keypoints " + (dir / "kp.json").string() +
