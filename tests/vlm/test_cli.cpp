@@ -112,6 +112,30 @@ TEST_F(Cli, InvalidAfterRepairsFails) {
   EXPECT_EQ(server.seen().size(), 3u);  // the query and the default 2 repairs
 }
 
+TEST_F(Cli, CheckPrintsTheProgramEvaluatesItAndNamesErrors) {
+  // `rekep check` (no server involved): a valid answer, its values on given inputs, a bad answer.
+  const fs::path answer = fs::path(REKEP_TEST_DATA) / "vlm" / "pen_answer.md";
+  ASSERT_EQ(rekep("check " + answer.string()), 0) << read(dir / "stderr");
+  EXPECT_NE(read(dir / "stdout").find("3 stages, single-arm"), std::string::npos) << read(dir / "stdout");
+  const Eigen::Vector3d ee(0.1, -0.2, 0.5), kp1(0.0, 0.0, 0.1);
+  nlohmann::json in = nlohmann::json::array({{{"end_effector", {ee.x(), ee.y(), ee.z()}}, {"keypoints", nlohmann::json::array()}}});
+  for (int i = 0; i < 7; ++i) in[0]["keypoints"].push_back(i == 1 ? std::vector<double>{kp1.x(), kp1.y(), kp1.z()}
+                                                                   : std::vector<double>{0.05 * i, 0.0, 0.7});
+  write_text(dir / "in.json", in.dump());
+  for (const std::string grasped : {"none", "all"}) {
+    ASSERT_EQ(rekep("check " + answer.string() + " --inputs " + (dir / "in.json").string() + " --grasped " + grasped), 0)
+        << read(dir / "stderr");
+    const nlohmann::json out = nlohmann::json::parse(read(dir / "stdout"));
+    // stage 1: the gripper at keypoint 1, |ee − kp1|; stage 2's path constraint: 1 unless the pen is grasped.
+    EXPECT_NEAR(out[0]["stage1_subgoal_constraint1"].get<double>(), (ee - kp1).norm(), 1e-12);
+    EXPECT_EQ(out[0]["stage2_path_constraint1"].get<double>(), grasped == "all" ? 0.0 : 1.0);
+  }
+  const fs::path bad = fs::path(REKEP_TEST_DATA) / "lang" / "corpus" / "bad" / "absurd_exponent.py";
+  EXPECT_EQ(rekep("check " + bad.string()), 1);
+  EXPECT_NE(read(dir / "stderr").find("absurd_exponent.py:5:13: error: in stage1_subgoal_constraint1"), std::string::npos)
+      << read(dir / "stderr");
+}
+
 TEST_F(Cli, NoKeyIsAClearError) {
   ::unsetenv("OPENAI_API_KEY");
   EXPECT_EQ(rekep(query_args()), 1);
