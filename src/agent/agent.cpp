@@ -41,6 +41,7 @@ struct Agent::Impl {
   const AgentConfig& main;
 
   std::vector<solve::SubgoalSolver> subgoal_solvers;  // one per arm (warm starts are per arm)
+  solve::BimanualSubgoalSolver bimanual_solver;       // two arms: both sub-goals in one solve (A.8)
   std::vector<solve::PathSolver> path_solvers;
   std::vector<char> held;  // per keypoint: its object is grasped (what get_grasping_cost_by_keypoint_idx reads)
   lang::Workspace ws;
@@ -56,7 +57,7 @@ struct Agent::Impl {
 
   Impl(Environment& e, const lang::Program& p, std::vector<std::shared_ptr<const robot::InverseKinematics>> k,
        const Config& c)
-      : env(e), program(p), ik(std::move(k)), cfg(c), main(cfg.main) {
+      : env(e), program(p), ik(std::move(k)), cfg(c), main(cfg.main), bimanual_solver(cfg.subgoal_solver) {
     if (program.num_arms != env.num_arms())
       throw std::invalid_argument("program is for " + std::to_string(program.num_arms) + " arm(s), the environment has " +
                                   std::to_string(env.num_arms()));
@@ -88,6 +89,7 @@ struct Agent::Impl {
       // The reference keeps its warm start across stages (its quirk 3); a stage change resets it here.
       subgoal_solvers[a].reset();
       path_solvers[a].reset();
+      bimanual_solver.reset();
     }
     queue.clear();
     first_iter = true;
@@ -168,9 +170,11 @@ struct Agent::Impl {
     const int arms = env.num_arms();
     std::vector<std::vector<math::Pose>> paths(arms);
     nlohmann::json arm_recs = nlohmann::json::array();
+    // Sub-goals (A.8): one pose per arm; two arms are solved together (self-collision couples them).
+    std::vector<solve::SubgoalProblem> problems(arms);
     for (int a = 0; a < arms; ++a) {
       const ArmState& st = obs.arms[a];
-      solve::SubgoalProblem sp;
+      solve::SubgoalProblem& sp = problems[a];
       sp.ee_pose = st.ee_pose;
       sp.joints = st.joints;
       sp.keypoints = obs.keypoints;
@@ -186,10 +190,34 @@ struct Agent::Impl {
       sp.bounds_min = w.min;
       sp.bounds_max = w.max;
       sp.ik = ik[a].get();
+    }
+    std::vector<solve::SubgoalResult> subgoals(arms);
+    std::vector<double> subgoal_ms(arms, 0.0);
+    nlohmann::json bimanual;
+    if (arms == 2) {
       const auto ts = Clock::now();
-      const solve::SubgoalResult sg = subgoal_solvers[a].solve(sp, first_iter);
-      const double subgoal_ms = ms_since(ts);
-
+      const solve::BimanualSubgoalResult r = bimanual_solver.solve(problems[0], problems[1], first_iter);
+      subgoal_ms.assign(2, ms_since(ts));
+      subgoals = {r.arms[0], r.arms[1]};
+      for (int a = 0; a < 2; ++a) {
+        subgoals[a].feasible = r.feasible;
+        subgoals[a].reason = r.reason;
+        subgoals[a].global = r.global;
+        subgoals[a].evaluations = r.evaluations;
+      }
+      bimanual = {{"self_collision", r.self_collision}, {"min_distance", r.min_distance}};
+    } else {
+      for (int a = 0; a < arms; ++a) {
+        const auto ts = Clock::now();
+        subgoals[a] = subgoal_solvers[a].solve(problems[a], first_iter);
+        subgoal_ms[a] = ms_since(ts);
+      }
+    }
+    for (int a = 0; a < arms; ++a) {
+      const ArmState& st = obs.arms[a];
+      const solve::SubgoalProblem& sp = problems[a];
+      const solve::SubgoalResult& sg = subgoals[a];
+      const Workspace w = env.workspace();
       math::Pose goal = sg.pose;
       if (sp.grasp_stage)  // pre-grasp standoff: back off half the grasp depth along the approach axis (−x)
         goal.position -= 0.5 * main.grasp_depth * (goal.orientation * Eigen::Vector3d::UnitX());
@@ -221,7 +249,7 @@ struct Agent::Impl {
                           {"subgoal_cost", sg.cost.total},
                           {"subgoal_global", sg.global},
                           {"subgoal_evals", sg.evaluations},
-                          {"subgoal_ms", subgoal_ms},
+                          {"subgoal_ms", subgoal_ms[a]},
                           {"path_feasible", pr.feasible},
                           {"path_reason", pr.reason},
                           {"path_cost", pr.cost.total},
@@ -241,6 +269,7 @@ struct Agent::Impl {
     first_iter = false;
     rec["event"] = "plan";
     rec["arms"] = std::move(arm_recs);
+    if (!bimanual.is_null()) rec["bimanual"] = std::move(bimanual);
     return ms_since(t0);
   }
 

@@ -72,6 +72,7 @@ struct SubgoalSolverConfig {
   double consistency_rot_weight = 1.5; // m/rad
   double self_collision_weight = 1.0;  // two arms: × Σ max(0, self_collision_margin − ‖a − b‖)
   double self_collision_margin = 0.05; // m
+  double self_collision_tolerance = 0.01;  // m, two arms' points closer than this make a solution infeasible
   double nonfinite_penalty = 1.0;      // a constraint returning NaN/inf counts as this violation
   Reachability reachability = Reachability::descents;
   bool paper_initial_guess = false;    // paper: x0 = centre of the bounds; reference: the current pose
@@ -97,6 +98,7 @@ struct SubgoalSolverConfig {
     v("consistency_rot_weight", consistency_rot_weight, "m/rad, rotation part of that distance");
     v("self_collision_weight", self_collision_weight, "two arms: pairwise point-distance penalty");
     v("self_collision_margin", self_collision_margin, "m, distance below which arm points collide");
+    v("self_collision_tolerance", self_collision_tolerance, "m, closest arm points a feasible solution allows");
     v("nonfinite_penalty", nonfinite_penalty, "violation charged for a NaN/inf constraint value");
     v("reachability", reachability, "reachability cost",
       config::Choices<Reachability>{{Reachability::descents, "descents"}, {Reachability::none, "none"}});

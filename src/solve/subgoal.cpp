@@ -142,13 +142,25 @@ double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* co
             c.path_constraints + c.consistency;
   if (!std::isfinite(c.total)) c.total = 1e30;  // NaN poses (never from the optimiser's own points)
   if (g) {
-    Eigen::Matrix<double, 6, 1> gv;
-    gv << gt, em.E.transpose() * gb;
-    gv = gv.cwiseProduct(scale_);
-    for (int i = 0; i < 6; ++i) grad[i] = std::isfinite(gv[i]) ? gv[i] : 0.0;
+    for (int i = 0; i < 6; ++i) grad[i] = 0.0;
+    add_gradient(em.E, gt, gb, grad);
   }
   if (cost) *cost = c;
   return c.total;
+}
+
+void SubgoalObjective::add_gradient(const Mat3& E, const Vec3& g_t, const Vec3& g_body, double* grad) const {
+  Eigen::Matrix<double, 6, 1> gv;
+  gv << g_t, E.transpose() * g_body;
+  gv = gv.cwiseProduct(scale_);
+  for (int i = 0; i < 6; ++i)
+    if (std::isfinite(gv[i])) grad[i] += gv[i];
+}
+
+void SubgoalObjective::add_pose_gradient(const double* x, const Vec3& g_t, const Vec3& g_body, double* grad) const {
+  const Eigen::Map<const Eigen::Matrix<double, 6, 1>> u(x);
+  const Eigen::Matrix<double, 6, 1> v = lo_ + (u.array() + 1.0).matrix().cwiseProduct(scale_);
+  add_gradient(so3::EulerMap(v.tail<3>()).E, g_t, g_body, grad);
 }
 
 SubgoalSolver::SubgoalSolver(SubgoalSolverConfig cfg) : cfg_(std::move(cfg)) {}
@@ -171,6 +183,52 @@ std::string check_problem(const SubgoalProblem& p) {
 
 }  // namespace
 
+// The result at normalised variables x: pose, cost breakdown, raw violations, penetration, feasibility and why
+// not (outside the hot loop). Timing, evaluation counts and the optimiser's message are the caller's.
+SubgoalResult describe(const SubgoalProblem& p, SubgoalObjective& obj, const SubgoalSolverConfig& cfg,
+                       const Eigen::Matrix<double, 6, 1>& x_in) {
+  SubgoalResult r;
+  r.x = x_in.cwiseMax(-1.0).cwiseMin(1.0);
+  r.pose = obj.pose(r.x.data());
+  obj.evaluate(r.x.data(), nullptr, &r.cost);
+  r.ik_ms = obj.ik_seconds * 1e3;
+  PoseTerms terms(p.ee_pose, p.keypoints, p.movable, sample_collision_points(p.collision_points, cfg.max_collision_points),
+                  p.esdf);
+  const Mat3 R = r.pose.rotation();
+  r.subgoal_violations.assign(p.subgoal_constraints.size(), 0.0);
+  r.path_violations.assign(p.path_constraints.size(), 0.0);
+  terms.constraints(p.subgoal_constraints, R, r.pose.position, 0.0, r.subgoal_violations.data(), nullptr, nullptr,
+                    nullptr);
+  terms.constraints(p.path_constraints, R, r.pose.position, 0.0, r.path_violations.data(), nullptr, nullptr, nullptr);
+  r.max_penetration = -1e30;
+  if (p.esdf)
+    for (Eigen::Index i = 0; i < terms.collision_local().rows(); ++i)
+      r.max_penetration = std::max(
+          r.max_penetration, p.esdf->value(R * terms.collision_local().row(i).transpose() + r.pose.position));
+
+  std::ostringstream why;
+  auto check = [&](const std::vector<double>& vals, const ConstraintList& cs, const char* kind) {
+    for (std::size_t i = 0; i < vals.size(); ++i) {
+      if (!std::isfinite(vals[i]))
+        why << kind << " constraint " << cs[i]->name() << " is not finite; ";
+      else if (vals[i] > cfg.constraint_tolerance)
+        why << kind << " constraint " << cs[i]->name() << " violated by " << vals[i] << "; ";
+    }
+  };
+  check(r.subgoal_violations, p.subgoal_constraints, "sub-goal");
+  check(r.path_violations, p.path_constraints, "path");
+  for (Eigen::Index i = 0; i < p.keypoints.rows(); ++i)
+    if (!p.keypoints.row(i).allFinite()) {
+      why << "keypoint " << i << " is not finite; ";
+      break;
+    }
+  if (!r.cost.ik_success) why << "IK failed at the sub-goal; ";
+  r.reason = why.str();
+  if (!r.reason.empty()) r.reason.resize(r.reason.size() - 2);
+  r.feasible = r.reason.empty();
+  return r;
+}
+
 SubgoalResult SubgoalSolver::solve(const SubgoalProblem& p, bool from_scratch) {
   const auto t0 = Clock::now();
   SubgoalResult r;
@@ -192,57 +250,128 @@ SubgoalResult SubgoalSolver::solve(const SubgoalProblem& p, bool from_scratch) {
     const Eigen::VectorXd x0 = cfg_.paper_initial_guess ? Eigen::VectorXd(Eigen::VectorXd::Zero(6))
                                                        : Eigen::VectorXd(obj.normalise(p.ee_pose));
     o = dual_annealing(f, lo, hi, x0, cfg_.annealing, &cfg_.local);
-    r.global = true;
   } else {
     o = slsqp_minimize(f, last_x_, lo, hi, cfg_.local);
   }
+  const int calls = evals;
+  r = describe(p, obj, cfg_, o.x);
+  r.global = from_scratch || !has_last_;
   r.optimizer_message = o.message;
-  r.x = o.x.cwiseMax(-1.0).cwiseMin(1.0);
-  r.pose = obj.pose(r.x.data());
-  r.cost = SubgoalCost{};
-  obj.evaluate(r.x.data(), nullptr, &r.cost);
-  r.evaluations = evals;
-  r.ik_ms = obj.ik_seconds * 1e3;
-
-  // Raw violations and penetration at the solution (outside the hot loop).
-  PoseTerms terms(p.ee_pose, p.keypoints, p.movable, sample_collision_points(p.collision_points, cfg_.max_collision_points),
-                  p.esdf);
-  const Mat3 R = r.pose.rotation();
-  r.subgoal_violations.assign(p.subgoal_constraints.size(), 0.0);
-  r.path_violations.assign(p.path_constraints.size(), 0.0);
-  terms.constraints(p.subgoal_constraints, R, r.pose.position, 0.0, r.subgoal_violations.data(), nullptr, nullptr,
-                    nullptr);
-  terms.constraints(p.path_constraints, R, r.pose.position, 0.0, r.path_violations.data(), nullptr, nullptr, nullptr);
-  r.max_penetration = -1e30;
-  if (p.esdf)
-    for (Eigen::Index i = 0; i < terms.collision_local().rows(); ++i)
-      r.max_penetration = std::max(
-          r.max_penetration, p.esdf->value(R * terms.collision_local().row(i).transpose() + r.pose.position));
-
-  std::ostringstream why;
-  auto check = [&](const std::vector<double>& vals, const ConstraintList& cs, const char* kind) {
-    for (std::size_t i = 0; i < vals.size(); ++i) {
-      if (!std::isfinite(vals[i]))
-        why << kind << " constraint " << cs[i]->name() << " is not finite; ";
-      else if (vals[i] > cfg_.constraint_tolerance)
-        why << kind << " constraint " << cs[i]->name() << " violated by " << vals[i] << "; ";
-    }
-  };
-  check(r.subgoal_violations, p.subgoal_constraints, "sub-goal");
-  check(r.path_violations, p.path_constraints, "path");
-  for (Eigen::Index i = 0; i < p.keypoints.rows(); ++i)
-    if (!p.keypoints.row(i).allFinite()) {
-      why << "keypoint " << i << " is not finite; ";
-      break;
-    }
-  if (!r.cost.ik_success) why << "IK failed at the sub-goal; ";
-  r.reason = why.str();
-  if (!r.reason.empty()) r.reason.resize(r.reason.size() - 2);
-  r.feasible = r.reason.empty();
+  r.evaluations = calls;
   if (r.feasible) {  // the reference caches only successful solutions
     has_last_ = true;
     last_x_ = r.x;
     last_pose_ = r.pose;
+  }
+  r.wall_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  return r;
+}
+
+// ---- two arms ----
+
+BimanualSubgoalObjective::BimanualSubgoalObjective(const SubgoalProblem& a, const SubgoalProblem& b,
+                                                   const SubgoalSolverConfig& cfg, const math::Pose* previous_a,
+                                                   const math::Pose* previous_b)
+    : cfg_(cfg), arms_{SubgoalObjective(a, cfg, previous_a), SubgoalObjective(b, cfg, previous_b)} {}
+
+double BimanualSubgoalObjective::self_collision(const double* x, double* grad, double* min_distance) const {
+  const math::Pose pa = arms_[0].pose(x), pb = arms_[1].pose(x + 6);
+  const Mat3 Ra = pa.rotation(), Rb = pb.rotation();
+  const math::Points3& qa = arms_[0].collision_local();
+  const math::Points3& qb = arms_[1].collision_local();
+  const double m = cfg_.self_collision_margin;
+  double cost = 0.0, closest = INFINITY;
+  Vec3 ga_t = Vec3::Zero(), ga_b = Vec3::Zero(), gb_t = Vec3::Zero(), gb_b = Vec3::Zero();
+  for (Eigen::Index i = 0; i < qa.rows(); ++i) {
+    const Vec3 la = qa.row(i).transpose();
+    const Vec3 wa = Ra * la + pa.position;
+    for (Eigen::Index j = 0; j < qb.rows(); ++j) {
+      const Vec3 lb = qb.row(j).transpose();
+      const Vec3 d = wa - (Rb * lb + pb.position);
+      const double n = d.norm();
+      closest = std::min(closest, n);
+      if (n >= m) continue;
+      cost += m - n;
+      if (!grad || n < 1e-12) continue;
+      const Vec3 u = d / n;  // ∂(m − n)/∂wa = −u, ∂/∂wb = +u
+      ga_t -= u;
+      ga_b -= la.cross(Ra.transpose() * u);
+      gb_t += u;
+      gb_b += lb.cross(Rb.transpose() * u);
+    }
+  }
+  if (grad) {
+    arms_[0].add_pose_gradient(x, cfg_.self_collision_weight * ga_t, cfg_.self_collision_weight * ga_b, grad);
+    arms_[1].add_pose_gradient(x + 6, cfg_.self_collision_weight * gb_t, cfg_.self_collision_weight * gb_b, grad + 6);
+  }
+  if (min_distance) *min_distance = closest;
+  return cfg_.self_collision_weight * cost;
+}
+
+double BimanualSubgoalObjective::evaluate(const double* x, double* grad, BimanualCost* cost) {
+  BimanualCost c;
+  c.total = arms_[0].evaluate(x, grad, &c.arms[0]) + arms_[1].evaluate(x + 6, grad ? grad + 6 : nullptr, &c.arms[1]);
+  c.self_collision = self_collision(x, grad, &c.min_distance);
+  c.total += c.self_collision;
+  if (!std::isfinite(c.total)) c.total = 1e30;
+  if (cost) *cost = c;
+  return c.total;
+}
+
+BimanualSubgoalSolver::BimanualSubgoalSolver(SubgoalSolverConfig cfg) : cfg_(std::move(cfg)) {}
+
+void BimanualSubgoalSolver::reset() { has_last_ = false; }
+
+BimanualSubgoalResult BimanualSubgoalSolver::solve(const SubgoalProblem& a, const SubgoalProblem& b,
+                                                   bool from_scratch) {
+  const auto t0 = Clock::now();
+  BimanualSubgoalResult r;
+  const SubgoalProblem* problems[2] = {&a, &b};
+  for (int k = 0; k < 2; ++k) {
+    r.arms[k].pose = problems[k]->ee_pose;
+    r.arms[k].x.setZero();
+    if (const std::string bad = check_problem(*problems[k]); !bad.empty()) {
+      r.reason = "arm " + std::to_string(k) + ": " + bad;
+      return r;
+    }
+  }
+  BimanualSubgoalObjective obj(a, b, cfg_, has_last_ ? &last_pose_[0] : nullptr, has_last_ ? &last_pose_[1] : nullptr);
+  int evals = 0;
+  const Objective f = [&](const double* x, double* grad) {
+    ++evals;
+    return obj.evaluate(x, grad);
+  };
+  const Eigen::VectorXd lo = -Eigen::VectorXd::Ones(12), hi = Eigen::VectorXd::Ones(12);
+  const bool global = from_scratch || !has_last_;
+  Eigen::VectorXd x0(12);
+  if (global) {
+    if (cfg_.paper_initial_guess) x0.setZero();
+    else x0 << obj.arm(0).normalise(a.ee_pose), obj.arm(1).normalise(b.ee_pose);
+  } else {
+    x0 = last_x_;
+  }
+  const OptimizeResult o = global ? dual_annealing(f, lo, hi, x0, cfg_.annealing, &cfg_.local)
+                                  : slsqp_minimize(f, x0, lo, hi, cfg_.local);
+  const int calls = evals;
+  const Eigen::VectorXd x = o.x.cwiseMax(-1.0).cwiseMin(1.0);
+  for (int k = 0; k < 2; ++k) r.arms[k] = describe(*problems[k], obj.arm(k), cfg_, x.segment<6>(6 * k));
+  r.self_collision = obj.self_collision(x.data(), nullptr, &r.min_distance);
+  std::ostringstream why;
+  for (int k = 0; k < 2; ++k)
+    if (!r.arms[k].feasible) why << "arm " << k << ": " << r.arms[k].reason << "; ";
+  if (r.min_distance < cfg_.self_collision_tolerance)
+    why << "the arms' points come within " << r.min_distance << " m of each other; ";
+  r.reason = why.str();
+  if (!r.reason.empty()) r.reason.resize(r.reason.size() - 2);
+  r.feasible = r.reason.empty();
+  r.global = global;
+  r.evaluations = calls;
+  r.optimizer_message = o.message;
+  if (r.feasible) {
+    has_last_ = true;
+    last_x_ = x;
+    last_pose_[0] = r.arms[0].pose;
+    last_pose_[1] = r.arms[1].pose;
   }
   r.wall_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   return r;

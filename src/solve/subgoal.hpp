@@ -5,6 +5,8 @@
 // the last successful solution.
 #pragma once
 
+#include <array>
+
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -73,8 +75,14 @@ class SubgoalObjective {
   Eigen::Matrix<double, 6, 1> normalise(const math::Pose& p) const;  // clipped into [−1, 1]
   double ik_seconds = 0;                            // accumulated time in IK
   int ik_calls = 0;
+  // Adds to grad (6) the gradient w.r.t. x of a term whose gradient at pose(x) is g_t (position, 1/m·unit) and
+  // g_body (body-frame rotation R ← R Exp(δ)): how coupled terms (two arms) reach the variables.
+  void add_pose_gradient(const double* x, const math::Vec3& g_t, const math::Vec3& g_body, double* grad) const;
+  // The collision points (FPS-sampled) in the current EE frame: they follow a candidate pose rigidly.
+  const math::Points3& collision_local() const { return terms_.collision_local(); }
 
  private:
+  void add_gradient(const math::Mat3& E, const math::Vec3& g_t, const math::Vec3& g_body, double* grad) const;
   const SubgoalProblem& p_;
   const SubgoalSolverConfig& cfg_;
   PoseTerms terms_;
@@ -99,6 +107,61 @@ class SubgoalSolver {
   bool has_last_ = false;
   Eigen::Matrix<double, 6, 1> last_x_;
   math::Pose last_pose_;
+};
+
+// Two arms solved together (paper A.8: two end-effector poses, 12 variables, normalised as above): each arm's
+// objective plus self-collision over the pairwise distances of the two arms' collision point sets (gripper and
+// held object, each following its arm's candidate pose):
+//     self_collision_weight · Σ_i Σ_j max(0, self_collision_margin − ‖a_i − b_j‖).
+// Each arm's problem carries its own constraints, grasp state and movable keypoints; keypoints held by one arm
+// that the other's constraints read stay where they were observed during a solve (the next re-plan sees them
+// moved). x = [arm 0's 6 | arm 1's 6].
+struct BimanualCost {
+  std::array<SubgoalCost, 2> arms;
+  double self_collision = 0;  // weighted
+  double min_distance = 0;    // m, closest pair of the two arms' points
+  double total = 0;
+};
+
+class BimanualSubgoalObjective {
+ public:
+  BimanualSubgoalObjective(const SubgoalProblem& a, const SubgoalProblem& b, const SubgoalSolverConfig& cfg,
+                           const math::Pose* previous_a = nullptr, const math::Pose* previous_b = nullptr);
+  static constexpr int dimension = 12;
+  double evaluate(const double* x, double* grad, BimanualCost* cost = nullptr);  // never throws, never NaN
+  // The weighted self-collision term alone; adds its gradient to grad (12) when non-null.
+  double self_collision(const double* x, double* grad, double* min_distance = nullptr) const;
+  SubgoalObjective& arm(int k) { return arms_[std::size_t(k)]; }
+
+ private:
+  const SubgoalSolverConfig& cfg_;
+  std::array<SubgoalObjective, 2> arms_;
+};
+
+struct BimanualSubgoalResult {
+  std::array<SubgoalResult, 2> arms;  // per arm: pose, breakdown, violations, feasibility of its own terms
+  double self_collision = 0;          // weighted term at the solution
+  double min_distance = 0;            // m, closest pair of the arms' points at the solution
+  bool feasible = false;              // both arms feasible and min_distance ≥ self_collision_tolerance
+  std::string reason;
+  bool global = false;
+  int evaluations = 0;
+  double wall_ms = 0;
+  std::string optimizer_message;
+};
+
+class BimanualSubgoalSolver {
+ public:
+  explicit BimanualSubgoalSolver(SubgoalSolverConfig cfg = {});
+  // As SubgoalSolver::solve, for both arms at once (dual annealing over 12 variables, then SLSQP warm starts).
+  BimanualSubgoalResult solve(const SubgoalProblem& a, const SubgoalProblem& b, bool from_scratch);
+  void reset();
+
+ private:
+  SubgoalSolverConfig cfg_;
+  bool has_last_ = false;
+  Eigen::VectorXd last_x_;
+  math::Pose last_pose_[2];
 };
 
 // The reference's collision points: farthest-point sampled to `max_points` when there are more.

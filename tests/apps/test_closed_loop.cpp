@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -89,4 +90,28 @@ TEST(ClosedLoop, MissingProgramIsAClearError) {
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/answer.md"), std::string::npos) << e.what();
   }
+}
+
+TEST(ClosedLoop, TwoArmsSolveTogetherAndKeepApart) {
+  // tasks/pen_two_arms: the left arm does the pen task while the right keeps its gripper beside the holder; in
+  // the last stage the grippers meet above the holder and the joint sub-goal solve keeps them apart.
+  TrialRequest r;
+  r.task = REKEP_SOURCE_DIR "/tasks/pen_two_arms";
+  r.out = fresh_dir("two_arms").string();
+  r.quiet = true;
+  const auto s = run_trial(r);
+  EXPECT_TRUE(s.success) << s.failure;
+  const auto log = read_log(r.out);
+  int joint = 0;
+  double closest = INFINITY;
+  for (const auto& l : log) {
+    if (!l.contains("bimanual")) continue;
+    ++joint;
+    EXPECT_EQ(l["arms"].size(), 2u);
+    closest = std::min(closest, l["bimanual"]["min_distance"].get<double>());
+  }
+  EXPECT_EQ(joint, s.iterations);  // every plan was one 12-variable solve
+  EXPECT_GE(closest, 0.01);        // subgoal_solver.self_collision_tolerance
+  EXPECT_LT(closest, 0.05);        // and the term was needed: the grippers came within its margin
+  fs::remove_all(r.out);
 }
