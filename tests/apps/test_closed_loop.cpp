@@ -22,6 +22,15 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
+// A quiet run of tasks/<task> into a fresh folder named `name`.
+TrialRequest request(const std::string& task, const std::string& name) {
+  TrialRequest r;
+  r.task = std::string(REKEP_SOURCE_DIR "/tasks/") + task;
+  r.out = fresh_dir(name).string();
+  r.quiet = true;
+  return r;
+}
+
 std::vector<nlohmann::json> read_log(const fs::path& dir) {
   std::vector<nlohmann::json> lines;
   std::ifstream in(dir / "log.jsonl");
@@ -32,10 +41,7 @@ std::vector<nlohmann::json> read_log(const fs::path& dir) {
 }  // namespace
 
 TEST(ClosedLoop, PenTaskSucceeds) {
-  TrialRequest r;
-  r.task = REKEP_SOURCE_DIR "/tasks/pen";
-  r.out = fresh_dir("pen").string();
-  r.quiet = true;
+  const TrialRequest r = request("pen", "pen");
   const auto s = run_trial(r);
   EXPECT_TRUE(s.completed) << s.failure;
   EXPECT_TRUE(s.success) << s.failure;
@@ -59,10 +65,7 @@ TEST(ClosedLoop, PenTaskSucceeds) {
 }
 
 TEST(ClosedLoop, RecoversWhenThePenIsPulledFromTheGripper) {
-  TrialRequest r;
-  r.task = REKEP_SOURCE_DIR "/tasks/pen";
-  r.out = fresh_dir("pen_disturb").string();
-  r.quiet = true;
+  TrialRequest r = request("pen", "pen_disturb");
   r.disturb = true;
   r.disturb_stage = 2;  // the reference's grasp removal: the held pen is put back on the table
   const auto s = run_trial(r);
@@ -95,10 +98,7 @@ TEST(ClosedLoop, MissingProgramIsAClearError) {
 TEST(ClosedLoop, TwoArmsSolveTogetherAndKeepApart) {
   // tasks/pen_two_arms: the left arm does the pen task while the right keeps its gripper beside the holder; in
   // the last stage the grippers meet above the holder and the joint sub-goal solve keeps them apart.
-  TrialRequest r;
-  r.task = REKEP_SOURCE_DIR "/tasks/pen_two_arms";
-  r.out = fresh_dir("two_arms").string();
-  r.quiet = true;
+  const TrialRequest r = request("pen_two_arms", "two_arms");
   const auto s = run_trial(r);
   EXPECT_TRUE(s.success) << s.failure;
   const auto log = read_log(r.out);
