@@ -172,6 +172,7 @@ struct Agent::Impl {
     nlohmann::json arm_recs = nlohmann::json::array();
     // Sub-goals (A.8): one pose per arm; two arms are solved together (self-collision couples them).
     std::vector<solve::SubgoalProblem> problems(arms);
+    const Workspace w = env.workspace();
     for (int a = 0; a < arms; ++a) {
       const ArmState& st = obs.arms[a];
       solve::SubgoalProblem& sp = problems[a];
@@ -186,7 +187,6 @@ struct Agent::Impl {
       sp.path_constraints = solve::stage_constraints(program, stage - 1, true, held, a);
       sp.esdf = obs.esdf.get();
       sp.collision_points = obs.collision_points.at(a);
-      const Workspace w = env.workspace();
       sp.bounds_min = w.min;
       sp.bounds_max = w.max;
       sp.ik = ik[a].get();
@@ -214,27 +214,14 @@ struct Agent::Impl {
       }
     }
     for (int a = 0; a < arms; ++a) {
-      const ArmState& st = obs.arms[a];
       const solve::SubgoalProblem& sp = problems[a];
       const solve::SubgoalResult& sg = subgoals[a];
-      const Workspace w = env.workspace();
       math::Pose goal = sg.pose;
       if (sp.grasp_stage)  // pre-grasp standoff: back off half the grasp depth along the approach axis (−x)
         goal.position -= 0.5 * main.grasp_depth * (goal.orientation * Eigen::Vector3d::UnitX());
       last_subgoal[a] = goal;
 
-      solve::PathProblem pp;
-      pp.start = st.ee_pose;
-      pp.goal = goal;
-      pp.joints = st.joints;
-      pp.keypoints = obs.keypoints;
-      pp.movable = sp.movable;
-      pp.path_constraints = sp.path_constraints;
-      pp.esdf = sp.esdf;
-      pp.collision_points = sp.collision_points;
-      pp.bounds_min = w.min;
-      pp.bounds_max = w.max;
-      pp.ik = sp.ik;
+      solve::PathProblem pp = solve::path_problem_to(sp, goal);
       pp.dense_pos_step = main.interpolate_pos_step_size;
       pp.dense_rot_step = main.interpolate_rot_step_size;
       const auto tp = Clock::now();

@@ -234,6 +234,22 @@ double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, do
   return c.total;
 }
 
+PathProblem path_problem_to(const SubgoalProblem& from, const math::Pose& goal) {
+  PathProblem p;
+  p.start = from.ee_pose;
+  p.goal = goal;
+  p.joints = from.joints;
+  p.keypoints = from.keypoints;
+  p.movable = from.movable;
+  p.path_constraints = from.path_constraints;
+  p.esdf = from.esdf;
+  p.collision_points = from.collision_points;
+  p.bounds_min = from.bounds_min;
+  p.bounds_max = from.bounds_max;
+  p.ik = from.ik;
+  return p;
+}
+
 PathSolver::PathSolver(PathSolverConfig cfg) : cfg_(std::move(cfg)) {}
 
 void PathSolver::reset() {

@@ -16,6 +16,7 @@
 #include "scene/esdf.hpp"
 #include "solve/config.hpp"
 #include "solve/constraint.hpp"
+#include "solve/subgoal.hpp"
 #include "solve/terms.hpp"
 
 namespace rekep::solve {
@@ -35,6 +36,10 @@ struct PathProblem {
   double dense_pos_step = 0.05;       // m, executed path sampling (the agent's interpolate_pos_step_size)
   double dense_rot_step = 0.34;       // rad
 };
+
+// The path problem from the state a sub-goal problem describes (its EE pose is the start) to `goal`: the same
+// joints, keypoints, grasp state, path constraints, scene, collision points, workspace and IK.
+PathProblem path_problem_to(const SubgoalProblem& from, const math::Pose& goal);
 
 struct PathCost {
   double collision = 0, length = 0, reachability = 0, path_constraints = 0, consistency = 0, table_clearance = 0;

@@ -187,20 +187,7 @@ SubgoalProblem subgoal_problem(const ProblemSet& set, const ProblemCase& c, cons
 
 PathProblem path_problem(const ProblemSet& set, const ProblemCase& c, const lang::Program& program,
                          const robot::InverseKinematics* ik, const math::Pose& goal) {
-  const int s = program_stage_index(c, program);
-  PathProblem p;
-  p.start = c.ee_pose;
-  p.goal = goal;
-  p.joints = c.joints;
-  p.keypoints = c.keypoints;
-  p.movable = c.movable;
-  p.path_constraints = stage_constraints(program, s, true, c.held);
-  p.esdf = &c.esdf;
-  p.collision_points = c.collision_points;
-  p.bounds_min = set.bounds_min;
-  p.bounds_max = set.bounds_max;
-  p.ik = ik;
-  return p;
+  return path_problem_to(subgoal_problem(set, c, program, ik), goal);
 }
 
 }  // namespace rekep::solve
