@@ -35,7 +35,7 @@ TEST_F(Auto, ProposesQueriesAndRunsTheAnswer) {
   ::setenv("OPENAI_BASE_URL", server.base_url().c_str(), 1);
   const fs::path run = dir / "run";
   // The pen is not in the holder at the end, so the task's criterion fails (exit 3) but the run completes.
-  EXPECT_EQ(rekep("run --auto --quiet --out " + run.string()), 3) << read(dir / "stderr");
+  EXPECT_EQ(rekep("run --auto --quiet --no-video --out " + run.string()), 3) << read(dir / "stderr");
   ASSERT_EQ(server.seen().size(), 1u);
   const nlohmann::json meta = nlohmann::json::parse(read(run / "program" / "metadata.json"));
   EXPECT_GE(meta["num_keypoints"].get<int>(), 2);
@@ -48,14 +48,14 @@ TEST_F(Auto, ProposesQueriesAndRunsTheAnswer) {
 
 TEST_F(Auto, NoKeyIsAClearErrorBeforeAnythingRuns) {
   ::unsetenv("OPENAI_API_KEY");
-  EXPECT_EQ(rekep("run --auto --quiet --out " + (dir / "run").string()), 1);
+  EXPECT_EQ(rekep("run --auto --quiet --no-video --out " + (dir / "run").string()), 1);
   EXPECT_NE(read(dir / "stderr").find("OPENAI_API_KEY is unset"), std::string::npos) << read(dir / "stderr");
   EXPECT_FALSE(fs::exists(dir / "run" / "log.jsonl"));
 }
 
 TEST_F(Auto, AutoAndProgramExcludeEachOther) {
   ::setenv("OPENAI_API_KEY", "sk-auto", 1);
-  EXPECT_EQ(rekep("run --auto --program x.md --quiet --out " + (dir / "run").string()), 1);
+  EXPECT_EQ(rekep("run --auto --program x.md --quiet --no-video --out " + (dir / "run").string()), 1);
   EXPECT_NE(read(dir / "stderr").find("give no program"), std::string::npos) << read(dir / "stderr");
 }
 

@@ -50,7 +50,7 @@ std::pair<int, int> parse_shard(const std::string& s) {
 }
 
 pid_t spawn_trial(const EvalOptions& o, int seed, const std::string& dir) {
-  std::vector<std::string> args = {"rekep", "run", "--task", o.task, "--seed", std::to_string(seed), "--out", dir, "--quiet"};
+  std::vector<std::string> args = {"rekep", "run", "--task", o.task, "--seed", std::to_string(seed), "--out", dir, "--quiet", "--no-video"};
   if (o.disturb) args.push_back("--disturb");
   if (!o.program.empty()) args.insert(args.end(), {"--program", o.program});
   if (!o.config_file.empty()) args.insert(args.end(), {"--config", o.config_file});

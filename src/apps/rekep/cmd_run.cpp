@@ -35,7 +35,9 @@ void add_run_command(CLI::App& app) {
   cmd->add_flag("--disturb", r->disturb, "apply the task's disturbances");
   cmd->add_option("--disturb-stage", r->disturb_stage, "with --disturb: only the disturbance of this stage");
   cmd->add_option("--out", r->out, "run folder (default runs/<time>-<task>)");
-  cmd->add_flag("--video", r->video, "record the task's recording camera to video.mp4");
+  r->video = true;  // the demo's outcome a user looks at; eval's trials and tests pass --no-video
+  cmd->add_flag("--video,!--no-video", r->video, "record the task's recording camera to video.mp4 (default; "
+                                                 "--no-video skips it, several times faster)");
   cmd->add_flag("--quiet", r->quiet, "no progress on stderr");
   cmd->callback([r, seed] {
     if (*seed >= 0) r->seed = static_cast<std::uint64_t>(*seed);
