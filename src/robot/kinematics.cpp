@@ -144,7 +144,6 @@ math::Pose PandaKinematics::site_pose_now(int site) const {
   return pose_of(data_->site_xpos + 3 * site, data_->site_xmat + 9 * site);
 }
 
-
 math::Pose PandaKinematics::site_pose(int site, const Joints& q, double opening) {
   forward(q, opening);
   return site_pose_now(site);

@@ -34,24 +34,6 @@ Esdf::Esdf(GridSpec spec, std::vector<double> values, double outside_value)
                                 std::to_string(spec_.shape.z()) + "), got " + std::to_string(values_.size()));
   if (!(spec_.spacing.minCoeff() > 0.0)) throw std::invalid_argument("Esdf: grid spacing must be positive");
   inv_spacing_ = spec_.spacing.cwiseInverse();
-  Eigen::Vector3d quotient = Eigen::Vector3d::Zero();  // largest |Δ value| / spacing along x, y, z
-  const int nx = spec_.shape.x(), ny = spec_.shape.y(), nz = spec_.shape.z();
-  for (int i = 0; i < nx; ++i)
-    for (int j = 0; j < ny; ++j)
-      for (int k = 0; k < nz; ++k) {
-        const double v = values_[spec_.index(i, j, k)];
-        if (i + 1 < nx) quotient.x() = std::max(quotient.x(), std::abs(values_[spec_.index(i + 1, j, k)] - v));
-        if (j + 1 < ny) quotient.y() = std::max(quotient.y(), std::abs(values_[spec_.index(i, j + 1, k)] - v));
-        if (k + 1 < nz) quotient.z() = std::max(quotient.z(), std::abs(values_[spec_.index(i, j, k + 1)] - v));
-      }
-  lipschitz_ = quotient.cwiseProduct(inv_spacing_).norm();
-  if (!std::isfinite(lipschitz_)) lipschitz_ = std::numeric_limits<double>::infinity();
-}
-
-bool Esdf::box_contains(const Eigen::Vector3d& p, double r) const {
-  if (values_.empty()) return false;
-  const Eigen::Vector3d hi = spec_.origin + (spec_.shape.cast<double>().array() - 1.0).matrix().cwiseProduct(spec_.spacing);
-  return ((p.array() - r) >= spec_.origin.array()).all() && ((p.array() + r) <= hi.array()).all();
 }
 
 namespace {

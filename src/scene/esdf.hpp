@@ -44,12 +44,6 @@ class Esdf {
   // With gradient != nullptr also writes ∂d/∂p (1/m·m = unitless), zero outside. Never throws, never allocates.
   double value(const Eigen::Vector3d& p, Eigen::Vector3d* gradient = nullptr) const;
 
-  // A bound L on |∇ value| inside the grid box: |value(a) − value(b)| ≤ L·|a − b| for a, b in the box. From the
-  // largest difference quotient along each axis (trilinear interpolation's partials are blends of them).
-  double lipschitz() const { return lipschitz_; }
-  // Whether the closed ball of radius r (m) at p lies inside the grid box, where value() interpolates.
-  bool box_contains(const Eigen::Vector3d& p, double r) const;
-
   const GridSpec& spec() const { return spec_; }
   const std::vector<double>& values() const { return values_; }
   bool empty() const { return values_.empty(); }
@@ -58,7 +52,6 @@ class Esdf {
   GridSpec spec_;
   std::vector<double> values_;
   double outside_ = 0.0;
-  double lipschitz_ = 0.0;
   Eigen::Vector3d inv_spacing_ = Eigen::Vector3d::Constant(100.0);  // 1 / spacing
 };
 

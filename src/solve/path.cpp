@@ -20,13 +20,8 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 double descents(const robot::InverseKinematics& ik, const math::Pose& target, const Eigen::VectorXd& seed,
-                int max_descents, bool* success) {
-  if (ik.out_of_reach(target)) {  // the same cost as the failed solve it saves
-    if (success) *success = false;
-    return double(max_descents);
-  }
-  const robot::IkResult r = ik.solve(target, seed);
-  if (success) *success = r.success;
+                int max_descents) {
+  const robot::IkResult r = ik.solve_if_reachable(target, seed);
   return r.success ? double(r.restarts + 1) : double(max_descents);
 }
 
@@ -48,8 +43,8 @@ PathObjective::PathObjective(const PathProblem& p, const PathSolverConfig& cfg, 
   hi_ << p.bounds_max, M_PI, M_PI, M_PI;
   scale_ = (hi_ - lo_) / 2;
   if (p.ik && cfg.reachability == Reachability::descents)
-    fixed_reachability_ = cfg.reachability_weight * (descents(*p.ik, p.start, p.joints, cfg.ik_max_descents, nullptr) +
-                                                     descents(*p.ik, p.goal, p.joints, cfg.ik_max_descents, nullptr));
+    fixed_reachability_ = cfg.reachability_weight * (descents(*p.ik, p.start, p.joints, cfg.ik_max_descents) +
+                                                     descents(*p.ik, p.goal, p.joints, cfg.ik_max_descents));
   if (previous_dense) previous_ = *previous_dense;
   values_.assign(p.path_constraints.size(), 0.0);
   const std::size_t nc = std::size_t(n_) + 2;
@@ -102,7 +97,7 @@ bool PathObjective::intermediates_reachable(const double* x) const {
   if (!p_.ik || cfg_.reachability == Reachability::none) return true;
   const std::vector<math::Pose> c = control(x);
   for (std::size_t i = 1; i + 1 < c.size(); ++i)
-    if (p_.ik->out_of_reach(c[i]) || !p_.ik->solve(c[i], p_.joints).success) return false;
+    if (!p_.ik->solve_if_reachable(c[i], p_.joints).success) return false;
   return true;
 }
 
@@ -217,7 +212,7 @@ double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, do
       math::Pose target;
       target.position = pos_[j];
       target.orientation = math::Quat(rot_[j]);
-      c.reachability += cfg_.reachability_weight * descents(*p_.ik, target, p_.joints, cfg_.ik_max_descents, nullptr);
+      c.reachability += cfg_.reachability_weight * descents(*p_.ik, target, p_.joints, cfg_.ik_max_descents);
     }
     ik_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   }

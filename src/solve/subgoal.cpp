@@ -123,8 +123,7 @@ double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* co
     math::Pose target;
     target.position = t;
     target.orientation = math::Quat(R);
-    robot::IkResult ik;  // failed unless solved; a target out of reach skips the solve (same cost)
-    if (!p_.ik->out_of_reach(target)) ik = p_.ik->solve(target, p_.joints);
+    const robot::IkResult ik = p_.ik->solve_if_reachable(target, p_.joints);  // out of reach: same cost, no solve
     ik_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
     ++ik_calls;
     c.ik_success = ik.success;
@@ -181,8 +180,6 @@ std::string check_problem(const SubgoalProblem& p) {
   return why.str();
 }
 
-}  // namespace
-
 // The result at normalised variables x: pose, cost breakdown, raw violations, penetration, feasibility and why
 // not (outside the hot loop). Timing, evaluation counts and the optimiser's message are the caller's.
 SubgoalResult describe(const SubgoalProblem& p, SubgoalObjective& obj, const SubgoalSolverConfig& cfg,
@@ -229,6 +226,21 @@ SubgoalResult describe(const SubgoalProblem& p, SubgoalObjective& obj, const Sub
   return r;
 }
 
+// The sub-goal solvers' optimisation over [−1, 1]^n from x0: global (dual annealing with local refinement) on a
+// stage's first solve, SLSQP from the last solution otherwise. `calls` receives the objective calls.
+template <class Objective_>
+OptimizeResult minimize(Objective_& obj, const Eigen::VectorXd& x0, bool global, const SubgoalSolverConfig& cfg,
+                        int& calls) {
+  const Objective f = [&](const double* x, double* grad) {
+    ++calls;
+    return obj.evaluate(x, grad);
+  };
+  const Eigen::VectorXd lo = -Eigen::VectorXd::Ones(x0.size()), hi = Eigen::VectorXd::Ones(x0.size());
+  return global ? dual_annealing(f, lo, hi, x0, cfg.annealing, &cfg.local) : slsqp_minimize(f, x0, lo, hi, cfg.local);
+}
+
+}  // namespace
+
 SubgoalResult SubgoalSolver::solve(const SubgoalProblem& p, bool from_scratch) {
   const auto t0 = Clock::now();
   SubgoalResult r;
@@ -239,23 +251,14 @@ SubgoalResult SubgoalSolver::solve(const SubgoalProblem& p, bool from_scratch) {
     return r;
   }
   SubgoalObjective obj(p, cfg_, has_last_ ? &last_pose_ : nullptr);
-  int evals = 0;
-  const Objective f = [&](const double* x, double* grad) {
-    ++evals;
-    return obj.evaluate(x, grad);
-  };
-  const Eigen::VectorXd lo = -Eigen::VectorXd::Ones(6), hi = Eigen::VectorXd::Ones(6);
-  OptimizeResult o;
-  if (from_scratch || !has_last_) {
-    const Eigen::VectorXd x0 = cfg_.paper_initial_guess ? Eigen::VectorXd(Eigen::VectorXd::Zero(6))
+  const bool global = from_scratch || !has_last_;
+  const Eigen::VectorXd x0 = !global                   ? Eigen::VectorXd(last_x_)
+                             : cfg_.paper_initial_guess ? Eigen::VectorXd(Eigen::VectorXd::Zero(6))
                                                        : Eigen::VectorXd(obj.normalise(p.ee_pose));
-    o = dual_annealing(f, lo, hi, x0, cfg_.annealing, &cfg_.local);
-  } else {
-    o = slsqp_minimize(f, last_x_, lo, hi, cfg_.local);
-  }
-  const int calls = evals;
+  int calls = 0;
+  const OptimizeResult o = minimize(obj, x0, global, cfg_, calls);
   r = describe(p, obj, cfg_, o.x);
-  r.global = from_scratch || !has_last_;
+  r.global = global;
   r.optimizer_message = o.message;
   r.evaluations = calls;
   if (r.feasible) {  // the reference caches only successful solutions
@@ -336,23 +339,13 @@ BimanualSubgoalResult BimanualSubgoalSolver::solve(const SubgoalProblem& a, cons
     }
   }
   BimanualSubgoalObjective obj(a, b, cfg_, has_last_ ? &last_pose_[0] : nullptr, has_last_ ? &last_pose_[1] : nullptr);
-  int evals = 0;
-  const Objective f = [&](const double* x, double* grad) {
-    ++evals;
-    return obj.evaluate(x, grad);
-  };
-  const Eigen::VectorXd lo = -Eigen::VectorXd::Ones(12), hi = Eigen::VectorXd::Ones(12);
   const bool global = from_scratch || !has_last_;
   Eigen::VectorXd x0(12);
-  if (global) {
-    if (cfg_.paper_initial_guess) x0.setZero();
-    else x0 << obj.arm(0).normalise(a.ee_pose), obj.arm(1).normalise(b.ee_pose);
-  } else {
-    x0 = last_x_;
-  }
-  const OptimizeResult o = global ? dual_annealing(f, lo, hi, x0, cfg_.annealing, &cfg_.local)
-                                  : slsqp_minimize(f, x0, lo, hi, cfg_.local);
-  const int calls = evals;
+  if (!global) x0 = last_x_;
+  else if (cfg_.paper_initial_guess) x0.setZero();
+  else x0 << obj.arm(0).normalise(a.ee_pose), obj.arm(1).normalise(b.ee_pose);
+  int calls = 0;
+  const OptimizeResult o = minimize(obj, x0, global, cfg_, calls);
   const Eigen::VectorXd x = o.x.cwiseMax(-1.0).cwiseMin(1.0);
   for (int k = 0; k < 2; ++k) r.arms[k] = describe(*problems[k], obj.arm(k), cfg_, x.segment<6>(6 * k));
   r.self_collision = obj.self_collision(x.data(), nullptr, &r.min_distance);

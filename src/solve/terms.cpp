@@ -1,6 +1,5 @@
 #include "solve/terms.hpp"
 
-#include <algorithm>
 #include <cmath>
 
 namespace rekep::solve {
@@ -12,8 +11,6 @@ PoseTerms::PoseTerms(const math::Pose& ee, const math::Points3& keypoints, const
   collision_local_.resize(collision.rows(), 3);
   for (Eigen::Index i = 0; i < collision.rows(); ++i)
     collision_local_.row(i) = (c * math::Vec3(collision.row(i).transpose())).transpose();
-  for (Eigen::Index i = 0; i < collision_local_.rows(); ++i)
-    collision_radius_ = std::max(collision_radius_, collision_local_.row(i).norm());
   for (Eigen::Index i = 0; i < keypoints.rows(); ++i)
     if (i < Eigen::Index(movable.size()) && movable[i]) movable_.push_back(int(i));
   movable_local_.resize(Eigen::Index(movable_.size()), 3);
@@ -25,11 +22,6 @@ PoseTerms::PoseTerms(const math::Pose& ee, const math::Points3& keypoints, const
 double PoseTerms::collision(const math::Mat3& R, const math::Vec3& t, double margin, math::Vec3* g_t,
                             math::Vec3* g_body) const {
   if (!esdf_ || esdf_->empty()) return 0.0;
-  // Every point lies within collision_radius_ of t; when the ESDF's Lipschitz bound keeps that whole ball more
-  // than `margin` clear of obstacles, each point's term is exactly 0 and one lookup replaces N.
-  if (esdf_->box_contains(t, collision_radius_) &&
-      esdf_->value(t) + esdf_->lipschitz() * collision_radius_ + margin <= 0.0)
-    return 0.0;
   double cost = 0.0;
   math::Vec3 gt = math::Vec3::Zero(), gb = math::Vec3::Zero();
   const bool grad = g_t != nullptr;

@@ -36,7 +36,6 @@ class PoseTerms {
  private:
   const scene::Esdf* esdf_;
   math::Points3 collision_local_;     // N × 3, in the current EE frame
-  double collision_radius_ = 0.0;     // m, largest distance of a collision point from the EE origin
   math::Points3 kp_;                  // K × 3 world keypoints, movable rows rewritten per evaluation
   std::vector<int> movable_;          // rows of kp_ that follow the pose
   math::Points3 movable_local_;       // those rows in the current EE frame

@@ -94,31 +94,3 @@ TEST(Esdf, CoveringMatchesReferenceShape) {
   const GridSpec s = GridSpec::covering({-0.45, -0.75, 0.698}, {0.1, 0.6, 1.2}, 0.01);
   EXPECT_EQ(s.shape, Eigen::Vector3i(55, 135, 51));
 }
-
-// The Lipschitz bound the collision terms rely on to skip lookups holds between random points in the box.
-TEST(Esdf, LipschitzBoundHoldsInsideTheBox) {
-  const GridSpec s = small_grid({0.01, 0.013, 0.007});
-  std::mt19937 rng(5);
-  std::bernoulli_distribution occ_d(0.1);
-  std::vector<unsigned char> occ(s.size());
-  for (auto& o : occ) o = occ_d(rng);
-  const Esdf e = Esdf::from_occupancy(s, occ);
-  ASSERT_GT(e.lipschitz(), 0.0);
-  const Eigen::Vector3d hi = s.point(s.shape.x() - 1, s.shape.y() - 1, s.shape.z() - 1);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  auto random_point = [&] {
-    return Eigen::Vector3d(s.origin + Eigen::Vector3d(u(rng), u(rng), u(rng)).cwiseProduct(hi - s.origin));
-  };
-  double worst = 0.0;
-  for (int k = 0; k < 20000; ++k) {
-    const Eigen::Vector3d a = random_point();
-    const Eigen::Vector3d b = a + 0.02 * (random_point() - a);  // short pairs probe the steepest cells
-    ASSERT_TRUE(e.box_contains(a, 0.0));
-    const double d = (a - b).norm();
-    if (d > 1e-9) worst = std::max(worst, std::abs(e.value(a) - e.value(b)) / d);
-  }
-  EXPECT_LE(worst, e.lipschitz() + 1e-9);
-  EXPECT_GT(worst, 0.3 * e.lipschitz());  // and it is not loose by orders of magnitude
-  EXPECT_FALSE(e.box_contains(s.origin, 0.001));
-  EXPECT_TRUE(e.box_contains(0.5 * (s.origin + hi), 0.02));
-}
