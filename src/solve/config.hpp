@@ -21,6 +21,9 @@ struct AnnealingConfig {
   double visit_param = 2.62;         // visiting-distribution parameter q_v
   double accept = -5.0;              // acceptance parameter q_a
   int seed = 0;                      // the generator is seeded per solve: same inputs, same result
+  bool lazy_rejection = true;        // evaluate a candidate only until its cost makes its rejection certain
+                                     // (the acceptance probability is exactly 0 past a threshold): same result,
+                                     // fewer IK solves and ESDF lookups (optimize.hpp, BoundedObjective)
 
   template <class V>
   void visit(V& v) {
@@ -31,6 +34,7 @@ struct AnnealingConfig {
     v("visit", visit_param, "visiting distribution parameter");
     v("accept", accept, "acceptance distribution parameter");
     v("seed", seed, "random seed of the annealer");
+    v("lazy_rejection", lazy_rejection, "stop evaluating candidates once rejection is certain (same result)");
   }
 };
 

@@ -89,9 +89,9 @@ namespace {
 class Annealer {
  public:
   Annealer(const Objective& f, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi, const AnnealingConfig& cfg,
-           const LocalSearchConfig* local)
-      : f_(f), lo_(lo), hi_(hi), range_(hi - lo), cfg_(cfg), local_(local), rng_(std::uint64_t(cfg.seed)),
-        n_(int(lo.size())) {
+           const LocalSearchConfig* local, const BoundedObjective* bounded)
+      : f_(f), bounded_(cfg.lazy_rejection && cfg.accept < 1.0 ? bounded : nullptr), lo_(lo), hi_(hi),
+        range_(hi - lo), cfg_(cfg), local_(local), rng_(std::uint64_t(cfg.seed)), n_(int(lo.size())) {
     const double q = cfg.visit_param;
     factor2_ = std::exp((4.0 - q) * std::log(q - 1.0));
     factor3_ = std::exp((2.0 - q) * std::log(2.0) / (q - 1.0));
@@ -154,6 +154,20 @@ class Annealer {
   double eval(const Eigen::VectorXd& x) {
     ++nfev_;
     return f_(x.data(), nullptr);
+  }
+  // A strategy-chain candidate. accept_reject accepts e ≥ current_e_ with probability
+  // (1 − (1 − q_a)(e − current_e_)/T_step)^(1/(1 − q_a)), exactly 0 once e ≥ current_e_ + T_step/(1 − q_a): a
+  // candidate costlier than that (plus a rounding margin) is rejected whatever its exact cost, so the bounded
+  // objective may stop there. screened_ records that e may be such a lower bound.
+  double eval_candidate(const Eigen::VectorXd& x) {
+    screened_ = false;
+    if (!bounded_) return eval(x);
+    const double threshold = current_e_ + temperature_step_ / (1.0 - cfg_.accept);
+    const double bound = threshold + 1e-9 * (1.0 + std::fabs(threshold));
+    ++nfev_;
+    const double e = (*bounded_)(x.data(), std::isfinite(bound) ? bound : INFINITY);
+    screened_ = e >= bound;
+    return e;
   }
   bool budget_spent() const { return nfev_ >= cfg_.max_evaluations; }
   double uniform() { return std::uniform_real_distribution<double>(0.0, 1.0)(rng_); }
@@ -223,6 +237,7 @@ class Annealer {
 
   void accept_reject(int j, double e) {
     const double r = uniform();
+    if (screened_ && r <= 0.0) e = f_(visit_.data(), nullptr);  // accepted at probability 0: its exact cost
     const double pqv_temp = 1.0 - ((1.0 - cfg_.accept) * (e - current_e_) / temperature_step_);
     const double pqv = pqv_temp <= 0.0 ? 0.0 : std::exp(std::log(pqv_temp) / (1.0 - cfg_.accept));
     if (r <= pqv) {
@@ -245,7 +260,7 @@ class Annealer {
     for (int j = 0; j < 2 * n_; ++j) {
       if (j == 0) improved_ = step == 0;
       visiting(j, temperature);
-      const double e = eval(visit_);
+      const double e = eval_candidate(visit_);
       if (e < current_e_) {
         current_e_ = e;
         current_ = visit_;
@@ -317,6 +332,7 @@ class Annealer {
   }
 
   const Objective& f_;
+  const BoundedObjective* bounded_;
   Eigen::VectorXd lo_, hi_, range_;
   AnnealingConfig cfg_;
   const LocalSearchConfig* local_;
@@ -326,7 +342,7 @@ class Annealer {
   double factor2_, factor3_, factor4p_, factor5_, factor6_;
   Eigen::VectorXd visit_, current_, xbest_, xmin_;
   double current_e_ = 0.0, ebest_ = 0.0, emin_ = 0.0, temperature_step_ = 1.0;
-  bool have_best_ = false, improved_ = false;
+  bool have_best_ = false, improved_ = false, screened_ = false;
   int nfev_ = 0, not_improved_idx_ = 0, not_improved_max_idx_ = 1000;
   int k_ = 0;
 };
@@ -334,8 +350,9 @@ class Annealer {
 }  // namespace
 
 OptimizeResult dual_annealing(const Objective& f, const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
-                              const Eigen::VectorXd& x0, const AnnealingConfig& cfg, const LocalSearchConfig* local) {
-  Annealer a(f, lower, upper, cfg, local);
+                              const Eigen::VectorXd& x0, const AnnealingConfig& cfg, const LocalSearchConfig* local,
+                              const BoundedObjective* bounded) {
+  Annealer a(f, lower, upper, cfg, local, bounded);
   return a.run(x0);
 }
 

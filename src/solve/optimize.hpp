@@ -12,6 +12,9 @@ namespace rekep::solve {
 
 // f(x) for x of size n; writes ∂f/∂x (size n) when grad != nullptr. Must not throw; should not return NaN.
 using Objective = std::function<double(const double* x, double* grad)>;
+// The same f as a lazy evaluation: f(x) when f(x) < bound, else any v with bound ≤ v ≤ f(x) (up to rounding);
+// e.g. a sum of nonnegative terms that stops once its running total reaches bound. Must not throw.
+using BoundedObjective = std::function<double(const double* x, double bound)>;
 
 struct OptimizeResult {
   Eigen::VectorXd x;        // best point found
@@ -30,8 +33,11 @@ OptimizeResult slsqp_minimize(const Objective& f, const Eigen::VectorXd& x0, con
 // Tsallis visiting distribution, strategy chains of 2n moves, re-annealing below initial_temp · restart ratio,
 // and (when `local` is non-null) SLSQP local searches after improvements. Stops at the call that reaches
 // cfg.max_evaluations (a local search in progress finishes first). x0 (may be empty) is the first location.
-// Deterministic for a given cfg.seed.
+// Deterministic for a given cfg.seed. With `bounded` (and cfg.lazy_rejection) the strategy chain's candidates
+// are evaluated by it, bounded where SciPy's acceptance probability is exactly zero: the same points, values,
+// evaluation counts and result as without it (written here; a branch-and-bound style shortcut).
 OptimizeResult dual_annealing(const Objective& f, const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
-                              const Eigen::VectorXd& x0, const AnnealingConfig& cfg, const LocalSearchConfig* local);
+                              const Eigen::VectorXd& x0, const AnnealingConfig& cfg, const LocalSearchConfig* local,
+                              const BoundedObjective* bounded = nullptr);
 
 }  // namespace rekep::solve

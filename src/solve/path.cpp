@@ -45,6 +45,9 @@ PathObjective::PathObjective(const PathProblem& p, const PathSolverConfig& cfg, 
   if (p.ik && cfg.reachability == Reachability::descents)
     fixed_reachability_ = cfg.reachability_weight * (descents(*p.ik, p.start, p.joints, cfg.ik_max_descents) +
                                                      descents(*p.ik, p.goal, p.joints, cfg.ik_max_descents));
+  for (double w : {cfg.collision_weight, cfg.length_weight, cfg.length_rot_weight, cfg.reachability_weight,
+                   cfg.constraint_weight, cfg.consistency_weight, cfg.table_clearance_weight})
+    nonnegative_ = nonnegative_ && w >= 0.0;
   if (previous_dense) previous_ = *previous_dense;
   values_.assign(p.path_constraints.size(), 0.0);
   const std::size_t nc = std::size_t(n_) + 2;
@@ -101,9 +104,13 @@ bool PathObjective::intermediates_reachable(const double* x) const {
   return true;
 }
 
-double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, double* max_values) {
+double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, double* max_values, double bound) {
   const bool g = grad != nullptr;
   const int nc = n_ + 2;
+  const bool reachability = p_.ik && cfg_.reachability == Reachability::descents;
+  // Lazy rejection: the reachability still to come is at least one descent per intermediate pose.
+  const bool lazy = bound < INFINITY && !g && !cost && !max_values && nonnegative_;
+  const double reach_floor = reachability ? fixed_reachability_ + n_ * cfg_.reachability_weight : 0.0;
   for (int j = 0; j < n_; ++j) {
     const Eigen::Map<const Eigen::Matrix<double, 6, 1>> u(x + 6 * j);
     const Eigen::Matrix<double, 6, 1> v = lo_ + (u.array() + 1.0).matrix().cwiseProduct(scale_);
@@ -193,6 +200,11 @@ double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, do
         c.consistency += cfg_.consistency_weight * inv_m * best;
         gt += cfg_.consistency_weight * inv_m * dir;
       }
+      if (lazy) {
+        const double partial =
+            c.collision + c.length + c.path_constraints + c.consistency + c.table_clearance + reach_floor;
+        if (partial >= bound) return partial;
+      }
       if (g && (gt.squaredNorm() > 0 || gb.squaredNorm() > 0)) {
         gp_[i] += (1 - tau) * gt;
         gp_[i + 1] += tau * gt;
@@ -205,10 +217,18 @@ double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, do
     }
   }
   // Reachability: IK descents at every control pose (start and goal constant, computed once).
-  if (p_.ik && cfg_.reachability == Reachability::descents) {
+  if (reachability) {
     const auto t0 = Clock::now();
     c.reachability = fixed_reachability_;
     for (int j = 1; j <= n_; ++j) {
+      if (lazy) {
+        const double partial = c.collision + c.length + c.path_constraints + c.consistency + c.table_clearance +
+                               c.reachability + (n_ - j + 1) * cfg_.reachability_weight;
+        if (partial >= bound) {
+          ik_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+          return partial;
+        }
+      }
       math::Pose target;
       target.position = pos_[j];
       target.orientation = math::Quat(rot_[j]);
@@ -281,6 +301,10 @@ PathResult PathSolver::solve(const PathProblem& p, bool from_scratch) {
     ++evals;
     return obj.evaluate(x, grad);
   };
+  const BoundedObjective bounded = [&](const double* x, double bound) {
+    ++evals;
+    return obj.evaluate(x, nullptr, nullptr, nullptr, bound);
+  };
   const int dim = 6 * n;
   const Eigen::VectorXd lo = -Eigen::VectorXd::Ones(dim), hi = Eigen::VectorXd::Ones(dim);
   OptimizeResult o;
@@ -288,7 +312,7 @@ PathResult PathSolver::solve(const PathProblem& p, bool from_scratch) {
     Eigen::VectorXd x0(dim);  // the straight line start → goal (lerp + slerp), interior poses
     for (int j = 0; j < n; ++j)
       x0.segment<6>(6 * j) = obj.normalise(math::interpolate(p.start, p.goal, double(j + 1) / (n + 1)));
-    o = dual_annealing(f, lo, hi, x0, cfg_.annealing, cfg_.global_local_search ? &cfg_.local : nullptr);
+    o = dual_annealing(f, lo, hi, x0, cfg_.annealing, cfg_.global_local_search ? &cfg_.local : nullptr, &bounded);
     r.global = true;
   } else {
     // The reference's warm start: keep the last 6n values, or append copies of the last pose plus noise.

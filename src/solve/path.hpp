@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -72,7 +73,10 @@ class PathObjective {
   int dimension() const { return 6 * n_; }
   // Value at x (6·intermediate, normalised); gradient when non-null; breakdown when non-null;
   // max_values (size #path constraints) receives each constraint's largest raw value over interior samples.
-  double evaluate(const double* x, double* grad, PathCost* cost = nullptr, double* max_values = nullptr);
+  // A finite `bound` (grad, cost and max_values null) makes it a BoundedObjective (optimize.hpp): it returns the
+  // running sum once that reaches bound, sample by sample and before each IK solve (the terms are nonnegative).
+  double evaluate(const double* x, double* grad, PathCost* cost = nullptr, double* max_values = nullptr,
+                  double bound = INFINITY);
   std::vector<math::Pose> control(const double* x) const;  // start, intermediates, goal
   Eigen::VectorXd normalise(const math::Pose& p) const;    // one pose6 block, clipped to [−1, 1]
   std::vector<math::Vec3> dense_positions(const double* x) const;
@@ -86,6 +90,7 @@ class PathObjective {
   PoseTerms terms_;
   Eigen::Matrix<double, 6, 1> lo_, hi_, scale_;
   double fixed_reachability_ = 0;  // start and goal: constant, computed once
+  bool nonnegative_ = true;        // every weight ≥ 0, so partial sums bound the total from below
   std::vector<math::Vec3> previous_;
   std::vector<double> values_;     // per-constraint scratch
   std::vector<math::Vec3> pos_, gp_, gd_;

@@ -31,6 +31,9 @@ SubgoalObjective::SubgoalObjective(const SubgoalProblem& p, const SubgoalSolverC
   hi_ << p.bounds_max, M_PI, M_PI, M_PI;
   scale_ = (hi_ - lo_) / 2;
   R_ee_ = p.ee_pose.rotation();
+  for (double w : {cfg.collision_weight, cfg.init_pose_weight, cfg.consistency_weight, cfg.grasp_weight,
+                   cfg.grasp_axis_weight, cfg.constraint_weight, cfg.reachability_weight, cfg.reset_weight})
+    nonnegative_ = nonnegative_ && w >= 0.0;
   if (previous) {
     has_previous_ = true;
     previous_ = *previous;
@@ -53,7 +56,7 @@ Eigen::Matrix<double, 6, 1> SubgoalObjective::normalise(const math::Pose& p) con
   return ((v - lo_).cwiseQuotient(scale_).array() - 1.0).cwiseMax(-1.0).cwiseMin(1.0).matrix();
 }
 
-double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* cost) {
+double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* cost, double bound) {
   const Eigen::Map<const Eigen::Matrix<double, 6, 1>> u(x);
   const Eigen::Matrix<double, 6, 1> v = lo_ + (u.array() + 1.0).matrix().cwiseProduct(scale_);
   const Vec3 t = v.head<3>();
@@ -118,7 +121,13 @@ double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* co
   // contribute no gradient: SLSQP descends on the smooth terms, exactly as the reference's finite differences do
   // between jumps. The paper's residual proxy would need the IK's Jacobian at every call for a term that is
   // zero wherever the pose is reachable.
-  if (p_.ik && cfg_.reachability == Reachability::descents) {
+  const bool reachability = p_.ik && cfg_.reachability == Reachability::descents;
+  if (bound < INFINITY && !g && !cost && nonnegative_) {  // lazy rejection: the IK only if it can matter
+    const double partial = c.collision + c.init_pose + c.grasp + c.grasp_axis + c.subgoal_constraints +
+                           c.path_constraints + c.consistency + (reachability ? cfg_.reachability_weight : 0.0);
+    if (partial >= bound) return partial;  // descents ≥ 1, reset ≥ 0
+  }
+  if (reachability) {
     const auto t0 = Clock::now();
     math::Pose target;
     target.position = t;
@@ -235,8 +244,13 @@ OptimizeResult minimize(Objective_& obj, const Eigen::VectorXd& x0, bool global,
     ++calls;
     return obj.evaluate(x, grad);
   };
+  const BoundedObjective bounded = [&](const double* x, double bound) {
+    ++calls;
+    return obj.evaluate(x, nullptr, nullptr, bound);
+  };
   const Eigen::VectorXd lo = -Eigen::VectorXd::Ones(x0.size()), hi = Eigen::VectorXd::Ones(x0.size());
-  return global ? dual_annealing(f, lo, hi, x0, cfg.annealing, &cfg.local) : slsqp_minimize(f, x0, lo, hi, cfg.local);
+  return global ? dual_annealing(f, lo, hi, x0, cfg.annealing, &cfg.local, &bounded)
+                : slsqp_minimize(f, x0, lo, hi, cfg.local);
 }
 
 }  // namespace
@@ -311,9 +325,17 @@ double BimanualSubgoalObjective::self_collision(const double* x, double* grad, d
   return cfg_.self_collision_weight * cost;
 }
 
-double BimanualSubgoalObjective::evaluate(const double* x, double* grad, BimanualCost* cost) {
+double BimanualSubgoalObjective::evaluate(const double* x, double* grad, BimanualCost* cost, double bound) {
   BimanualCost c;
-  c.total = arms_[0].evaluate(x, grad, &c.arms[0]) + arms_[1].evaluate(x + 6, grad ? grad + 6 : nullptr, &c.arms[1]);
+  if (bound < INFINITY && !grad && !cost) {  // lazy rejection, arm by arm (self-collision ≥ 0 with its weight)
+    const double a = arms_[0].evaluate(x, nullptr, nullptr, bound);
+    if (a >= bound) return a;
+    const double b = arms_[1].evaluate(x + 6, nullptr, nullptr, bound - a);
+    if (a + b >= bound && cfg_.self_collision_weight >= 0.0) return a + b;
+    c.total = a + b;
+  } else {
+    c.total = arms_[0].evaluate(x, grad, &c.arms[0]) + arms_[1].evaluate(x + 6, grad ? grad + 6 : nullptr, &c.arms[1]);
+  }
   c.self_collision = self_collision(x, grad, &c.min_distance);
   c.total += c.self_collision;
   if (!std::isfinite(c.total)) c.total = 1e30;

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 
 #include <Eigen/Core>
 #include <string>
@@ -70,7 +71,9 @@ class SubgoalObjective {
   SubgoalObjective(const SubgoalProblem& p, const SubgoalSolverConfig& cfg, const math::Pose* previous = nullptr);
   static constexpr int dimension = 6;
   // Value at x (6, normalised); gradient (6) when non-null; breakdown when non-null. Never throws, never NaN.
-  double evaluate(const double* x, double* grad, SubgoalCost* cost = nullptr);
+  // A finite `bound` (grad and cost null) makes it a BoundedObjective (optimize.hpp): once the terms summed so
+  // far reach bound it returns that partial sum, before the IK (the terms are nonnegative).
+  double evaluate(const double* x, double* grad, SubgoalCost* cost = nullptr, double bound = INFINITY);
   math::Pose pose(const double* x) const;           // the candidate pose of x
   Eigen::Matrix<double, 6, 1> normalise(const math::Pose& p) const;  // clipped into [−1, 1]
   double ik_seconds = 0;                            // accumulated time in IK
@@ -91,6 +94,7 @@ class SubgoalObjective {
   bool has_previous_ = false;
   math::Pose previous_;
   math::Mat3 R_prev_;
+  bool nonnegative_ = true;  // every weight ≥ 0, so partial sums bound the total from below
 };
 
 class SubgoalSolver {
@@ -128,7 +132,8 @@ class BimanualSubgoalObjective {
   BimanualSubgoalObjective(const SubgoalProblem& a, const SubgoalProblem& b, const SubgoalSolverConfig& cfg,
                            const math::Pose* previous_a = nullptr, const math::Pose* previous_b = nullptr);
   static constexpr int dimension = 12;
-  double evaluate(const double* x, double* grad, BimanualCost* cost = nullptr);  // never throws, never NaN
+  // Never throws, never NaN. `bound` as SubgoalObjective::evaluate.
+  double evaluate(const double* x, double* grad, BimanualCost* cost = nullptr, double bound = INFINITY);
   // The weighted self-collision term alone; adds its gradient to grad (12) when non-null.
   double self_collision(const double* x, double* grad, double* min_distance = nullptr) const;
   SubgoalObjective& arm(int k) { return arms_[std::size_t(k)]; }

@@ -121,6 +121,13 @@ TEST(BimanualSolver, KeepsTheArmsApartWhereIndependentSolvesCollide) {
   brute_self_collision(a, b, r.arms[0].pose, r.arms[1].pose, cfg.self_collision_margin, &closest);
   EXPECT_NEAR(r.min_distance, closest, 1e-9);
   for (const SubgoalResult& arm : r.arms) EXPECT_LE(arm.subgoal_violations.at(0), cfg.constraint_tolerance);
+  // Lazy rejection (the default) searched exactly as the full evaluations do.
+  SubgoalSolverConfig full = cfg;
+  full.annealing.lazy_rejection = false;
+  const BimanualSubgoalResult f = BimanualSubgoalSolver(full).solve(a, b, true);
+  EXPECT_EQ(f.arms[0].x, r.arms[0].x);
+  EXPECT_EQ(f.arms[1].x, r.arms[1].x);
+  EXPECT_EQ(f.evaluations, r.evaluations);
   // Warm re-solve from it: local, stays feasible.
   const BimanualSubgoalResult w = both.solve(a, b, false);
   EXPECT_FALSE(w.global);

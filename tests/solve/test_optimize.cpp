@@ -90,6 +90,43 @@ TEST(DualAnnealing, DeterministicForASeedAndRespectsTheBudget) {
   EXPECT_NE(c.x, d.x);
 }
 
+TEST(DualAnnealing, LazyRejectionSearchesExactlyTheSame) {
+  // Rastrigin as a sum of nonnegative terms, evaluated lazily: it stops once the running sum reaches the bound,
+  // else returns the function's own value (as the solvers' objectives: their full sum in its usual order).
+  const int n = 4;
+  int stopped = 0;
+  const BoundedObjective lazy = [&](const double* x, double bound) {
+    double f = 0;
+    for (int i = 0; i < n; ++i) {
+      f += 10.0 + x[i] * x[i] - 10.0 * std::cos(2 * M_PI * x[i]);
+      if (f >= bound) {
+        ++stopped;
+        return f;
+      }
+    }
+    return rastrigin(x, nullptr, n);
+  };
+  const Eigen::VectorXd lo = Eigen::VectorXd::Constant(n, -5.12), hi = -lo;
+  const LocalSearchConfig local;
+  for (const LocalSearchConfig* ls : {&local, static_cast<const LocalSearchConfig*>(nullptr)}) {
+    AnnealingConfig cfg;
+    cfg.max_evaluations = 3000;
+    const OptimizeResult full = dual_annealing(wrap(rastrigin, n), lo, hi, Eigen::VectorXd(), cfg, ls);
+    stopped = 0;
+    const OptimizeResult fast = dual_annealing(wrap(rastrigin, n), lo, hi, Eigen::VectorXd(), cfg, ls, &lazy);
+    EXPECT_GT(stopped, 100) << "the bound should cut most candidates short";
+    EXPECT_EQ(fast.x, full.x);
+    EXPECT_EQ(fast.value, full.value);
+    EXPECT_EQ(fast.evaluations, full.evaluations);
+    EXPECT_EQ(fast.iterations, full.iterations);
+    cfg.lazy_rejection = false;  // the switch: the bounded objective is not used at all
+    stopped = 0;
+    const OptimizeResult off = dual_annealing(wrap(rastrigin, n), lo, hi, Eigen::VectorXd(), cfg, ls, &lazy);
+    EXPECT_EQ(stopped, 0);
+    EXPECT_EQ(off.x, full.x);
+  }
+}
+
 TEST(Slsqp, ConvergesOnABoundedQuadraticAndStopsAtTheBound) {
   const Objective f = [](const double* x, double* g) {
     if (g) {

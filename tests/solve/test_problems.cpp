@@ -2,6 +2,8 @@
 // ../shared/bench/pen-problems): the reference's inputs solve to feasible sub-goals and paths.
 #include <gtest/gtest.h>
 
+#include <utility>
+
 #include "lang/program.hpp"
 #include "robot/panda_ik.hpp"
 #include "solve/problem_files.hpp"
@@ -77,4 +79,45 @@ TEST(ProblemFiles, Stage3SolvesFeasiblyWithAndWithoutReachability) {
   const robot::PandaIk ik(std::make_shared<const robot::PandaModel>(placement));
   expect_solves(set, set.cases[2], program, nullptr);
   expect_solves(set, set.cases[2], program, &ik);
+}
+
+TEST(ProblemFiles, LazyRejectionLeavesTheSolutionsUnchanged) {
+  // The annealer's lazy rejection skips IK solves and ESDF lookups of candidates it must reject: the same
+  // search, so the same sub-goal and path, evaluation for evaluation (stage 1, Panda IK).
+  const ProblemSet set = load_problems(kDir);
+  const lang::Program program = lang::load_program(kDir + "/program.md", 7);
+  robot::ArmPlacement placement;
+  placement.base = set.robot_base;
+  const robot::PandaIk panda(std::make_shared<const robot::PandaModel>(placement));
+  struct CountingIk : robot::InverseKinematics {  // the Panda's IK, counting its solves
+    const robot::PandaIk& ik;
+    mutable int solves = 0;
+    explicit CountingIk(const robot::PandaIk& i) : ik(i) {}
+    int dof() const override { return ik.dof(); }
+    robot::IkResult solve(const math::Pose& t, const Eigen::VectorXd& s) const override { return ++solves, ik.solve(t, s); }
+    bool out_of_reach(const math::Pose& t) const override { return ik.out_of_reach(t); }
+    const Eigen::VectorXd& reset_posture() const override { return ik.reset_posture(); }
+  } ik(panda);
+  const ProblemCase& c = set.cases[0];
+  const SubgoalProblem sp = subgoal_problem(set, c, program, &ik);
+  SubgoalSolverConfig on, off;
+  off.annealing.lazy_rejection = false;
+  const SubgoalResult a = SubgoalSolver(on).solve(sp, true);
+  const int lazy_solves = std::exchange(ik.solves, 0);
+  const SubgoalResult b = SubgoalSolver(off).solve(sp, true);
+  EXPECT_LT(lazy_solves, ik.solves);
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.evaluations, b.evaluations);
+  EXPECT_EQ(a.cost.total, b.cost.total);
+  PathSolverConfig pon, poff;
+  poff.annealing.lazy_rejection = false;
+  const PathProblem pp = path_problem(set, c, program, &ik, a.pose);
+  ik.solves = 0;
+  const PathResult pa = PathSolver(pon).solve(pp, true);
+  const int lazy_path_solves = std::exchange(ik.solves, 0);
+  const PathResult pb = PathSolver(poff).solve(pp, true);
+  EXPECT_LT(lazy_path_solves, ik.solves / 10);
+  EXPECT_EQ(pa.x, pb.x);
+  EXPECT_EQ(pa.evaluations, pb.evaluations);
+  EXPECT_EQ(pa.cost.total, pb.cost.total);
 }
