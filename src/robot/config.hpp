@@ -17,6 +17,8 @@ struct IkConfig {
                                         // iteration of a descent; it decays as 1 / (1 + iteration)
   double max_step = 0.4;                // rad, largest joint change of one iteration
   int sampling_seed = 123456;           // seed of the restart joints (Lula's default)
+  bool closed_form_reachability = false;  // the solvers' reachability restarts in closed form (PandaClosedForm)
+                                          // over bands of joint 7 instead of numeric descents (PandaIk)
 
   template <class V>
   void visit(V& v) {
@@ -29,6 +31,8 @@ struct IkConfig {
     v("nullspace_gain", nullspace_gain, "pull toward the reset posture in the null space, per iteration");
     v("max_step", max_step, "rad, largest joint change of one iteration");
     v("sampling_seed", sampling_seed, "seed of the restart joints");
+    v("closed_form_reachability", closed_form_reachability,
+      "reachability restarts by the closed-form IK over bands of joint 7 (false: numeric descents)");
   }
 };
 

@@ -27,9 +27,10 @@ class InverseKinematics {
   // True only when solve() cannot succeed for this target whatever the seed (a cheap necessary test, e.g.
   // beyond the arm's reach): callers that need only success skip the solve. false = may be reachable.
   virtual bool out_of_reach(const math::Pose& target) const { return !target.position.allFinite(); }
-  // solve(), or a failure (q empty) without solving when out_of_reach(target): for callers that read only
-  // success, restarts and a success's q (the reachability costs), not a failed solve's best-effort joints.
-  IkResult solve_if_reachable(const math::Pose& target, const Eigen::VectorXd& seed) const {
+  // The reachability test of the solvers' costs: for callers that read only success, restarts and a success's
+  // q, not a failed solve's best-effort joints (q empty on failure). Here solve(), or a failure without solving
+  // when out_of_reach(target); an arm with a faster exact test may answer with it (PandaIk: closed form).
+  virtual IkResult solve_if_reachable(const math::Pose& target, const Eigen::VectorXd& seed) const {
     return out_of_reach(target) ? IkResult{} : solve(target, seed);
   }
   // The reset posture (rad) the null space pulls toward and the reset regulariser measures against.

@@ -30,7 +30,7 @@ bool finite(const math::Pose& p) { return p.position.allFinite() && p.orientatio
 }  // namespace
 
 PandaIk::PandaIk(std::shared_ptr<const PandaModel> arm, const IkConfig& config)
-    : arm_(std::move(arm)), config_(config), reset_(arm_->reset_posture()) {
+    : arm_(std::move(arm)), closed_form_(*arm_), config_(config), reset_(arm_->reset_posture()) {
   // Restart starts as Lula draws them: Irwin–Hall of order 2 over the joint ranges, fixed seed.
   std::mt19937 rng(static_cast<std::mt19937::result_type>(config_.sampling_seed));
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -70,6 +70,52 @@ IkResult PandaIk::solve(const math::Pose& target, const Eigen::VectorXd& seed) c
   result.q = best.q;
   result.position_error = best.position_error;
   result.orientation_error = best.orientation_error;
+  return result;
+}
+
+IkResult PandaIk::solve_if_reachable(const math::Pose& target, const Eigen::VectorXd& seed) const {
+  if (!config_.closed_form_reachability || !closed_form_.applicable())
+    return InverseKinematics::solve_if_reachable(target, seed);
+  IkResult result;
+  if (out_of_reach(target)) return result;
+  const bool seed_ok = seed.size() == kArmDof && seed.allFinite();
+  const Joints q_seed = (seed_ok ? Joints(seed) : arm_->reset_posture()).cwiseMax(arm_->lower()).cwiseMin(arm_->upper());
+  const math::Pose goal{target.position, target.orientation.normalized()};
+  Best best;
+  if (descend(goal, q_seed, result.iterations, best)) {  // the seed's descent, as solve()
+    result.success = true;
+    result.q = best.q;
+    result.position_error = best.position_error;
+    result.orientation_error = best.orientation_error;
+    return result;
+  }
+  // The restarts: joint 7's range cut into as many bands as restarts, nearest the seed's joint 7 first; restart
+  // d is the closed-form solution nearest the seed at three angles across band d.
+  constexpr int kMaxBands = 64;
+  const int nb = std::min(int(restart_seeds_.size()), kMaxBands);
+  const double lo7 = arm_->lower()[6], width = (arm_->upper()[6] - lo7) / std::max(1, nb);
+  int order[kMaxBands];
+  for (int b = 0; b < nb; ++b) order[b] = b;
+  std::sort(order, order + nb, [&](int a, int b) {
+    return std::fabs(lo7 + (a + 0.5) * width - q_seed[6]) < std::fabs(lo7 + (b + 0.5) * width - q_seed[6]);
+  });
+  Joints solutions[PandaClosedForm::kMaxSolutions];
+  for (int d = 0; d < nb; ++d) {
+    result.restarts = d + 1;
+    double nearest = INFINITY;
+    for (double at : {1.0 / 6, 0.5, 5.0 / 6}) {
+      const int n = closed_form_.solve(goal, lo7 + (order[d] + at) * width, solutions);
+      for (int i = 0; i < n; ++i)
+        if (const double dist = (solutions[i] - q_seed).squaredNorm(); dist < nearest) {
+          nearest = dist;
+          result.q = solutions[i];
+        }
+    }
+    if (nearest < INFINITY) {
+      result.success = true;  // errors 0: the closed form is exact
+      return result;
+    }
+  }
   return result;
 }
 

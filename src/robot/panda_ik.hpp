@@ -12,6 +12,7 @@
 #include "robot/config.hpp"
 #include "robot/ik.hpp"
 #include "robot/kinematics.hpp"
+#include "robot/panda_closed_form.hpp"
 
 namespace rekep::robot {
 
@@ -31,6 +32,11 @@ class PandaIk final : public InverseKinematics {
   // The wrist point the target implies is farther from the shoulder than the arm's reach plus what the
   // tolerances allow (PandaModel::reach): no joints meet both tolerances.
   bool out_of_reach(const math::Pose& target) const override;
+  // With config().closed_form_reachability (and the arm's chain Franka's): the seed's descent as solve(), then
+  // restarts in closed form: joint 7's range cut into num_restarts bands (at most 64), nearest the seed's joint 7
+  // first, restart d = the solution nearest the seed at three angles across band d (exact, no tolerance).
+  // ~20× cheaper than numeric restarts on a failure. Otherwise the base class's (solve()).
+  IkResult solve_if_reachable(const math::Pose& target, const Eigen::VectorXd& seed) const override;
 
   // World pose of the EE at joints q (size 7, rad).
   math::Pose forward(const Eigen::VectorXd& q) const;
@@ -54,6 +60,7 @@ class PandaIk final : public InverseKinematics {
   Joints aim(Joints q, const math::Pose& goal) const;
 
   std::shared_ptr<const PandaModel> arm_;
+  PandaClosedForm closed_form_;
   IkConfig config_;
   Eigen::VectorXd reset_;
   std::vector<Joints> restart_seeds_;

@@ -2,19 +2,15 @@
 // thread-safe, resolves redundancy toward the reset posture, and fails cleanly on bad or unreachable targets.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <random>
 #include <thread>
 
+#include "helpers.hpp"
 #include "robot/panda_ik.hpp"
 
 namespace rekep::robot {
 namespace {
-
-Joints random_joints(const PandaModel& arm, std::mt19937& rng) {
-  Joints q;
-  for (int j = 0; j < kArmDof; ++j) q[j] = std::uniform_real_distribution<double>(arm.lower()[j], arm.upper()[j])(rng);
-  return q;
-}
 
 // Checks a result against an independent FK of its joints.
 void expect_consistent(const PandaIk& ik, const math::Pose& target, const IkResult& r) {
@@ -182,6 +178,57 @@ TEST(Ik, OutOfReachNeverRejectsAReachablePoseAndAgreesWithIk) {
   EXPECT_TRUE(ik.out_of_reach(far));
   far.position.x() = std::nan("");
   EXPECT_TRUE(ik.out_of_reach(far));
+}
+
+// The closed-form reachability test (ik.closed_form_reachability): the seed's descent as solve(), the restarts in
+// closed form at 19 joint-7 angles. Nearly every pose the arm takes is found reachable (a pose reachable only in a
+// narrow band of joint 7 between those angles is not), a success's joints reproduce the target, and on poses
+// around the border of the workspace it agrees with the numeric restarts on nearly all.
+TEST(Ik, ClosedFormReachabilityAgreesWithTheDescents) {
+  IkConfig c;
+  c.closed_form_reachability = true;
+  const PandaIk cf(std::make_shared<const PandaModel>(), c), numeric;
+  std::mt19937 rng(8);
+  int restarted = 0, missed = 0;
+  for (int k = 0; k < 1000; ++k) {
+    const math::Pose target = cf.forward(random_joints(cf.arm(), rng));
+    const IkResult a = cf.solve_if_reachable(target, cf.reset_posture());
+    if (!a.success) {
+      ++missed;
+      continue;
+    }
+    const math::Pose at = cf.forward(a.q);
+    EXPECT_LE((at.position - target.position).norm(), c.position_tolerance);
+    EXPECT_LE(math::rotation_distance(at.rotation(), target.rotation()), c.orientation_tolerance);
+    const IkResult b = numeric.solve(target, numeric.reset_posture());
+    if (a.restarts == 0) {
+      EXPECT_EQ(b.restarts, 0);
+      EXPECT_EQ(a.q, b.q);  // the same descent
+    } else {
+      ++restarted;
+    }
+  }
+  EXPECT_GT(restarted, 0);
+  EXPECT_LE(missed, 10) << "of 1000 reachable poses";
+  math::Pose far;
+  far.position = {2.0, 0.0, 0.5};
+  EXPECT_FALSE(cf.solve_if_reachable(far, cf.reset_posture()).success);
+  // Around the border of the workspace. They may differ: the closed-form restarts try 19 joint-7 angles
+  // exactly, the numeric ones move joint 7 freely but stop at a tolerance.
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int failed = 0, differ = 0;
+  for (int k = 0; k < 400; ++k) {
+    math::Pose target = cf.forward(random_joints(cf.arm(), rng));
+    target.position += math::Vec3(u(rng), u(rng), u(rng)) * 0.3;
+    const bool a = cf.solve_if_reachable(target, cf.reset_posture()).success;
+    const bool b = numeric.solve(target, numeric.reset_posture()).success;
+    failed += !a;
+    differ += a != b;
+  }
+  std::printf("reachable poses missed %d of 1000; border poses: %d of 400 failed, %d disagree with the descents\n",
+              missed, failed, differ);
+  EXPECT_GT(failed, 20);
+  EXPECT_LE(differ, 400 / 20);
 }
 
 }  // namespace

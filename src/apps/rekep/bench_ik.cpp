@@ -1,6 +1,7 @@
 // `rekep bench ik`: the Panda IK on random reachable poses (FK of uniform random joints within the limits),
 // seeded from the reset posture (`--seed reset`, the default) or from the solution's joints perturbed by
-// N(0, 0.2 rad) per joint (`--seed nearby`, as in closed-loop use where the seed is the current posture).
+// N(0, 0.2 rad) per joint (`--seed nearby`, as in closed-loop use where the seed is the current posture). Also
+// the closed-form solver (robot::PandaClosedForm) on the same poses at their joint 7: time per call (all branches).
 #include <time.h>
 
 #include <chrono>
@@ -10,6 +11,7 @@
 
 #include "bench.hpp"
 #include "commands.hpp"
+#include "robot/panda_closed_form.hpp"
 #include "robot/panda_ik.hpp"
 
 namespace rekep::app {
@@ -40,6 +42,8 @@ void add_ik_bench(BenchRegistry& r) {
     std::vector<double> us, cpu;
     us.reserve(static_cast<std::size_t>(opt->poses));
     cpu.reserve(static_cast<std::size_t>(opt->poses));
+    std::vector<math::Pose> targets;
+    std::vector<double> q7s;
     int solved = 0;
     long iterations = 0, restarts = 0;
     double worst_pos = 0, worst_rot = 0;
@@ -48,6 +52,8 @@ void add_ik_bench(BenchRegistry& r) {
       for (int j = 0; j < robot::kArmDof; ++j)
         q[j] = std::uniform_real_distribution<double>(arm.lower()[j], arm.upper()[j])(rng);
       const math::Pose target = ik.forward(q);
+      targets.push_back(target);
+      q7s.push_back(q[6]);
       Eigen::VectorXd seed = ik.reset_posture();
       if (opt->seed == "nearby")
         for (int j = 0; j < robot::kArmDof; ++j) seed[j] = q[j] + noise(rng);
@@ -65,6 +71,18 @@ void add_ik_bench(BenchRegistry& r) {
         worst_rot = std::max(worst_rot, res.orientation_error);
       }
     }
+    const robot::PandaClosedForm closed_form(arm);
+    robot::Joints sols[robot::PandaClosedForm::kMaxSolutions];
+    long branches = 0;
+    int found = 0;
+    const auto c0 = std::chrono::steady_clock::now();
+    for (std::size_t k = 0; k < targets.size(); ++k) {
+      const int m = closed_form.solve(targets[k], q7s[k], sols);
+      branches += m;
+      found += m > 0;
+    }
+    const double cf_us =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - c0).count() / double(targets.size());
     double mean = 0, mean_cpu = 0;
     for (double t : us) mean += t / static_cast<double>(us.size());
     for (double t : cpu) mean_cpu += t / static_cast<double>(cpu.size());
@@ -84,7 +102,10 @@ void add_ik_bench(BenchRegistry& r) {
                    {"worst_position_error_m", worst_pos},
                    {"worst_orientation_error_rad", worst_rot},
                    {"position_tolerance_m", ik.config().position_tolerance},
-                   {"orientation_tolerance_rad", ik.config().orientation_tolerance}};
+                   {"orientation_tolerance_rad", ik.config().orientation_tolerance},
+                   {"closed_form_us", cf_us},
+                   {"closed_form_found_rate", found / n},
+                   {"closed_form_mean_branches", double(branches) / n}};
     std::ostringstream t;
     t << "Panda IK, " << opt->poses << " random reachable poses, seed = " << opt->seed
       << (opt->seed == "nearby" ? " (solution joints + N(0, 0.2 rad))" : " (reset posture)") << "\n"
@@ -94,7 +115,9 @@ void add_ik_bench(BenchRegistry& r) {
       << "thread CPU mean/p95 " << mean_cpu << " / " << percentile(cpu, 95) << " us\n"
       << "iterations, mean   " << iterations / n << "  (restarts " << restarts / n << ")\n"
       << "worst error (ok)   " << worst_pos << " m, " << worst_rot << " rad  (tolerances "
-      << ik.config().position_tolerance << " m, " << ik.config().orientation_tolerance << " rad)\n";
+      << ik.config().position_tolerance << " m, " << ik.config().orientation_tolerance << " rad)\n"
+      << "closed form        " << cf_us << " us a call at the pose's joint 7, solved " << 100.0 * found / n
+      << " %, " << double(branches) / n << " branches on average\n";
     rep.table = t.str();
     return rep;
   });

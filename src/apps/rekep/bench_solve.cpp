@@ -1,4 +1,5 @@
-// `rekep bench solve [--problems DIR] [--program ANSWER] [--no-reachability] [--repeat N] [--multistart N]`:
+// `rekep bench solve [--problems DIR] [--program ANSWER] [--config YAML] [--no-reachability] [--repeat N]
+// [--multistart N]`:
 // the sub-goal and path solvers on frozen problems of the pen task (issues 5 and 9). Without --problems it runs
 // the project's copy in tests/data/solve/pen-problems (three stages, from ../shared/bench/pen-problems).
 #include <chrono>
@@ -6,6 +7,7 @@
 #include <sstream>
 
 #include "bench.hpp"
+#include "config/config.hpp"
 #include "commands.hpp"
 #include "lang/program.hpp"
 #include "robot/panda_ik.hpp"
@@ -18,6 +20,7 @@ namespace {
 struct SolveBenchOptions {
   std::string problems = std::string(REKEP_SOURCE_DIR) + "/tests/data/solve/pen-problems";
   std::string program;  // default: DIR/program.md
+  std::string config_file;  // sections subgoal_solver, path_solver, ik over the defaults
   bool no_reachability = false;
   int repeat = 5;
   int multistart = 0;
@@ -49,10 +52,11 @@ BenchReport run(const SolveBenchOptions& o) {
   const lang::Program program = lang::load_program(o.program.empty() ? o.problems + "/program.md" : o.program, k);
   robot::ArmPlacement placement;
   placement.base = set.robot_base;
-  const robot::PandaIk panda(std::make_shared<const robot::PandaModel>(placement));
+  const Config cfg = o.config_file.empty() ? Config{} : config::load_file(o.config_file);
+  const robot::PandaIk panda(std::make_shared<const robot::PandaModel>(placement), cfg.ik);
   const robot::InverseKinematics* ik = o.no_reachability ? nullptr : &panda;
-  solve::SubgoalSolverConfig scfg;
-  solve::PathSolverConfig pcfg;
+  solve::SubgoalSolverConfig scfg = cfg.subgoal_solver;
+  solve::PathSolverConfig pcfg = cfg.path_solver;
   if (o.no_reachability) scfg.reachability = pcfg.reachability = solve::Reachability::none;
   const int repeat = std::max(1, o.repeat);
 
@@ -146,6 +150,8 @@ void add_solve_bench(BenchRegistry& r) {
                         [o] { return run(*o); });
   sub->add_option("--problems", o->problems, "folder with problems.json and the SDF files")->check(CLI::ExistingDirectory);
   sub->add_option("--program", o->program, "constraint program (answer file or cached folder); default DIR/program.md");
+  sub->add_option("--config", o->config_file, "YAML over the defaults (sections subgoal_solver, path_solver, ik)")
+      ->check(CLI::ExistingFile);
   sub->add_flag("--no-reachability", o->no_reachability, "drop the IK and reset-posture terms");
   sub->add_option("--repeat", o->repeat, "repetitions; times are medians")->check(CLI::PositiveNumber);
   sub->add_option("--multistart", o->multistart, "also run N extra seeds at 4x budget and report the best objective");
