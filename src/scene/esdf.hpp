@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <functional>
 #include <vector>
 
@@ -54,5 +55,45 @@ class Esdf {
   double outside_ = 0.0;
   Eigen::Vector3d inv_spacing_ = Eigen::Vector3d::Constant(100.0);  // 1 / spacing
 };
+
+// Defined here so the solvers' per-point loops inline it (the hot path of the collision costs).
+inline double Esdf::value(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const {
+  if (gradient) gradient->setZero();
+  if (values_.empty()) return outside_;
+  // Like scipy's RegularGridInterpolator(bounds_error=False): a point on the closed grid box interpolates, one
+  // outside (or NaN) gets `outside_`. Cell index clamped so the last sample's face belongs to the last cell.
+  int c[3];
+  double t[3];
+  for (int a = 0; a < 3; ++a) {
+    const double u = (p[a] - spec_.origin[a]) * inv_spacing_[a];
+    const int n = spec_.shape[a];
+    if (!(u >= 0.0 && u <= n - 1)) return outside_;
+    if (n == 1) {
+      c[a] = 0;
+      t[a] = 0.0;
+      continue;
+    }
+    c[a] = std::min(int(u), n - 2);
+    t[a] = u - c[a];
+  }
+  const int sy = spec_.shape.y() > 1 ? 1 : 0, sz = spec_.shape.z() > 1 ? 1 : 0, sx = spec_.shape.x() > 1 ? 1 : 0;
+  const long nz = spec_.shape.z(), nyz = long(spec_.shape.y()) * nz;
+  const double* b = values_.data() + c[0] * nyz + c[1] * nz + c[2];
+  const double v000 = b[0], v001 = b[sz], v010 = b[sy * nz], v011 = b[sy * nz + sz];
+  const double v100 = b[sx * nyz], v101 = b[sx * nyz + sz], v110 = b[sx * nyz + sy * nz],
+               v111 = b[sx * nyz + sy * nz + sz];
+  const double tx = t[0], ty = t[1], tz = t[2];
+  const double v00 = v000 + tz * (v001 - v000), v01 = v010 + tz * (v011 - v010);
+  const double v10 = v100 + tz * (v101 - v100), v11 = v110 + tz * (v111 - v110);
+  const double v0 = v00 + ty * (v01 - v00), v1 = v10 + ty * (v11 - v10);
+  if (gradient) {
+    const double dz00 = v001 - v000, dz01 = v011 - v010, dz10 = v101 - v100, dz11 = v111 - v110;
+    const double dz0 = dz00 + ty * (dz01 - dz00), dz1 = dz10 + ty * (dz11 - dz10);
+    (*gradient)[0] = sx ? (v1 - v0) * inv_spacing_.x() : 0.0;
+    (*gradient)[1] = sy ? ((v01 - v00) + tx * ((v11 - v10) - (v01 - v00))) * inv_spacing_.y() : 0.0;
+    (*gradient)[2] = sz ? (dz0 + tx * (dz1 - dz0)) * inv_spacing_.z() : 0.0;
+  }
+  return v0 + tx * (v1 - v0);
+}
 
 }  // namespace rekep::scene

@@ -23,10 +23,10 @@ math::Points3 sample_collision_points(const math::Points3& points, int max_point
 }
 
 SubgoalObjective::SubgoalObjective(const SubgoalProblem& p, const SubgoalSolverConfig& cfg,
-                                   const math::Pose* previous)
+                                   const math::Pose* previous, const SubgoalProblem* other_arm)
     : p_(p), cfg_(cfg),
       terms_(p.ee_pose, p.keypoints, p.movable, sample_collision_points(p.collision_points, cfg.max_collision_points),
-             p.esdf) {
+             p.esdf, other_arm ? &other_arm->ee_pose : nullptr, other_arm ? &other_arm->movable : nullptr) {
   lo_ << p.bounds_min, -M_PI, -M_PI, -M_PI;
   hi_ << p.bounds_max, M_PI, M_PI, M_PI;
   scale_ = (hi_ - lo_) / 2;
@@ -56,7 +56,8 @@ Eigen::Matrix<double, 6, 1> SubgoalObjective::normalise(const math::Pose& p) con
   return ((v - lo_).cwiseQuotient(scale_).array() - 1.0).cwiseMax(-1.0).cwiseMin(1.0).matrix();
 }
 
-double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* cost, double bound) {
+double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* cost, double bound,
+                                  PoseTerms::Carrier* other) {
   const Eigen::Map<const Eigen::Matrix<double, 6, 1>> u(x);
   const Eigen::Matrix<double, 6, 1> v = lo_ + (u.array() + 1.0).matrix().cwiseProduct(scale_);
   const Vec3 t = v.head<3>();
@@ -110,12 +111,21 @@ double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* co
       if (wb) *wb += 2.0 * ya * Vec3::UnitY().cross(R.transpose() * p_.grasp_axis);
       return ya * ya;
     });
-  c.subgoal_constraints = weighted(cfg_.constraint_weight, [&](Vec3* wt, Vec3* wb) {
-    return terms_.constraints(p_.subgoal_constraints, R, t, cfg_.nonfinite_penalty, nullptr, &c.nonfinite, wt, wb);
-  });
-  c.path_constraints = weighted(cfg_.constraint_weight, [&](Vec3* wt, Vec3* wb) {
-    return terms_.constraints(p_.path_constraints, R, t, cfg_.nonfinite_penalty, nullptr, &c.nonfinite, wt, wb);
-  });
+  // Constraints; keypoints the other arm holds move with its candidate, their gradient (weighted) goes to it.
+  auto constraints = [&](const ConstraintList& cs) {
+    PoseTerms::Carrier local;
+    if (other) local.R = other->R, local.t = other->t;
+    const double v = weighted(cfg_.constraint_weight, [&](Vec3* wt, Vec3* wb) {
+      return terms_.constraints(cs, R, t, cfg_.nonfinite_penalty, nullptr, &c.nonfinite, wt, wb, other ? &local : nullptr);
+    });
+    if (other && g) {
+      other->g_t += cfg_.constraint_weight * local.g_t;
+      other->g_body += cfg_.constraint_weight * local.g_body;
+    }
+    return v;
+  };
+  c.subgoal_constraints = constraints(p_.subgoal_constraints);
+  c.path_constraints = constraints(p_.path_constraints);
   // Reachability (reference §4): the IK's descent count and the reset-posture distance. Both are piecewise
   // constant in the pose for a deterministic IK (the count jumps, the posture follows the IK's branch), so they
   // contribute no gradient: SLSQP descends on the smooth terms, exactly as the reference's finite differences do
@@ -191,21 +201,24 @@ std::string check_problem(const SubgoalProblem& p) {
 
 // The result at normalised variables x: pose, cost breakdown, raw violations, penetration, feasibility and why
 // not (outside the hot loop). Timing, evaluation counts and the optimiser's message are the caller's.
+// Two arms: `other` is the other arm's problem and `carrier` its solved pose, for the keypoints it holds.
 SubgoalResult describe(const SubgoalProblem& p, SubgoalObjective& obj, const SubgoalSolverConfig& cfg,
-                       const Eigen::Matrix<double, 6, 1>& x_in) {
+                       const Eigen::Matrix<double, 6, 1>& x_in, const SubgoalProblem* other = nullptr,
+                       PoseTerms::Carrier* carrier = nullptr) {
   SubgoalResult r;
   r.x = x_in.cwiseMax(-1.0).cwiseMin(1.0);
   r.pose = obj.pose(r.x.data());
-  obj.evaluate(r.x.data(), nullptr, &r.cost);
+  obj.evaluate(r.x.data(), nullptr, &r.cost, INFINITY, carrier);
   r.ik_ms = obj.ik_seconds * 1e3;
   PoseTerms terms(p.ee_pose, p.keypoints, p.movable, sample_collision_points(p.collision_points, cfg.max_collision_points),
-                  p.esdf);
+                  p.esdf, other ? &other->ee_pose : nullptr, other ? &other->movable : nullptr);
   const Mat3 R = r.pose.rotation();
   r.subgoal_violations.assign(p.subgoal_constraints.size(), 0.0);
   r.path_violations.assign(p.path_constraints.size(), 0.0);
   terms.constraints(p.subgoal_constraints, R, r.pose.position, 0.0, r.subgoal_violations.data(), nullptr, nullptr,
-                    nullptr);
-  terms.constraints(p.path_constraints, R, r.pose.position, 0.0, r.path_violations.data(), nullptr, nullptr, nullptr);
+                    nullptr, carrier);
+  terms.constraints(p.path_constraints, R, r.pose.position, 0.0, r.path_violations.data(), nullptr, nullptr, nullptr,
+                    carrier);
   r.max_penetration = -1e30;
   if (p.esdf)
     for (Eigen::Index i = 0; i < terms.collision_local().rows(); ++i)
@@ -289,7 +302,15 @@ SubgoalResult SubgoalSolver::solve(const SubgoalProblem& p, bool from_scratch) {
 BimanualSubgoalObjective::BimanualSubgoalObjective(const SubgoalProblem& a, const SubgoalProblem& b,
                                                    const SubgoalSolverConfig& cfg, const math::Pose* previous_a,
                                                    const math::Pose* previous_b)
-    : cfg_(cfg), arms_{SubgoalObjective(a, cfg, previous_a), SubgoalObjective(b, cfg, previous_b)} {}
+    : cfg_(cfg), arms_{SubgoalObjective(a, cfg, previous_a, &b), SubgoalObjective(b, cfg, previous_b, &a)} {}
+
+PoseTerms::Carrier BimanualSubgoalObjective::carrier(int k, const double* x) const {
+  const math::Pose p = arms_[std::size_t(k)].pose(x + 6 * k);
+  PoseTerms::Carrier c;
+  c.R = p.rotation();
+  c.t = p.position;
+  return c;
+}
 
 double BimanualSubgoalObjective::self_collision(const double* x, double* grad, double* min_distance) const {
   const math::Pose pa = arms_[0].pose(x), pb = arms_[1].pose(x + 6);
@@ -327,14 +348,18 @@ double BimanualSubgoalObjective::self_collision(const double* x, double* grad, d
 
 double BimanualSubgoalObjective::evaluate(const double* x, double* grad, BimanualCost* cost, double bound) {
   BimanualCost c;
-  if (bound < INFINITY && !grad && !cost) {  // lazy rejection, arm by arm (self-collision ≥ 0 with its weight)
-    const double a = arms_[0].evaluate(x, nullptr, nullptr, bound);
-    if (a >= bound) return a;
-    const double b = arms_[1].evaluate(x + 6, nullptr, nullptr, bound - a);
-    if (a + b >= bound && cfg_.self_collision_weight >= 0.0) return a + b;
-    c.total = a + b;
-  } else {
-    c.total = arms_[0].evaluate(x, grad, &c.arms[0]) + arms_[1].evaluate(x + 6, grad ? grad + 6 : nullptr, &c.arms[1]);
+  // Each arm's constraints see the keypoints the other holds at the other's candidate pose.
+  PoseTerms::Carrier by_a = carrier(0, x), by_b = carrier(1, x);
+  const bool lazy = bound < INFINITY && !grad && !cost;  // lazy rejection, arm by arm (self-collision ≥ 0)
+  const double a = arms_[0].evaluate(x, grad, lazy ? nullptr : &c.arms[0], lazy ? bound : INFINITY, &by_b);
+  if (lazy && a >= bound) return a;
+  const double b = arms_[1].evaluate(x + 6, grad ? grad + 6 : nullptr, lazy ? nullptr : &c.arms[1],
+                                     lazy ? bound - a : INFINITY, &by_a);
+  if (lazy && a + b >= bound && cfg_.self_collision_weight >= 0.0) return a + b;
+  c.total = a + b;
+  if (grad) {  // after both arms: each evaluate() writes its own six
+    arms_[0].add_pose_gradient(x, by_a.g_t, by_a.g_body, grad);
+    arms_[1].add_pose_gradient(x + 6, by_b.g_t, by_b.g_body, grad + 6);
   }
   c.self_collision = self_collision(x, grad, &c.min_distance);
   c.total += c.self_collision;
@@ -369,7 +394,10 @@ BimanualSubgoalResult BimanualSubgoalSolver::solve(const SubgoalProblem& a, cons
   int calls = 0;
   const OptimizeResult o = minimize(obj, x0, global, cfg_, calls);
   const Eigen::VectorXd x = o.x.cwiseMax(-1.0).cwiseMin(1.0);
-  for (int k = 0; k < 2; ++k) r.arms[k] = describe(*problems[k], obj.arm(k), cfg_, x.segment<6>(6 * k));
+  for (int k = 0; k < 2; ++k) {
+    PoseTerms::Carrier other = obj.carrier(1 - k, x.data());
+    r.arms[k] = describe(*problems[k], obj.arm(k), cfg_, x.segment<6>(6 * k), problems[1 - k], &other);
+  }
   r.self_collision = obj.self_collision(x.data(), nullptr, &r.min_distance);
   std::ostringstream why;
   for (int k = 0; k < 2; ++k)

@@ -68,12 +68,17 @@ struct SubgoalResult {
 // workspace buffers and the previous solution (consistency term). Not thread-safe.
 class SubgoalObjective {
  public:
-  SubgoalObjective(const SubgoalProblem& p, const SubgoalSolverConfig& cfg, const math::Pose* previous = nullptr);
+  // other_arm (two arms): the other arm's problem, whose held keypoints this arm's constraints see carried by
+  // the other arm's candidate pose (evaluate's `other`).
+  SubgoalObjective(const SubgoalProblem& p, const SubgoalSolverConfig& cfg, const math::Pose* previous = nullptr,
+                   const SubgoalProblem* other_arm = nullptr);
   static constexpr int dimension = 6;
   // Value at x (6, normalised); gradient (6) when non-null; breakdown when non-null. Never throws, never NaN.
   // A finite `bound` (grad and cost null) makes it a BoundedObjective (optimize.hpp): once the terms summed so
   // far reach bound it returns that partial sum, before the IK (the terms are nonnegative).
-  double evaluate(const double* x, double* grad, SubgoalCost* cost = nullptr, double bound = INFINITY);
+  // `other`: the other arm's candidate pose for the keypoints it holds; the gradient w.r.t. it is added there.
+  double evaluate(const double* x, double* grad, SubgoalCost* cost = nullptr, double bound = INFINITY,
+                  PoseTerms::Carrier* other = nullptr);
   math::Pose pose(const double* x) const;           // the candidate pose of x
   Eigen::Matrix<double, 6, 1> normalise(const math::Pose& p) const;  // clipped into [−1, 1]
   double ik_seconds = 0;                            // accumulated time in IK
@@ -118,8 +123,8 @@ class SubgoalSolver {
 // held object, each following its arm's candidate pose):
 //     self_collision_weight · Σ_i Σ_j max(0, self_collision_margin − ‖a_i − b_j‖).
 // Each arm's problem carries its own constraints, grasp state and movable keypoints; keypoints held by one arm
-// that the other's constraints read stay where they were observed during a solve (the next re-plan sees them
-// moved). x = [arm 0's 6 | arm 1's 6].
+// that the other's constraints read follow the holding arm's candidate pose (gradient included), as a single
+// arm's held keypoints follow its own. x = [arm 0's 6 | arm 1's 6].
 struct BimanualCost {
   std::array<SubgoalCost, 2> arms;
   double self_collision = 0;  // weighted
@@ -137,6 +142,8 @@ class BimanualSubgoalObjective {
   // The weighted self-collision term alone; adds its gradient to grad (12) when non-null.
   double self_collision(const double* x, double* grad, double* min_distance = nullptr) const;
   SubgoalObjective& arm(int k) { return arms_[std::size_t(k)]; }
+  // Arm k's candidate pose at x (12) as the other arm's constraints see it.
+  PoseTerms::Carrier carrier(int k, const double* x) const;
 
  private:
   const SubgoalSolverConfig& cfg_;

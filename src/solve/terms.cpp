@@ -5,7 +5,8 @@
 namespace rekep::solve {
 
 PoseTerms::PoseTerms(const math::Pose& ee, const math::Points3& keypoints, const std::vector<bool>& movable,
-                     const math::Points3& collision, const scene::Esdf* esdf)
+                     const math::Points3& collision, const scene::Esdf* esdf, const math::Pose* other_ee,
+                     const std::vector<bool>* other_movable)
     : esdf_(esdf), kp_(keypoints) {
   const math::Pose c = ee.inverse();
   collision_local_.resize(collision.rows(), 3);
@@ -16,6 +17,19 @@ PoseTerms::PoseTerms(const math::Pose& ee, const math::Points3& keypoints, const
   movable_local_.resize(Eigen::Index(movable_.size()), 3);
   for (std::size_t m = 0; m < movable_.size(); ++m)
     movable_local_.row(Eigen::Index(m)) = (c * math::Vec3(keypoints.row(movable_[m]).transpose())).transpose();
+  if (other_ee && other_movable) {
+    const math::Pose co = other_ee->inverse();
+    for (Eigen::Index i = 0; i < keypoints.rows(); ++i)
+      if (i < Eigen::Index(other_movable->size()) && (*other_movable)[std::size_t(i)] &&
+          !(i < Eigen::Index(movable.size()) && movable[std::size_t(i)]))
+        carried_.push_back(int(i));
+    carried_local_.resize(Eigen::Index(carried_.size()), 3);
+    carried_observed_.resize(Eigen::Index(carried_.size()), 3);
+    for (std::size_t m = 0; m < carried_.size(); ++m) {
+      carried_observed_.row(Eigen::Index(m)) = keypoints.row(carried_[m]);
+      carried_local_.row(Eigen::Index(m)) = (co * math::Vec3(keypoints.row(carried_[m]).transpose())).transpose();
+    }
+  }
   d_kp_.assign(3 * std::size_t(keypoints.rows()) + 3, 0.0);
 }
 
@@ -46,10 +60,16 @@ double PoseTerms::collision(const math::Mat3& R, const math::Vec3& t, double mar
 }
 
 double PoseTerms::constraints(const ConstraintList& cs, const math::Mat3& R, const math::Vec3& t, double penalty,
-                              double* values, int* nonfinite, math::Vec3* g_t, math::Vec3* g_body) {
+                              double* values, int* nonfinite, math::Vec3* g_t, math::Vec3* g_body, Carrier* other) {
   if (cs.empty()) return 0.0;
   for (std::size_t m = 0; m < movable_.size(); ++m)
     kp_.row(movable_[m]) = (R * movable_local_.row(Eigen::Index(m)).transpose() + t).transpose();
+  for (std::size_t m = 0; m < carried_.size(); ++m) {  // the other arm's candidate, else as observed
+    if (other)
+      kp_.row(carried_[m]) = (other->R * carried_local_.row(Eigen::Index(m)).transpose() + other->t).transpose();
+    else
+      kp_.row(carried_[m]) = carried_observed_.row(Eigen::Index(m));
+  }
   const int K = int(kp_.rows());
   const bool grad = g_t != nullptr;
   double cost = 0.0;
@@ -71,9 +91,21 @@ double PoseTerms::constraints(const ConstraintList& cs, const math::Mat3& R, con
       gt += dk;
       gb += math::Vec3(movable_local_.row(Eigen::Index(m)).transpose()).cross(R.transpose() * dk);
     }
-    if (gt.allFinite() && gb.allFinite()) {  // a finite value with a non-finite slope: no direction to follow
+    math::Vec3 ot = math::Vec3::Zero(), ob = math::Vec3::Zero();
+    if (other)
+      for (std::size_t m = 0; m < carried_.size(); ++m) {
+        const math::Vec3 dk(d_kp_[3 * carried_[m]], d_kp_[3 * carried_[m] + 1], d_kp_[3 * carried_[m] + 2]);
+        ot += dk;
+        ob += math::Vec3(carried_local_.row(Eigen::Index(m)).transpose()).cross(other->R.transpose() * dk);
+      }
+    // A finite value with a non-finite slope: no direction to follow.
+    if (gt.allFinite() && gb.allFinite() && ot.allFinite() && ob.allFinite()) {
       *g_t += gt;
       *g_body += gb;
+      if (other) {
+        other->g_t += ot;
+        other->g_body += ob;
+      }
     }
   }
   return cost;

@@ -17,17 +17,30 @@ class PoseTerms {
  public:
   // ee: the current end-effector pose (world); points are given in the world and re-expressed in its frame
   // (the reference's centering by inv(T_ee)). keypoints: K × 3; movable: K flags; collision: N × 3.
+  // other_ee / other_movable (two arms): the keypoints the other arm holds (and this one does not), carried by
+  // that arm's pose instead (see Carrier).
   PoseTerms(const math::Pose& ee, const math::Points3& keypoints, const std::vector<bool>& movable,
-            const math::Points3& collision, const scene::Esdf* esdf);
+            const math::Points3& collision, const scene::Esdf* esdf, const math::Pose* other_ee = nullptr,
+            const std::vector<bool>* other_movable = nullptr);
+
+  // The other arm's candidate pose for its held keypoints, and where the gradient w.r.t. that pose goes
+  // (position, body rotation; accumulated).
+  struct Carrier {
+    math::Mat3 R = math::Mat3::Identity();
+    math::Vec3 t = math::Vec3::Zero();
+    math::Vec3 g_t = math::Vec3::Zero(), g_body = math::Vec3::Zero();
+  };
 
   // Σ_points max(0, sdf(R q + t) + margin) (sdf positive inside obstacles, m).
   double collision(const math::Mat3& R, const math::Vec3& t, double margin, math::Vec3* g_t,
                    math::Vec3* g_body) const;
 
   // Σ_i max(0, c_i(ee', kp')) with ee' = t and movable keypoints moved rigidly; a non-finite c_i costs
-  // `penalty` and counts in *nonfinite. values (size cs.size(), may be null) receives every raw c_i.
+  // `penalty` and counts in *nonfinite. values (size cs.size(), may be null) receives every raw c_i. With
+  // `other`, the other arm's held keypoints move with other->R, other->t (else they stay where observed), and
+  // with g_t the gradient w.r.t. that pose is added to other->g_t, other->g_body.
   double constraints(const ConstraintList& cs, const math::Mat3& R, const math::Vec3& t, double penalty,
-                     double* values, int* nonfinite, math::Vec3* g_t, math::Vec3* g_body);
+                     double* values, int* nonfinite, math::Vec3* g_t, math::Vec3* g_body, Carrier* other = nullptr);
 
   int num_keypoints() const { return int(kp_.rows()); }
   const math::Points3& collision_local() const { return collision_local_; }
@@ -39,6 +52,9 @@ class PoseTerms {
   math::Points3 kp_;                  // K × 3 world keypoints, movable rows rewritten per evaluation
   std::vector<int> movable_;          // rows of kp_ that follow the pose
   math::Points3 movable_local_;       // those rows in the current EE frame
+  std::vector<int> carried_;          // rows the other arm holds
+  math::Points3 carried_local_;       // those rows in the other arm's current EE frame
+  math::Points3 carried_observed_;    // and where they were observed (world)
   std::vector<double> d_kp_;          // 3K gradient buffer
 };
 

@@ -56,6 +56,35 @@ double brute_self_collision(const SubgoalProblem& a, const SubgoalProblem& b, co
   return cost;
 }
 
+// A random point of the 12 variables near both arms' current poses.
+Eigen::Matrix<double, 12, 1> near_start(BimanualSubgoalObjective& obj, const SubgoalProblem& a, const SubgoalProblem& b,
+                                        std::mt19937& rng) {
+  std::normal_distribution<double> noise(0.0, 0.05);
+  Eigen::Matrix<double, 12, 1> x;
+  x << obj.arm(0).normalise(a.ee_pose), obj.arm(1).normalise(b.ee_pose);
+  for (int i = 0; i < 12; ++i) x[i] = std::clamp(x[i] + noise(rng), -0.95, 0.95);
+  return x;
+}
+
+// Checks the objective's gradient g at x against central differences; returns the variables checked (those
+// without a kink of a max(0, ·) nearby).
+int expect_gradient(BimanualSubgoalObjective& obj, const Eigen::Matrix<double, 12, 1>& x,
+                    const Eigen::Matrix<double, 12, 1>& g, int trial) {
+  int checked = 0;
+  for (int i = 0; i < 12; ++i) {
+    auto at = [&](double h) {
+      Eigen::Matrix<double, 12, 1> y = x;
+      y[i] += h;
+      return obj.evaluate(y.data(), nullptr);
+    };
+    const double f1 = (at(1e-6) - at(-1e-6)) / 2e-6, f2 = (at(2e-6) - at(-2e-6)) / 4e-6;
+    if (std::fabs(f1 - f2) > 1e-5 * (1 + std::fabs(f1))) continue;
+    EXPECT_NEAR(g[i], f1, 2e-4 * (1 + std::fabs(f1))) << "trial " << trial << " var " << i;
+    ++checked;
+  }
+  return checked;
+}
+
 }  // namespace
 
 TEST(BimanualObjective, IsBothArmsPlusThePairwiseTermAndItsGradientMatches) {
@@ -67,12 +96,9 @@ TEST(BimanualObjective, IsBothArmsPlusThePairwiseTermAndItsGradientMatches) {
   BimanualSubgoalObjective obj(a, b, cfg);
   SubgoalObjective alone_a(a, cfg), alone_b(b, cfg);
   std::mt19937 rng(4);
-  std::normal_distribution<double> noise(0.0, 0.05);
   int checked = 0;
   for (int trial = 0; trial < 20; ++trial) {
-    Eigen::Matrix<double, 12, 1> x;
-    x << obj.arm(0).normalise(a.ee_pose), obj.arm(1).normalise(b.ee_pose);
-    for (int i = 0; i < 12; ++i) x[i] = std::clamp(x[i] + noise(rng), -0.95, 0.95);
+    const Eigen::Matrix<double, 12, 1> x = near_start(obj, a, b, rng);
     BimanualCost c;
     Eigen::Matrix<double, 12, 1> g;
     const double f = obj.evaluate(x.data(), g.data(), &c);
@@ -84,19 +110,50 @@ TEST(BimanualObjective, IsBothArmsPlusThePairwiseTermAndItsGradientMatches) {
     EXPECT_NEAR(c.self_collision, expected, 1e-12);
     EXPECT_NEAR(c.min_distance, closest, 1e-12);
     EXPECT_NEAR(f, alone_a.evaluate(x.data(), nullptr) + alone_b.evaluate(x.data() + 6, nullptr) + expected, 1e-9);
-    for (int i = 0; i < 12; ++i) {
-      auto at = [&](double h) {
-        Eigen::Matrix<double, 12, 1> y = x;
-        y[i] += h;
-        return obj.evaluate(y.data(), nullptr);
-      };
-      const double f1 = (at(1e-6) - at(-1e-6)) / 2e-6, f2 = (at(2e-6) - at(-2e-6)) / 4e-6;
-      if (std::fabs(f1 - f2) > 1e-5 * (1 + std::fabs(f1))) continue;  // a kink (max(0, ·)) nearby
-      EXPECT_NEAR(g[i], f1, 2e-4 * (1 + std::fabs(f1))) << "trial " << trial << " var " << i;
-      ++checked;
-    }
+    checked += expect_gradient(obj, x, g, trial);
   }
   EXPECT_GT(checked, 150);
+}
+
+// A handover-like pair: arm a holds the object carrying keypoint 1 and must bring it onto keypoint 0; arm b must
+// put its gripper 15 cm beside keypoint 1. In the joint solve keypoint 1 follows arm a's candidate, so arm b meets
+// it where arm a takes it, and the gradient through that coupling matches central differences.
+TEST(BimanualObjective, KeypointsOneArmHoldsFollowItForTheOther) {
+  SubgoalProblem a = arm_problem({0.0, 0.0, 1.0}, {0.2, 0.0, 0.9});
+  a.keypoints = math::Points3(2, 3);
+  a.keypoints << 0.2, 0.0, 0.9, 0.0, 0.0, 0.95;  // 0: where the object goes; 1: on the object, 5 cm below the EE
+  a.movable = {false, true};
+  a.subgoal_constraints = {solve::testing::make("object_on_target", [](const Eigen::Vector3d&, const Eigen::MatrixXd& kp) {
+    return (kp.row(1) - kp.row(0)).norm() - 0.005;
+  })};
+  SubgoalProblem b = arm_problem({0.0, 0.3, 1.0}, {0.0, 0.0, 0.0});
+  b.keypoints = a.keypoints;
+  b.movable = {false, false};
+  b.subgoal_constraints = {solve::testing::make("beside_object", [](const Eigen::Vector3d& ee, const Eigen::MatrixXd& kp) {
+    return (ee - (kp.row(1).transpose() + Eigen::Vector3d(0.0, 0.15, 0.0))).norm() - 0.005;
+  })};
+  SubgoalSolverConfig cfg;
+  BimanualSubgoalObjective obj(a, b, cfg);
+  std::mt19937 rng(9);
+  int checked = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::Matrix<double, 12, 1> x = near_start(obj, a, b, rng);
+    Eigen::Matrix<double, 12, 1> g;
+    BimanualCost c;
+    obj.evaluate(x.data(), g.data(), &c);
+    ASSERT_GT(c.arms[1].subgoal_constraints, 0.0) << "arm b's constraint (coupled to arm a) should be active";
+    checked += expect_gradient(obj, x, g, trial);
+  }
+  EXPECT_GT(checked, 150);
+
+  BimanualSubgoalSolver both(cfg);
+  const BimanualSubgoalResult r = both.solve(a, b, true);
+  ASSERT_TRUE(r.feasible) << r.reason;
+  const Eigen::Vector3d object = r.arms[0].pose * (a.ee_pose.inverse() * Eigen::Vector3d(0.0, 0.0, 0.95));
+  EXPECT_LT((object - Eigen::Vector3d(0.2, 0.0, 0.9)).norm(), 0.006);
+  EXPECT_LT((r.arms[1].pose.position - (object + Eigen::Vector3d(0.0, 0.15, 0.0))).norm(), 0.006)
+      << "arm b should meet the object where arm a takes it, not where it was observed";
+  EXPECT_LE(r.arms[1].subgoal_violations.at(0), cfg.constraint_tolerance);  // reported with the carried keypoint
 }
 
 TEST(BimanualSolver, KeepsTheArmsApartWhereIndependentSolvesCollide) {
