@@ -125,8 +125,13 @@ double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, do
   PathCost c;
   const double wl = cfg_.length_weight, wr = cfg_.length_rot_weight;
   int total_samples = 0;
-  for (int i = 0; i + 1 < nc; ++i) total_samples +=
-      segment_samples(pos_[i], pos_[i + 1], so3::log(rot_[i].transpose() * rot_[i + 1]).norm(), cfg_);
+  double length = 0.0;  // the path length term, known before any sample: lazy rejection of long detours
+  for (int i = 0; i + 1 < nc; ++i) {
+    const double theta = so3::log(rot_[i].transpose() * rot_[i + 1]).norm();
+    total_samples += segment_samples(pos_[i], pos_[i + 1], theta, cfg_);
+    length += wl * ((pos_[i + 1] - pos_[i]).norm() + wr * theta);
+  }
+  if (lazy && length + reach_floor >= bound) return length + reach_floor;
   c.samples = total_samples;
   const double inv_m = previous_.empty() ? 0.0 : 1.0 / total_samples;
   int s = 0;  // global sample index
@@ -229,10 +234,21 @@ double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, do
           return partial;
         }
       }
-      math::Pose target;
-      target.position = pos_[j];
-      target.orientation = math::Quat(rot_[j]);
-      c.reachability += cfg_.reachability_weight * descents(*p_.ik, target, p_.joints, cfg_.ik_max_descents);
+      const double* xj = x + 6 * (j - 1);
+      const IkMemo::Answer* known = ik_memo_.find(xj);
+      IkMemo::Answer a;
+      if (known) {
+        a = *known;
+      } else {
+        math::Pose target;
+        target.position = pos_[j];
+        target.orientation = math::Quat(rot_[j]);
+        const robot::IkResult r = p_.ik->solve_if_reachable(target, p_.joints);
+        a.success = r.success;
+        a.restarts = r.restarts;
+        ik_memo_.insert(xj, a);
+      }
+      c.reachability += cfg_.reachability_weight * (a.success ? double(a.restarts + 1) : double(cfg_.ik_max_descents));
     }
     ik_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   }

@@ -91,6 +91,7 @@ class PathObjective {
   Eigen::Matrix<double, 6, 1> lo_, hi_, scale_;
   double fixed_reachability_ = 0;  // start and goal: constant, computed once
   bool nonnegative_ = true;        // every weight ≥ 0, so partial sums bound the total from below
+  IkMemo ik_memo_;                 // intermediate poses' reachability by their variables
   std::vector<math::Vec3> previous_;
   std::vector<double> values_;     // per-constraint scratch
   std::vector<math::Vec3> pos_, gp_, gd_;

@@ -82,7 +82,7 @@ class SubgoalObjective {
   math::Pose pose(const double* x) const;           // the candidate pose of x
   Eigen::Matrix<double, 6, 1> normalise(const math::Pose& p) const;  // clipped into [−1, 1]
   double ik_seconds = 0;                            // accumulated time in IK
-  int ik_calls = 0;
+  int ik_calls = 0;                                 // IK solves (a pose met before is answered from memory)
   // Adds to grad (6) the gradient w.r.t. x of a term whose gradient at pose(x) is g_t (position, 1/m·unit) and
   // g_body (body-frame rotation R ← R Exp(δ)): how coupled terms (two arms) reach the variables.
   void add_pose_gradient(const double* x, const math::Vec3& g_t, const math::Vec3& g_body, double* grad) const;
@@ -100,6 +100,7 @@ class SubgoalObjective {
   math::Pose previous_;
   math::Mat3 R_prev_;
   bool nonnegative_ = true;  // every weight ≥ 0, so partial sums bound the total from below
+  IkMemo ik_memo_;
 };
 
 class SubgoalSolver {

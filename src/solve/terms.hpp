@@ -4,6 +4,9 @@
 // R ← R Exp(δ)); solve/so3.hpp maps them to Euler angles.
 #pragma once
 
+#include <array>
+#include <cstring>
+#include <unordered_map>
 #include <vector>
 
 #include "math/pose.hpp"
@@ -56,6 +59,39 @@ class PoseTerms {
   math::Points3 carried_local_;       // those rows in the other arm's current EE frame
   math::Points3 carried_observed_;    // and where they were observed (world)
   std::vector<double> d_kp_;          // 3K gradient buffer
+};
+
+// The reachability answers of one solve by a pose's exact normalised variables (6 doubles, bit for bit). Within a
+// solve the IK's seed is fixed and the IK deterministic, so a repeated pose gets the same answer without solving:
+// SLSQP evaluates the same points again and again (40–70 % of the sub-goal's IK calls on the pen problems).
+class IkMemo {
+ public:
+  struct Answer {
+    bool success = false;
+    int restarts = 0;
+    double reset_distance = 0.0;  // rad, ‖q − q_reset‖ without the last joint; ∞ on failure (unclipped)
+  };
+  const Answer* find(const double* x) const {
+    const auto it = map_.find(key(x));
+    return it == map_.end() ? nullptr : &it->second;
+  }
+  void insert(const double* x, const Answer& a) { map_.emplace(key(x), a); }
+
+ private:
+  using Key = std::array<std::uint64_t, 6>;
+  static Key key(const double* x) {
+    Key k;
+    std::memcpy(k.data(), x, sizeof k);
+    return k;
+  }
+  struct Hash {
+    std::size_t operator()(const Key& k) const {
+      std::uint64_t h = 0x9e3779b97f4a7c15ull;
+      for (std::uint64_t v : k) h = (h ^ v) * 0x100000001b3ull + (h >> 29);
+      return std::size_t(h);
+    }
+  };
+  std::unordered_map<Key, Answer, Hash> map_;
 };
 
 }  // namespace rekep::solve

@@ -128,6 +128,29 @@ TEST(SubgoalObjective, TermsMatchTheReferenceFormulas) {
   EXPECT_TRUE(c.ik_success);
 }
 
+// A pose met again within a solve is answered from the IK memo: same costs, no second solve.
+TEST(SubgoalObjective, RepeatedPosesReuseTheirIkAnswer) {
+  const scene::Esdf esdf = table_scene();
+  SubgoalProblem p = pen_grasp_problem(esdf);
+  ToyArm arm({-0.7, 0.0, 0.685}, 0.85);
+  p.ik = &arm;
+  const SubgoalSolverConfig cfg;
+  SubgoalObjective obj(p, cfg), fresh(p, cfg);
+  const Eigen::Matrix<double, 6, 1> x = obj.normalise(p.ee_pose) * 0.9, y = obj.normalise(p.ee_pose) * 0.8;
+  SubgoalCost first, again, other, reference;
+  obj.evaluate(x.data(), nullptr, &first);
+  obj.evaluate(x.data(), nullptr, &again);
+  EXPECT_EQ(obj.ik_calls, 1);
+  EXPECT_EQ(again.total, first.total);
+  EXPECT_EQ(again.reachability, first.reachability);
+  EXPECT_EQ(again.reset, first.reset);
+  obj.evaluate(y.data(), nullptr, &other);
+  EXPECT_EQ(obj.ik_calls, 2);
+  fresh.evaluate(y.data(), nullptr, &reference);  // a new objective solves it itself: the same answer
+  EXPECT_EQ(other.total, reference.total);
+  EXPECT_NE(other.total, first.total);
+}
+
 TEST(SubgoalSolver, SolvesAGraspSubgoalThenWarmStarts) {
   const scene::Esdf esdf = table_scene();
   SubgoalProblem p = pen_grasp_problem(esdf);
