@@ -35,10 +35,11 @@ int segment_samples(const Vec3& pa, const Vec3& pb, double angle, const PathSolv
 }  // namespace
 
 PathObjective::PathObjective(const PathProblem& p, const PathSolverConfig& cfg, int intermediate,
-                             const std::vector<math::Vec3>* previous_dense)
+                             const std::vector<math::Vec3>* previous_dense, IkMemo* memo)
     : p_(p), cfg_(cfg), n_(intermediate),
       terms_(p.start, p.keypoints, p.movable, sample_collision_points(p.collision_points, cfg.max_collision_points),
-             p.esdf) {
+             p.esdf),
+      memo_(memo) {
   lo_ << p.bounds_min, -M_PI, -M_PI, -M_PI;
   hi_ << p.bounds_max, M_PI, M_PI, M_PI;
   scale_ = (hi_ - lo_) / 2;
@@ -235,7 +236,7 @@ double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, do
         }
       }
       const double* xj = x + 6 * (j - 1);
-      const IkMemo::Answer* known = ik_memo_.find(xj);
+      const IkMemo::Answer* known = memo_ ? memo_->find(xj) : nullptr;
       IkMemo::Answer a;
       if (known) {
         a = *known;
@@ -246,7 +247,7 @@ double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, do
         const robot::IkResult r = p_.ik->solve_if_reachable(target, p_.joints);
         a.success = r.success;
         a.restarts = r.restarts;
-        ik_memo_.insert(xj, a);
+        if (memo_) memo_->insert(xj, a);
       }
       c.reachability += cfg_.reachability_weight * (a.success ? double(a.restarts + 1) : double(cfg_.ik_max_descents));
     }
@@ -281,7 +282,7 @@ PathProblem path_problem_to(const SubgoalProblem& from, const math::Pose& goal) 
   return p;
 }
 
-PathSolver::PathSolver(PathSolverConfig cfg) : cfg_(std::move(cfg)) {}
+PathSolver::PathSolver(PathSolverConfig cfg) : cfg_(std::move(cfg)), memo_(cfg_.annealing, cfg_.local) {}
 
 void PathSolver::reset() {
   has_last_ = false;
@@ -311,7 +312,8 @@ PathResult PathSolver::solve(const PathProblem& p, bool from_scratch) {
     return r;
   }
   const int n = control_points(p.start, p.goal) - 2;
-  PathObjective obj(p, cfg_, n, last_dense_.empty() ? nullptr : &last_dense_);
+  memo_.clear();  // another solve, another seed
+  PathObjective obj(p, cfg_, n, last_dense_.empty() ? nullptr : &last_dense_, &memo_);
   int evals = 0;
   const Objective f = [&](const double* x, double* grad) {
     ++evals;

@@ -68,8 +68,9 @@ struct PathResult {
 // The path objective for `intermediate` free poses. Not thread-safe.
 class PathObjective {
  public:
+  // memo (may be null): reachability answers of this solve, by each intermediate pose's variables.
   PathObjective(const PathProblem& p, const PathSolverConfig& cfg, int intermediate,
-                const std::vector<math::Vec3>* previous_dense = nullptr);
+                const std::vector<math::Vec3>* previous_dense = nullptr, IkMemo* memo = nullptr);
   int dimension() const { return 6 * n_; }
   // Value at x (6·intermediate, normalised); gradient when non-null; breakdown when non-null;
   // max_values (size #path constraints) receives each constraint's largest raw value over interior samples.
@@ -91,7 +92,7 @@ class PathObjective {
   Eigen::Matrix<double, 6, 1> lo_, hi_, scale_;
   double fixed_reachability_ = 0;  // start and goal: constant, computed once
   bool nonnegative_ = true;        // every weight ≥ 0, so partial sums bound the total from below
-  IkMemo ik_memo_;                 // intermediate poses' reachability by their variables
+  IkMemo* memo_;
   std::vector<math::Vec3> previous_;
   std::vector<double> values_;     // per-constraint scratch
   std::vector<math::Vec3> pos_, gp_, gd_;
@@ -111,6 +112,7 @@ class PathSolver {
 
  private:
   PathSolverConfig cfg_;
+  IkMemo memo_;
   bool has_last_ = false;
   Eigen::VectorXd last_x_;
   std::vector<math::Vec3> last_dense_;

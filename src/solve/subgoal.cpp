@@ -23,10 +23,11 @@ math::Points3 sample_collision_points(const math::Points3& points, int max_point
 }
 
 SubgoalObjective::SubgoalObjective(const SubgoalProblem& p, const SubgoalSolverConfig& cfg,
-                                   const math::Pose* previous, const SubgoalProblem* other_arm)
+                                   const math::Pose* previous, const SubgoalProblem* other_arm, IkMemo* memo)
     : p_(p), cfg_(cfg),
       terms_(p.ee_pose, p.keypoints, p.movable, sample_collision_points(p.collision_points, cfg.max_collision_points),
-             p.esdf, other_arm ? &other_arm->ee_pose : nullptr, other_arm ? &other_arm->movable : nullptr) {
+             p.esdf, other_arm ? &other_arm->ee_pose : nullptr, other_arm ? &other_arm->movable : nullptr),
+      memo_(memo) {
   lo_ << p.bounds_min, -M_PI, -M_PI, -M_PI;
   hi_ << p.bounds_max, M_PI, M_PI, M_PI;
   scale_ = (hi_ - lo_) / 2;
@@ -138,7 +139,7 @@ double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* co
     if (partial >= bound) return partial;  // descents ≥ 1, reset ≥ 0
   }
   if (reachability) {
-    const IkMemo::Answer* known = ik_memo_.find(x);
+    const IkMemo::Answer* known = memo_ ? memo_->find(x) : nullptr;
     IkMemo::Answer a;
     if (known) {
       a = *known;
@@ -156,7 +157,7 @@ double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* co
       const auto n = q0.size() - 1;  // the last joint (wrist roll) is excluded, as the reference
       a.reset_distance = ik.success && ik.q.size() == q0.size() && n > 0 ? (ik.q.head(n) - q0.head(n)).norm()
                                                                           : INFINITY;  // → reset_clip
-      ik_memo_.insert(x, a);
+      if (memo_) memo_->insert(x, a);
     }
     c.ik_success = a.success;
     const double descents = a.success ? double(a.restarts + 1) : double(cfg_.ik_max_descents);
@@ -188,7 +189,8 @@ void SubgoalObjective::add_pose_gradient(const double* x, const Vec3& g_t, const
   add_gradient(so3::EulerMap(v.tail<3>()).E, g_t, g_body, grad);
 }
 
-SubgoalSolver::SubgoalSolver(SubgoalSolverConfig cfg) : cfg_(std::move(cfg)) {}
+SubgoalSolver::SubgoalSolver(SubgoalSolverConfig cfg)
+    : cfg_(std::move(cfg)), memo_(cfg_.annealing, cfg_.local) {}
 
 void SubgoalSolver::reset() { has_last_ = false; }
 
@@ -284,7 +286,8 @@ SubgoalResult SubgoalSolver::solve(const SubgoalProblem& p, bool from_scratch) {
     r.reason = bad;
     return r;
   }
-  SubgoalObjective obj(p, cfg_, has_last_ ? &last_pose_ : nullptr);
+  memo_.clear();  // another solve, another seed
+  SubgoalObjective obj(p, cfg_, has_last_ ? &last_pose_ : nullptr, nullptr, &memo_);
   const bool global = from_scratch || !has_last_;
   const Eigen::VectorXd x0 = !global                   ? Eigen::VectorXd(last_x_)
                              : cfg_.paper_initial_guess ? Eigen::VectorXd(Eigen::VectorXd::Zero(6))
@@ -308,8 +311,9 @@ SubgoalResult SubgoalSolver::solve(const SubgoalProblem& p, bool from_scratch) {
 
 BimanualSubgoalObjective::BimanualSubgoalObjective(const SubgoalProblem& a, const SubgoalProblem& b,
                                                    const SubgoalSolverConfig& cfg, const math::Pose* previous_a,
-                                                   const math::Pose* previous_b)
-    : cfg_(cfg), arms_{SubgoalObjective(a, cfg, previous_a, &b), SubgoalObjective(b, cfg, previous_b, &a)} {}
+                                                   const math::Pose* previous_b, std::array<IkMemo*, 2> memos)
+    : cfg_(cfg),
+      arms_{SubgoalObjective(a, cfg, previous_a, &b, memos[0]), SubgoalObjective(b, cfg, previous_b, &a, memos[1])} {}
 
 PoseTerms::Carrier BimanualSubgoalObjective::carrier(int k, const double* x) const {
   const math::Pose p = arms_[std::size_t(k)].pose(x + 6 * k);
@@ -375,7 +379,9 @@ double BimanualSubgoalObjective::evaluate(const double* x, double* grad, Bimanua
   return c.total;
 }
 
-BimanualSubgoalSolver::BimanualSubgoalSolver(SubgoalSolverConfig cfg) : cfg_(std::move(cfg)) {}
+BimanualSubgoalSolver::BimanualSubgoalSolver(SubgoalSolverConfig cfg)
+    : cfg_(std::move(cfg)),
+      memos_{IkMemo(cfg_.annealing, cfg_.local), IkMemo(cfg_.annealing, cfg_.local)} {}
 
 void BimanualSubgoalSolver::reset() { has_last_ = false; }
 
@@ -392,7 +398,9 @@ BimanualSubgoalResult BimanualSubgoalSolver::solve(const SubgoalProblem& a, cons
       return r;
     }
   }
-  BimanualSubgoalObjective obj(a, b, cfg_, has_last_ ? &last_pose_[0] : nullptr, has_last_ ? &last_pose_[1] : nullptr);
+  for (IkMemo& m : memos_) m.clear();
+  BimanualSubgoalObjective obj(a, b, cfg_, has_last_ ? &last_pose_[0] : nullptr, has_last_ ? &last_pose_[1] : nullptr,
+                               {&memos_[0], &memos_[1]});
   const bool global = from_scratch || !has_last_;
   Eigen::VectorXd x0(12);
   if (!global) x0 = last_x_;

@@ -69,9 +69,9 @@ struct SubgoalResult {
 class SubgoalObjective {
  public:
   // other_arm (two arms): the other arm's problem, whose held keypoints this arm's constraints see carried by
-  // the other arm's candidate pose (evaluate's `other`).
+  // the other arm's candidate pose (evaluate's `other`). memo (may be null): reachability answers of this solve.
   SubgoalObjective(const SubgoalProblem& p, const SubgoalSolverConfig& cfg, const math::Pose* previous = nullptr,
-                   const SubgoalProblem* other_arm = nullptr);
+                   const SubgoalProblem* other_arm = nullptr, IkMemo* memo = nullptr);
   static constexpr int dimension = 6;
   // Value at x (6, normalised); gradient (6) when non-null; breakdown when non-null. Never throws, never NaN.
   // A finite `bound` (grad and cost null) makes it a BoundedObjective (optimize.hpp): once the terms summed so
@@ -100,7 +100,7 @@ class SubgoalObjective {
   math::Pose previous_;
   math::Mat3 R_prev_;
   bool nonnegative_ = true;  // every weight ≥ 0, so partial sums bound the total from below
-  IkMemo ik_memo_;
+  IkMemo* memo_;
 };
 
 class SubgoalSolver {
@@ -114,6 +114,7 @@ class SubgoalSolver {
 
  private:
   SubgoalSolverConfig cfg_;
+  IkMemo memo_;
   bool has_last_ = false;
   Eigen::Matrix<double, 6, 1> last_x_;
   math::Pose last_pose_;
@@ -136,7 +137,8 @@ struct BimanualCost {
 class BimanualSubgoalObjective {
  public:
   BimanualSubgoalObjective(const SubgoalProblem& a, const SubgoalProblem& b, const SubgoalSolverConfig& cfg,
-                           const math::Pose* previous_a = nullptr, const math::Pose* previous_b = nullptr);
+                           const math::Pose* previous_a = nullptr, const math::Pose* previous_b = nullptr,
+                           std::array<IkMemo*, 2> memos = {});
   static constexpr int dimension = 12;
   // Never throws, never NaN. `bound` as SubgoalObjective::evaluate.
   double evaluate(const double* x, double* grad, BimanualCost* cost = nullptr, double bound = INFINITY);
@@ -172,6 +174,7 @@ class BimanualSubgoalSolver {
 
  private:
   SubgoalSolverConfig cfg_;
+  std::array<IkMemo, 2> memos_;
   bool has_last_ = false;
   Eigen::VectorXd last_x_;
   math::Pose last_pose_[2];

@@ -1,6 +1,7 @@
 #include "solve/terms.hpp"
 
 #include <cmath>
+#include <cstring>
 
 namespace rekep::solve {
 
@@ -109,6 +110,48 @@ double PoseTerms::constraints(const ConstraintList& cs, const math::Mat3& R, con
     }
   }
   return cost;
+}
+
+IkMemo::IkMemo(int capacity) {
+  if (capacity <= 0) return;
+  std::size_t n = 1;
+  while (n < 2 * std::size_t(capacity)) n <<= 1;  // at most half full: short probe runs
+  slots_.resize(n);
+  mask_ = n - 1;
+  limit_ = std::size_t(capacity);
+}
+
+void IkMemo::clear() {
+  size_ = 0;
+  if (++generation_ == 0) {  // wrapped: every slot's generation becomes stale explicitly
+    for (Slot& s : slots_) s.generation = 0;
+    generation_ = 1;
+  }
+}
+
+std::size_t IkMemo::slot_of(const Key& k) const {
+  std::uint64_t h = 0x9e3779b97f4a7c15ull;
+  for (std::uint64_t v : k) h = (h ^ v) * 0x100000001b3ull + (h >> 29);
+  std::size_t i = std::size_t(h) & mask_;
+  while (slots_[i].generation == generation_ && slots_[i].key != k) i = (i + 1) & mask_;
+  return i;
+}
+
+const IkMemo::Answer* IkMemo::find(const double* x) const {
+  if (slots_.empty()) return nullptr;
+  Key k;
+  std::memcpy(k.data(), x, sizeof k);
+  const Slot& s = slots_[slot_of(k)];
+  return s.generation == generation_ ? &s.answer : nullptr;
+}
+
+void IkMemo::insert(const double* x, const Answer& a) {
+  if (size_ >= limit_) return;
+  Key k;
+  std::memcpy(k.data(), x, sizeof k);
+  Slot& s = slots_[slot_of(k)];
+  if (s.generation != generation_) ++size_;
+  s = {k, a, generation_};
 }
 
 }  // namespace rekep::solve

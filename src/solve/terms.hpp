@@ -4,14 +4,15 @@
 // R ← R Exp(δ)); solve/so3.hpp maps them to Euler angles.
 #pragma once
 
+#include <algorithm>
 #include <array>
-#include <cstring>
-#include <unordered_map>
+#include <cstdint>
 #include <vector>
 
 #include "math/pose.hpp"
 #include "math/sampling.hpp"
 #include "scene/esdf.hpp"
+#include "solve/config.hpp"
 #include "solve/constraint.hpp"
 
 namespace rekep::solve {
@@ -64,6 +65,8 @@ class PoseTerms {
 // The reachability answers of one solve by a pose's exact normalised variables (6 doubles, bit for bit). Within a
 // solve the IK's seed is fixed and the IK deterministic, so a repeated pose gets the same answer without solving:
 // SLSQP evaluates the same points again and again (40–70 % of the sub-goal's IK calls on the pen problems).
+// A fixed-size open-addressing table, owned by a solver and reused across its solves: nothing is allocated
+// after construction; once full it remembers no more poses (answers stay right, they are solved again).
 class IkMemo {
  public:
   struct Answer {
@@ -71,27 +74,25 @@ class IkMemo {
     int restarts = 0;
     double reset_distance = 0.0;  // rad, ‖q − q_reset‖ without the last joint; ∞ on failure (unclipped)
   };
-  const Answer* find(const double* x) const {
-    const auto it = map_.find(key(x));
-    return it == map_.end() ? nullptr : &it->second;
-  }
-  void insert(const double* x, const Answer& a) { map_.emplace(key(x), a); }
+  explicit IkMemo(int capacity = 0);  // room for `capacity` poses
+  // Room for a global solve's answers: the annealing budget plus a local search's overshoot.
+  IkMemo(const AnnealingConfig& annealing, const LocalSearchConfig& local)
+      : IkMemo(std::max(0, annealing.max_evaluations) + 2 * std::max(0, local.max_evaluations)) {}
+  void clear();                       // forget every pose (a new solve: another seed), O(1)
+  const Answer* find(const double* x) const;
+  void insert(const double* x, const Answer& a);
 
  private:
   using Key = std::array<std::uint64_t, 6>;
-  static Key key(const double* x) {
-    Key k;
-    std::memcpy(k.data(), x, sizeof k);
-    return k;
-  }
-  struct Hash {
-    std::size_t operator()(const Key& k) const {
-      std::uint64_t h = 0x9e3779b97f4a7c15ull;
-      for (std::uint64_t v : k) h = (h ^ v) * 0x100000001b3ull + (h >> 29);
-      return std::size_t(h);
-    }
+  struct Slot {
+    Key key{};
+    Answer answer;
+    std::uint32_t generation = 0;  // in use when equal to the memo's
   };
-  std::unordered_map<Key, Answer, Hash> map_;
+  std::size_t slot_of(const Key& k) const;  // k's slot, or the empty one where it would go
+  std::vector<Slot> slots_;
+  std::size_t mask_ = 0, size_ = 0, limit_ = 0;
+  std::uint32_t generation_ = 1;
 };
 
 }  // namespace rekep::solve

@@ -101,6 +101,7 @@ TEST(ProblemFiles, LazyRejectionLeavesTheSolutionsUnchanged) {
   const ProblemCase& c = set.cases[0];
   const SubgoalProblem sp = subgoal_problem(set, c, program, &ik);
   SubgoalSolverConfig on, off;
+  on.annealing.max_evaluations = off.annealing.max_evaluations = 1500;  // keeps the sanitizer run short
   off.annealing.lazy_rejection = false;
   const SubgoalResult a = SubgoalSolver(on).solve(sp, true);
   const int lazy_solves = std::exchange(ik.solves, 0);
@@ -110,6 +111,7 @@ TEST(ProblemFiles, LazyRejectionLeavesTheSolutionsUnchanged) {
   EXPECT_EQ(a.evaluations, b.evaluations);
   EXPECT_EQ(a.cost.total, b.cost.total);
   PathSolverConfig pon, poff;
+  pon.annealing.max_evaluations = poff.annealing.max_evaluations = 1500;
   poff.annealing.lazy_rejection = false;
   const PathProblem pp = path_problem(set, c, program, &ik, a.pose);
   ik.solves = 0;

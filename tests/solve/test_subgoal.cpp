@@ -128,14 +128,16 @@ TEST(SubgoalObjective, TermsMatchTheReferenceFormulas) {
   EXPECT_TRUE(c.ik_success);
 }
 
-// A pose met again within a solve is answered from the IK memo: same costs, no second solve.
+// A pose met again within a solve is answered from the IK memo: same costs, no second solve; a cleared memo
+// forgets, a full one stops remembering.
 TEST(SubgoalObjective, RepeatedPosesReuseTheirIkAnswer) {
   const scene::Esdf esdf = table_scene();
   SubgoalProblem p = pen_grasp_problem(esdf);
   ToyArm arm({-0.7, 0.0, 0.685}, 0.85);
   p.ik = &arm;
   const SubgoalSolverConfig cfg;
-  SubgoalObjective obj(p, cfg), fresh(p, cfg);
+  IkMemo memo(16), other_memo(16);
+  SubgoalObjective obj(p, cfg, nullptr, nullptr, &memo), fresh(p, cfg, nullptr, nullptr, &other_memo);
   const Eigen::Matrix<double, 6, 1> x = obj.normalise(p.ee_pose) * 0.9, y = obj.normalise(p.ee_pose) * 0.8;
   SubgoalCost first, again, other, reference;
   obj.evaluate(x.data(), nullptr, &first);
@@ -149,6 +151,20 @@ TEST(SubgoalObjective, RepeatedPosesReuseTheirIkAnswer) {
   fresh.evaluate(y.data(), nullptr, &reference);  // a new objective solves it itself: the same answer
   EXPECT_EQ(other.total, reference.total);
   EXPECT_NE(other.total, first.total);
+  memo.clear();  // a new solve (another seed) forgets
+  obj.evaluate(x.data(), nullptr, &again);
+  EXPECT_EQ(obj.ik_calls, 3);
+  // A full memo remembers no more, and answers stay right.
+  IkMemo tiny(1);
+  SubgoalObjective small(p, cfg, nullptr, nullptr, &tiny);
+  small.evaluate(x.data(), nullptr, &again);
+  small.evaluate(y.data(), nullptr, &again);
+  small.evaluate(y.data(), nullptr, &again);
+  EXPECT_EQ(small.ik_calls, 3);
+  EXPECT_EQ(again.total, reference.total);
+  small.evaluate(x.data(), nullptr, &again);
+  EXPECT_EQ(small.ik_calls, 3);
+  EXPECT_EQ(again.total, first.total);
 }
 
 TEST(SubgoalSolver, SolvesAGraspSubgoalThenWarmStarts) {
