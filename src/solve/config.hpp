@@ -24,6 +24,8 @@ struct AnnealingConfig {
   bool lazy_rejection = true;        // evaluate a candidate only until its cost makes its rejection certain
                                      // (the acceptance probability is exactly 0 past a threshold): same result,
                                      // fewer IK solves and ESDF lookups (optimize.hpp, BoundedObjective)
+  bool reuse_local_searches = true;  // a local search from a point searched from before reuses that run's
+                                     // result and evaluation count (the objective is a function of x alone)
 
   template <class V>
   void visit(V& v) {
@@ -35,6 +37,7 @@ struct AnnealingConfig {
     v("accept", accept, "acceptance distribution parameter");
     v("seed", seed, "random seed of the annealer");
     v("lazy_rejection", lazy_rejection, "stop evaluating candidates once rejection is certain (same result)");
+    v("reuse_local_searches", reuse_local_searches, "reuse a local search started from the same point (same result)");
   }
 };
 

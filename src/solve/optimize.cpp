@@ -3,8 +3,10 @@
 #include <nlopt.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <random>
+#include <vector>
 
 namespace rekep::solve {
 
@@ -278,9 +280,20 @@ class Annealer {
     return false;
   }
 
-  // LocalSearchWrapper.local_search: the SLSQP result only if finite, in bounds and better.
+  // LocalSearchWrapper.local_search: the SLSQP result only if finite, in bounds and better. SciPy's annealing
+  // often starts a local search again from the very same point (its best unchanged); f and SLSQP being
+  // deterministic, such a run is looked up instead of repeated, its evaluations still charged to the budget
+// (cfg.reuse_local_searches).
   bool local_minimize(Eigen::VectorXd& x, double& e) {
-    const OptimizeResult r = slsqp_minimize(f_, x, lo_, hi_, *local_, local_->bounded);
+    const OptimizeResult* known = nullptr;
+    if (cfg_.reuse_local_searches)
+      for (const LocalRun& run : local_runs_)
+        if (std::memcmp(run.start.data(), x.data(), sizeof(double) * std::size_t(n_)) == 0) {
+          known = &run.result;
+          break;
+        }
+    const OptimizeResult r = known ? *known : slsqp_minimize(f_, x, lo_, hi_, *local_, local_->bounded);
+    if (!known && cfg_.reuse_local_searches) local_runs_.push_back({x, r});
     nfev_ += r.evaluations;
     const bool valid = r.x.allFinite() && std::isfinite(r.value) && (r.x.array() >= lo_.array()).all() &&
                        (r.x.array() <= hi_.array()).all();
@@ -331,8 +344,13 @@ class Annealer {
     return false;
   }
 
+  struct LocalRun {
+    Eigen::VectorXd start;
+    OptimizeResult result;
+  };
   const Objective& f_;
   const BoundedObjective* bounded_;
+  std::vector<LocalRun> local_runs_;
   Eigen::VectorXd lo_, hi_, range_;
   AnnealingConfig cfg_;
   const LocalSearchConfig* local_;

@@ -314,13 +314,8 @@ PathResult PathSolver::solve(const PathProblem& p, bool from_scratch) {
   const int n = control_points(p.start, p.goal) - 2;
   memo_.clear();  // another solve, another seed
   PathObjective obj(p, cfg_, n, last_dense_.empty() ? nullptr : &last_dense_, &memo_);
-  int evals = 0;
-  const Objective f = [&](const double* x, double* grad) {
-    ++evals;
-    return obj.evaluate(x, grad);
-  };
+  const Objective f = [&](const double* x, double* grad) { return obj.evaluate(x, grad); };
   const BoundedObjective bounded = [&](const double* x, double bound) {
-    ++evals;
     return obj.evaluate(x, nullptr, nullptr, nullptr, bound);
   };
   const int dim = 6 * n;
@@ -354,7 +349,7 @@ PathResult PathSolver::solve(const PathProblem& p, bool from_scratch) {
   r.control = obj.control(r.x.data());
   r.max_violations.assign(p.path_constraints.size(), 0.0);
   obj.evaluate(r.x.data(), nullptr, &r.cost, r.max_violations.data());
-  r.evaluations = evals;
+  r.evaluations = o.evaluations;
   r.ik_success = obj.intermediates_reachable(r.x.data());
   r.ik_ms = obj.ik_seconds * 1e3;
   std::ostringstream why;

@@ -258,16 +258,11 @@ SubgoalResult describe(const SubgoalProblem& p, SubgoalObjective& obj, const Sub
 }
 
 // The sub-goal solvers' optimisation over [−1, 1]^n from x0: global (dual annealing with local refinement) on a
-// stage's first solve, SLSQP from the last solution otherwise. `calls` receives the objective calls.
+// stage's first solve, SLSQP from the last solution otherwise.
 template <class Objective_>
-OptimizeResult minimize(Objective_& obj, const Eigen::VectorXd& x0, bool global, const SubgoalSolverConfig& cfg,
-                        int& calls) {
-  const Objective f = [&](const double* x, double* grad) {
-    ++calls;
-    return obj.evaluate(x, grad);
-  };
+OptimizeResult minimize(Objective_& obj, const Eigen::VectorXd& x0, bool global, const SubgoalSolverConfig& cfg) {
+  const Objective f = [&](const double* x, double* grad) { return obj.evaluate(x, grad); };
   const BoundedObjective bounded = [&](const double* x, double bound) {
-    ++calls;
     return obj.evaluate(x, nullptr, nullptr, bound);
   };
   const Eigen::VectorXd lo = -Eigen::VectorXd::Ones(x0.size()), hi = Eigen::VectorXd::Ones(x0.size());
@@ -292,12 +287,11 @@ SubgoalResult SubgoalSolver::solve(const SubgoalProblem& p, bool from_scratch) {
   const Eigen::VectorXd x0 = !global                   ? Eigen::VectorXd(last_x_)
                              : cfg_.paper_initial_guess ? Eigen::VectorXd(Eigen::VectorXd::Zero(6))
                                                        : Eigen::VectorXd(obj.normalise(p.ee_pose));
-  int calls = 0;
-  const OptimizeResult o = minimize(obj, x0, global, cfg_, calls);
+  const OptimizeResult o = minimize(obj, x0, global, cfg_);
   r = describe(p, obj, cfg_, o.x);
   r.global = global;
   r.optimizer_message = o.message;
-  r.evaluations = calls;
+  r.evaluations = o.evaluations;
   if (r.feasible) {  // the reference caches only successful solutions
     has_last_ = true;
     last_x_ = r.x;
@@ -406,8 +400,7 @@ BimanualSubgoalResult BimanualSubgoalSolver::solve(const SubgoalProblem& a, cons
   if (!global) x0 = last_x_;
   else if (cfg_.paper_initial_guess) x0.setZero();
   else x0 << obj.arm(0).normalise(a.ee_pose), obj.arm(1).normalise(b.ee_pose);
-  int calls = 0;
-  const OptimizeResult o = minimize(obj, x0, global, cfg_, calls);
+  const OptimizeResult o = minimize(obj, x0, global, cfg_);
   const Eigen::VectorXd x = o.x.cwiseMax(-1.0).cwiseMin(1.0);
   for (int k = 0; k < 2; ++k) {
     PoseTerms::Carrier other = obj.carrier(1 - k, x.data());
@@ -423,7 +416,7 @@ BimanualSubgoalResult BimanualSubgoalSolver::solve(const SubgoalProblem& a, cons
   if (!r.reason.empty()) r.reason.resize(r.reason.size() - 2);
   r.feasible = r.reason.empty();
   r.global = global;
-  r.evaluations = calls;
+  r.evaluations = o.evaluations;
   r.optimizer_message = o.message;
   if (r.feasible) {
     has_last_ = true;

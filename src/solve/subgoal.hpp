@@ -58,7 +58,7 @@ struct SubgoalResult {
   bool feasible = false;                    // constraints ≤ tolerance, finite, IK success
   std::string reason;                       // why not feasible ("" when feasible)
   bool global = false;                      // dual annealing was run (first solve)
-  int evaluations = 0;                      // objective calls
+  int evaluations = 0;                      // objective calls the budget counted (reused local searches included)
   double wall_ms = 0;
   double ik_ms = 0;                         // of which in IK
   std::string optimizer_message;

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 
 #include "solve/optimize.hpp"
 
@@ -125,6 +126,30 @@ TEST(DualAnnealing, LazyRejectionSearchesExactlyTheSame) {
     EXPECT_EQ(stopped, 0);
     EXPECT_EQ(off.x, full.x);
   }
+}
+
+TEST(DualAnnealing, ReusedLocalSearchesSearchExactlyTheSame) {
+  // Local searches restart from unchanged best points: reused, they give the same search with fewer calls.
+  const int n = 4;
+  int calls = 0;
+  const Objective f = [&](const double* x, double* g) {
+    ++calls;
+    return rastrigin(x, g, n);
+  };
+  const Eigen::VectorXd lo = Eigen::VectorXd::Constant(n, -5.12), hi = -lo;
+  const LocalSearchConfig local;
+  AnnealingConfig cfg;
+  cfg.max_evaluations = 4000;
+  const OptimizeResult reused = dual_annealing(f, lo, hi, Eigen::VectorXd(), cfg, &local);
+  const int reused_calls = std::exchange(calls, 0);
+  cfg.reuse_local_searches = false;
+  const OptimizeResult every = dual_annealing(f, lo, hi, Eigen::VectorXd(), cfg, &local);
+  EXPECT_EQ(reused.x, every.x);
+  EXPECT_EQ(reused.value, every.value);
+  EXPECT_EQ(reused.evaluations, every.evaluations);  // the budget charged the same
+  EXPECT_EQ(reused.iterations, every.iterations);
+  EXPECT_EQ(calls, every.evaluations);
+  EXPECT_LT(reused_calls, calls);  // and some local searches were not run again
 }
 
 TEST(Slsqp, ConvergesOnABoundedQuadraticAndStopsAtTheBound) {
