@@ -283,7 +283,7 @@ class Annealer {
   // LocalSearchWrapper.local_search: the SLSQP result only if finite, in bounds and better. SciPy's annealing
   // often starts a local search again from the very same point (its best unchanged); f and SLSQP being
   // deterministic, such a run is looked up instead of repeated, its evaluations still charged to the budget
-// (cfg.reuse_local_searches).
+  // (cfg.reuse_local_searches).
   bool local_minimize(Eigen::VectorXd& x, double& e) {
     const OptimizeResult* known = nullptr;
     if (cfg_.reuse_local_searches)
