@@ -46,10 +46,14 @@ math::Pose PandaIk::forward(const Eigen::VectorXd& q) const {
   return arm_->ee_pose(Joints(q));
 }
 
+Joints PandaIk::seed_joints(const Eigen::VectorXd& seed) const {
+  const bool seed_ok = seed.size() == kArmDof && seed.allFinite();
+  return (seed_ok ? Joints(seed) : arm_->reset_posture()).cwiseMax(arm_->lower()).cwiseMin(arm_->upper());
+}
+
 IkResult PandaIk::solve(const math::Pose& target, const Eigen::VectorXd& seed) const {
   IkResult result;
-  const bool seed_ok = seed.size() == kArmDof && seed.allFinite();
-  const Joints q_seed = (seed_ok ? Joints(seed) : arm_->reset_posture()).cwiseMax(arm_->lower()).cwiseMin(arm_->upper());
+  const Joints q_seed = seed_joints(seed);
   result.q = q_seed;
   if (!finite(target) || target.orientation.norm() < 1e-9) {
     result.position_error = result.orientation_error = std::numeric_limits<double>::infinity();
@@ -78,8 +82,7 @@ IkResult PandaIk::solve_if_reachable(const math::Pose& target, const Eigen::Vect
     return InverseKinematics::solve_if_reachable(target, seed);
   IkResult result;
   if (out_of_reach(target)) return result;
-  const bool seed_ok = seed.size() == kArmDof && seed.allFinite();
-  const Joints q_seed = (seed_ok ? Joints(seed) : arm_->reset_posture()).cwiseMax(arm_->lower()).cwiseMin(arm_->upper());
+  const Joints q_seed = seed_joints(seed);
   const math::Pose goal{target.position, target.orientation.normalized()};
   Best best;
   if (descend(goal, q_seed, result.iterations, best)) {  // the seed's descent, as solve()

@@ -56,6 +56,8 @@ class PandaIk final : public InverseKinematics {
   // One damped least-squares step (rad) for the weighted error e and Jacobian J, plus the joint motion `pull`
   // (rad) projected on J's null space; scaled down to max_step.
   Joints step(const Jacobian& J, const Eigen::Matrix<double, 6, 1>& e, const Joints& pull) const;
+  // The seed clamped to the limits; the reset posture for one of the wrong size or with non-finite values.
+  Joints seed_joints(const Eigen::VectorXd& seed) const;
   // A restart's start turned toward the goal (joint 1 to its azimuth, joint 7 to its closing axis).
   Joints aim(Joints q, const math::Pose& goal) const;
 

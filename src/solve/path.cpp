@@ -19,10 +19,10 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-double descents(const robot::InverseKinematics& ik, const math::Pose& target, const Eigen::VectorXd& seed,
-                int max_descents) {
+double descents_at(const robot::InverseKinematics& ik, const math::Pose& target, const Eigen::VectorXd& seed,
+                   int max_descents) {
   const robot::IkResult r = ik.solve_if_reachable(target, seed);
-  return r.success ? double(r.restarts + 1) : double(max_descents);
+  return descents(r.success, r.restarts, max_descents);
 }
 
 int segment_samples(const Vec3& pa, const Vec3& pb, double angle, const PathSolverConfig& cfg) {
@@ -44,8 +44,8 @@ PathObjective::PathObjective(const PathProblem& p, const PathSolverConfig& cfg, 
   hi_ << p.bounds_max, M_PI, M_PI, M_PI;
   scale_ = (hi_ - lo_) / 2;
   if (p.ik && cfg.reachability == Reachability::descents)
-    fixed_reachability_ = cfg.reachability_weight * (descents(*p.ik, p.start, p.joints, cfg.ik_max_descents) +
-                                                     descents(*p.ik, p.goal, p.joints, cfg.ik_max_descents));
+    fixed_reachability_ = cfg.reachability_weight * (descents_at(*p.ik, p.start, p.joints, cfg.ik_max_descents) +
+                                                     descents_at(*p.ik, p.goal, p.joints, cfg.ik_max_descents));
   for (double w : {cfg.collision_weight, cfg.length_weight, cfg.length_rot_weight, cfg.reachability_weight,
                    cfg.constraint_weight, cfg.consistency_weight, cfg.table_clearance_weight})
     nonnegative_ = nonnegative_ && w >= 0.0;
@@ -134,6 +134,8 @@ double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, do
   }
   if (lazy && length + reach_floor >= bound) return length + reach_floor;
   c.samples = total_samples;
+  // The terms summed so far but reachability (lazy rejection's running total).
+  auto summed = [&] { return c.collision + c.length + c.path_constraints + c.consistency + c.table_clearance; };
   const double inv_m = previous_.empty() ? 0.0 : 1.0 / total_samples;
   int s = 0;  // global sample index
   for (int i = 0; i + 1 < nc; ++i) {
@@ -206,11 +208,7 @@ double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, do
         c.consistency += cfg_.consistency_weight * inv_m * best;
         gt += cfg_.consistency_weight * inv_m * dir;
       }
-      if (lazy) {
-        const double partial =
-            c.collision + c.length + c.path_constraints + c.consistency + c.table_clearance + reach_floor;
-        if (partial >= bound) return partial;
-      }
+      if (lazy && summed() + reach_floor >= bound) return summed() + reach_floor;
       if (g && (gt.squaredNorm() > 0 || gb.squaredNorm() > 0)) {
         gp_[i] += (1 - tau) * gt;
         gp_[i + 1] += tau * gt;
@@ -228,28 +226,15 @@ double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, do
     c.reachability = fixed_reachability_;
     for (int j = 1; j <= n_; ++j) {
       if (lazy) {
-        const double partial = c.collision + c.length + c.path_constraints + c.consistency + c.table_clearance +
-                               c.reachability + (n_ - j + 1) * cfg_.reachability_weight;
+        const double partial = summed() + c.reachability + (n_ - j + 1) * cfg_.reachability_weight;
         if (partial >= bound) {
           ik_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
           return partial;
         }
       }
-      const double* xj = x + 6 * (j - 1);
-      const IkMemo::Answer* known = memo_ ? memo_->find(xj) : nullptr;
-      IkMemo::Answer a;
-      if (known) {
-        a = *known;
-      } else {
-        math::Pose target;
-        target.position = pos_[j];
-        target.orientation = math::Quat(rot_[j]);
-        const robot::IkResult r = p_.ik->solve_if_reachable(target, p_.joints);
-        a.success = r.success;
-        a.restarts = r.restarts;
-        if (memo_) memo_->insert(xj, a);
-      }
-      c.reachability += cfg_.reachability_weight * (a.success ? double(a.restarts + 1) : double(cfg_.ik_max_descents));
+      bool solved = false;
+      const IkMemo::Answer a = solve::reachability(*p_.ik, pos_[j], rot_[j], p_.joints, x + 6 * (j - 1), memo_, &solved);
+      c.reachability += cfg_.reachability_weight * descents(a.success, a.restarts, cfg_.ik_max_descents);
     }
     ik_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   }

@@ -139,29 +139,13 @@ double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* co
     if (partial >= bound) return partial;  // descents ≥ 1, reset ≥ 0
   }
   if (reachability) {
-    const IkMemo::Answer* known = memo_ ? memo_->find(x) : nullptr;
-    IkMemo::Answer a;
-    if (known) {
-      a = *known;
-    } else {
-      const auto t0 = Clock::now();
-      math::Pose target;
-      target.position = t;
-      target.orientation = math::Quat(R);
-      const robot::IkResult ik = p_.ik->solve_if_reachable(target, p_.joints);  // out of reach: same cost, no solve
-      ik_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
-      ++ik_calls;
-      a.success = ik.success;
-      a.restarts = ik.restarts;
-      const Eigen::VectorXd& q0 = p_.ik->reset_posture();
-      const auto n = q0.size() - 1;  // the last joint (wrist roll) is excluded, as the reference
-      a.reset_distance = ik.success && ik.q.size() == q0.size() && n > 0 ? (ik.q.head(n) - q0.head(n)).norm()
-                                                                          : INFINITY;  // → reset_clip
-      if (memo_) memo_->insert(x, a);
-    }
+    const auto t0 = Clock::now();
+    bool solved = false;
+    const IkMemo::Answer a = solve::reachability(*p_.ik, t, R, p_.joints, x, memo_, &solved);
+    ik_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    ik_calls += solved;
     c.ik_success = a.success;
-    const double descents = a.success ? double(a.restarts + 1) : double(cfg_.ik_max_descents);
-    c.reachability = cfg_.reachability_weight * descents;
+    c.reachability = cfg_.reachability_weight * descents(a.success, a.restarts, cfg_.ik_max_descents);
     c.reset = cfg_.reset_weight * std::clamp(a.reset_distance, 0.0, cfg_.reset_clip);
   }
   c.total = c.collision + c.init_pose + c.reachability + c.reset + c.grasp + c.grasp_axis + c.subgoal_constraints +

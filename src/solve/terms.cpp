@@ -137,21 +137,46 @@ std::size_t IkMemo::slot_of(const Key& k) const {
   return i;
 }
 
-const IkMemo::Answer* IkMemo::find(const double* x) const {
-  if (slots_.empty()) return nullptr;
+IkMemo::Key IkMemo::key_of(const double* x) {
   Key k;
   std::memcpy(k.data(), x, sizeof k);
-  const Slot& s = slots_[slot_of(k)];
+  return k;
+}
+
+const IkMemo::Answer* IkMemo::find(const double* x) const {
+  if (slots_.empty()) return nullptr;
+  const Slot& s = slots_[slot_of(key_of(x))];
   return s.generation == generation_ ? &s.answer : nullptr;
 }
 
 void IkMemo::insert(const double* x, const Answer& a) {
   if (size_ >= limit_) return;
-  Key k;
-  std::memcpy(k.data(), x, sizeof k);
+  const Key k = key_of(x);
   Slot& s = slots_[slot_of(k)];
   if (s.generation != generation_) ++size_;
   s = {k, a, generation_};
+}
+
+IkMemo::Answer reachability(const robot::InverseKinematics& ik, const math::Vec3& t, const math::Mat3& R,
+                            const Eigen::VectorXd& seed, const double* x, IkMemo* memo, bool* solved) {
+  if (const IkMemo::Answer* known = memo ? memo->find(x) : nullptr) {
+    *solved = false;
+    return *known;
+  }
+  *solved = true;
+  math::Pose target;
+  target.position = t;
+  target.orientation = math::Quat(R);
+  const robot::IkResult r = ik.solve_if_reachable(target, seed);  // out of reach: same cost, no solve
+  IkMemo::Answer a;
+  a.success = r.success;
+  a.restarts = r.restarts;
+  const Eigen::VectorXd& q0 = ik.reset_posture();
+  const auto n = q0.size() - 1;  // the last joint (wrist roll) is excluded, as the reference
+  a.reset_distance = r.success && r.q.size() == q0.size() && n > 0 ? (r.q.head(n) - q0.head(n)).norm()
+                                                                    : INFINITY;  // → reset_clip
+  if (memo) memo->insert(x, a);
+  return a;
 }
 
 }  // namespace rekep::solve

@@ -11,6 +11,7 @@
 
 #include "math/pose.hpp"
 #include "math/sampling.hpp"
+#include "robot/ik.hpp"
 #include "scene/esdf.hpp"
 #include "solve/config.hpp"
 #include "solve/constraint.hpp"
@@ -89,10 +90,21 @@ class IkMemo {
     Answer answer;
     std::uint32_t generation = 0;  // in use when equal to the memo's
   };
+  static Key key_of(const double* x);
   std::size_t slot_of(const Key& k) const;  // k's slot, or the empty one where it would go
   std::vector<Slot> slots_;
   std::size_t mask_ = 0, size_ = 0, limit_ = 0;
   std::uint32_t generation_ = 1;
 };
+
+// The reachability answer at the pose (R, t) whose normalised variables are x (6): from `memo` (may be null) if
+// this solve met x before, else solved by ik.solve_if_reachable from `seed` and remembered; *solved tells which.
+IkMemo::Answer reachability(const robot::InverseKinematics& ik, const math::Vec3& t, const math::Mat3& R,
+                            const Eigen::VectorXd& seed, const double* x, IkMemo* memo, bool* solved);
+
+// The reference's descent count: restarts + 1 on success, max_descents on failure.
+inline double descents(bool success, int restarts, int max_descents) {
+  return success ? double(restarts + 1) : double(max_descents);
+}
 
 }  // namespace rekep::solve

@@ -14,6 +14,18 @@ using namespace rekep::solve;
 namespace {
 const std::string kDir = std::string(REKEP_TEST_DATA) + "/solve/pen-problems";
 
+// The project's pen problems with their program and the Panda's IK at the problems' base.
+struct PenProblems {
+  ProblemSet set = load_problems(kDir);
+  lang::Program program = lang::load_program(kDir + "/program.md", 7);
+  robot::PandaIk ik{std::make_shared<const robot::PandaModel>(placement(set))};
+  static robot::ArmPlacement placement(const ProblemSet& s) {
+    robot::ArmPlacement p;
+    p.base = s.robot_base;
+    return p;
+  }
+};
+
 void expect_solves(const ProblemSet& set, const ProblemCase& c, const lang::Program& program,
                    const robot::InverseKinematics* ik) {
   SubgoalSolver subgoal;
@@ -72,23 +84,17 @@ TEST(ProblemFiles, BadFilesGiveClearErrors) {
 }
 
 TEST(ProblemFiles, Stage3SolvesFeasiblyWithAndWithoutReachability) {
-  const ProblemSet set = load_problems(kDir);
-  const lang::Program program = lang::load_program(kDir + "/program.md", 7);
-  robot::ArmPlacement placement;
-  placement.base = set.robot_base;
-  const robot::PandaIk ik(std::make_shared<const robot::PandaModel>(placement));
-  expect_solves(set, set.cases[2], program, nullptr);
-  expect_solves(set, set.cases[2], program, &ik);
+  const PenProblems pen;
+  expect_solves(pen.set, pen.set.cases[2], pen.program, nullptr);
+  expect_solves(pen.set, pen.set.cases[2], pen.program, &pen.ik);
 }
 
 TEST(ProblemFiles, LazyRejectionLeavesTheSolutionsUnchanged) {
   // The annealer's lazy rejection skips IK solves and ESDF lookups of candidates it must reject: the same
   // search, so the same sub-goal and path, evaluation for evaluation (stage 1, Panda IK).
-  const ProblemSet set = load_problems(kDir);
-  const lang::Program program = lang::load_program(kDir + "/program.md", 7);
-  robot::ArmPlacement placement;
-  placement.base = set.robot_base;
-  const robot::PandaIk panda(std::make_shared<const robot::PandaModel>(placement));
+  const PenProblems pen;
+  const ProblemSet& set = pen.set;
+  const lang::Program& program = pen.program;
   struct CountingIk : robot::InverseKinematics {  // the Panda's IK, counting its solves
     const robot::PandaIk& ik;
     mutable int solves = 0;
@@ -97,7 +103,7 @@ TEST(ProblemFiles, LazyRejectionLeavesTheSolutionsUnchanged) {
     robot::IkResult solve(const math::Pose& t, const Eigen::VectorXd& s) const override { return ++solves, ik.solve(t, s); }
     bool out_of_reach(const math::Pose& t) const override { return ik.out_of_reach(t); }
     const Eigen::VectorXd& reset_posture() const override { return ik.reset_posture(); }
-  } ik(panda);
+  } ik(pen.ik);
   const ProblemCase& c = set.cases[0];
   const SubgoalProblem sp = subgoal_problem(set, c, program, &ik);
   SubgoalSolverConfig on, off;
