@@ -44,6 +44,21 @@ double wrap(double a) { return std::remainder(a, 2 * M_PI); }  // into [−π, �
 
 bool within(double q, double lo, double hi) { return q >= lo && q <= hi; }
 
+// The range [min, max] of cos(q + shift) over q ∈ [lo, hi]: the ends, and ±1 where a multiple of π lies inside.
+void cos_range(double lo, double hi, double shift, double& min, double& max) {
+  const double a = lo + shift, b = hi + shift;
+  min = std::min(std::cos(a), std::cos(b));
+  max = std::max(std::cos(a), std::cos(b));
+  if (std::floor(b / (2 * M_PI)) * 2 * M_PI >= a) max = 1.0;                       // some 2πk in [a, b]
+  if (std::floor((b - M_PI) / (2 * M_PI)) * 2 * M_PI + M_PI >= a) min = -1.0;      // some π + 2πk in [a, b]
+}
+
+// The elbow triangle: in link 4's frame the shoulder O2 = Rz(−q4) P and the wrist O6 = W, so
+// |O2 − O6|² = |P|² + |W|² − 2 (A cos q4 + B sin q4).
+constexpr double kPx = -a4, kPy = -d3, kWx = -a4, kWy = d5;
+constexpr double kA = kPx * kWx + kPy * kWy, kB = kPy * kWx - kPx * kWy;
+constexpr double kElbowSum = kPx * kPx + kPy * kPy + kWx * kWx + kWy * kWy;
+
 }  // namespace
 
 PandaClosedForm::PandaClosedForm(const PandaModel& arm) : arm_(arm) {
@@ -92,12 +107,11 @@ int PandaClosedForm::solve(const math::Pose& target, double q7, Joints* out) con
   // The shoulder O2 (joints 1 and 2 meet there) and the wrist O6 both lie in the plane of joint 4's axis: in
   // link 4's frame O2 = Rz(−q4) P and O6 = W, so |O2 − O6|² = |P|² + |W|² − 2 (A cos q4 + B sin q4).
   const Vec3 d = Vec3(0, 0, d1) - p6;
-  const double Px = -a4, Py = -d3, Wx = -a4, Wy = d5;
-  const double A = Px * Wx + Py * Wy, B = Py * Wx - Px * Wy;
-  const double K = 0.5 * (Px * Px + Py * Py + Wx * Wx + Wy * Wy - d.squaredNorm());
-  const double rho = std::hypot(A, B);
+  const double Px = kPx, Py = kPy, Wx = kWx, Wy = kWy;
+  const double K = 0.5 * (kElbowSum - d.squaredNorm());
+  const double rho = std::hypot(kA, kB);
   if (std::fabs(K) > rho) return 0;  // shoulder and wrist too far apart (or too close) for the elbow
-  const double phi = std::atan2(B, A), spread = std::acos(K / rho);
+  const double phi = std::atan2(kB, kA), spread = std::acos(K / rho);
   const Vec3 v = R6.transpose() * d;  // O2 − O6 in link 6's frame
   int n = 0;
   for (double q4 : {wrap(phi + spread), wrap(phi - spread)}) {
@@ -127,6 +141,39 @@ int PandaClosedForm::solve(const math::Pose& target, double q7, Joints* out) con
     }
   }
   return n;
+}
+
+bool PandaClosedForm::elbow_can_reach(const math::Pose& target, double position_slack, double rotation_slack) const {
+  if (!applicable_) return true;
+  if (!target.position.allFinite() || !target.orientation.coeffs().allFinite() || target.orientation.norm() < 1e-9)
+    return false;
+  const Joints& lo = arm_.lower();
+  const Joints& hi = arm_.upper();
+  // As solve(): link 7's frame in the base frame, and the wrist O6(q7) = p7 − a7 R7 (cos q7, −sin q7, 0), a
+  // circle of radius a7 about p7. With c = O2 − p7, |O2 − O6|² = |c|² + a7² + 2 a7 ρ cos(q7 + φ) for
+  // ρ cos φ = c · R7 x, ρ sin φ = c · R7 y.
+  const math::Pose& base = arm_.placement().base;
+  const Mat3 Rb = base.rotation().transpose();
+  const Mat3 R7 = Rb * target.orientation.normalized().toRotationMatrix() * ee_in_7_R_.transpose();
+  const Vec3 c = Vec3(0, 0, d1) - (Rb * (target.position - base.position) - R7 * ee_in_7_p_);
+  const double alpha = c.dot(R7.col(0)), beta = c.dot(R7.col(1));
+  double cmin, cmax;
+  cos_range(lo[6], hi[6], std::atan2(beta, alpha), cmin, cmax);
+  const double base2 = c.squaredNorm() + a7 * a7, rho7 = 2 * a7 * std::hypot(alpha, beta);
+  const double wrist_min = std::sqrt(std::max(0.0, base2 + rho7 * cmin)), wrist_max = std::sqrt(base2 + rho7 * cmax);
+  // The elbow spans |O2 − O6|² = Σ − 2 ρ4 cos(q4 − φ4) over joint 4's range.
+  double emin, emax;
+  cos_range(lo[3], hi[3], -std::atan2(kB, kA), emin, emax);
+  const double rho4 = 2 * std::hypot(kA, kB);
+  const double elbow_min = std::sqrt(std::max(0.0, kElbowSum - rho4 * emax)), elbow_max = std::sqrt(kElbowSum - rho4 * emin);
+  // A pose within the slack of the target moves the wrist by at most position_slack + rotation_slack · |O6 − EE|
+  // (a turn by θ moves a point at lever l by 2 l sin(θ/2) ≤ θ l). In link 7's frame O6 − EE = −(e + a7 u(q7))
+  // for e = the EE's position there and u(q7) = (cos q7, −sin q7, 0): |·|² ≤ |e|² + a7² + 2 a7 |(e_x, e_y)|.
+  const Vec3& e = ee_in_7_p_;
+  const double lever = std::sqrt(e.squaredNorm() + a7 * a7 + 2 * a7 * std::hypot(e.x(), e.y()));
+  constexpr double kRounding = 1e-9;  // m
+  const double slack = position_slack + rotation_slack * lever + kRounding;
+  return wrist_min - slack <= elbow_max && wrist_max + slack >= elbow_min;
 }
 
 }  // namespace rekep::robot

@@ -26,6 +26,13 @@ class PandaClosedForm {
   // rounding (the tests hold every answer to the arm's own forward kinematics). Thread-safe, allocation-free.
   int solve(const math::Pose& target, double q7, Joints* out) const;
 
+  // False only when no joints within the limits of joints 4 and 7 put the EE site within position_slack (m) and
+  // rotation_slack (rad) of `target`: the shoulder–wrist distance the elbow (joint 4's range) can span misses
+  // every distance from the shoulder to the wrist positions joint 7's range allows, by more than the slack can
+  // move the wrist. A necessary condition of reachability, exact (not sampled): what it rejects, no IK solves
+  // to those tolerances. True when not applicable() (nothing is known). ~50 ns.
+  bool elbow_can_reach(const math::Pose& target, double position_slack, double rotation_slack) const;
+
  private:
   const PandaModel& arm_;
   math::Mat3 ee_in_7_R_ = math::Mat3::Identity();  // the EE site in link 7's DH frame (after joint 7)

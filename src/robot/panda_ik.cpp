@@ -129,7 +129,10 @@ bool PandaIk::out_of_reach(const math::Pose& target) const {
   // orientation_tolerance about it, which moves the wrist point by at most that angle × its lever.
   const math::Vec3 wrist = target.position + target.orientation.normalized() * arm_->wrist_in_ee();
   const double slack = config_.position_tolerance + config_.orientation_tolerance * arm_->wrist_in_ee().norm();
-  return (wrist - arm_->shoulder()).norm() > arm_->reach() + slack;
+  if ((wrist - arm_->shoulder()).norm() > arm_->reach() + slack) return true;
+  // Franka's chain: the finer test of the elbow against joint 7's wrist circle (most failed solves in the
+  // solvers' searches are poses it rejects: the shoulder too near or too far for joint 4's range).
+  return !closed_form_.elbow_can_reach(target, config_.position_tolerance, config_.orientation_tolerance);
 }
 
 Joints PandaIk::aim(Joints q, const math::Pose& goal) const {

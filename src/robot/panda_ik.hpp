@@ -30,7 +30,8 @@ class PandaIk final : public InverseKinematics {
   IkResult solve(const math::Pose& target, const Eigen::VectorXd& seed) const override;
   const Eigen::VectorXd& reset_posture() const override { return reset_; }
   // The wrist point the target implies is farther from the shoulder than the arm's reach plus what the
-  // tolerances allow (PandaModel::reach): no joints meet both tolerances.
+  // tolerances allow (PandaModel::reach), or, for Franka's chain, than joint 4's elbow can span from any wrist
+  // position joint 7 allows (PandaClosedForm::elbow_can_reach): no joints meet both tolerances.
   bool out_of_reach(const math::Pose& target) const override;
   // With config().closed_form_reachability (and the arm's chain Franka's): the seed's descent as solve(), then
   // restarts in closed form: joint 7's range cut into num_restarts bands (at most 64), nearest the seed's joint 7

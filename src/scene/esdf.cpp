@@ -34,6 +34,32 @@ Esdf::Esdf(GridSpec spec, std::vector<double> values, double outside_value)
                                 std::to_string(spec_.shape.z()) + "), got " + std::to_string(values_.size()));
   if (!(spec_.spacing.minCoeff() > 0.0)) throw std::invalid_argument("Esdf: grid spacing must be positive");
   inv_spacing_ = spec_.spacing.cwiseInverse();
+  // Blocks of kBlock³ cells; cell c (samples c, c + 1 an axis) lies in block c / kBlock, whose samples are
+  // kBlock·b … kBlock·b + kBlock (clamped to the grid; a face's samples belong to the blocks on both sides).
+  for (int a = 0; a < 3; ++a) blocks_[a] = (std::max(1, spec_.shape[a] - 1) + kBlock - 1) / kBlock;
+  block_max_.resize(std::size_t(blocks_.prod()));
+  auto samples = [&](int a, int b) {  // block b's samples on axis a: [first, last]
+    return std::pair{kBlock * b, std::min(kBlock * (b + 1), spec_.shape[a] - 1)};
+  };
+  for (int x = 0; x < blocks_.x(); ++x)
+    for (int y = 0; y < blocks_.y(); ++y)
+      for (int z = 0; z < blocks_.z(); ++z) {
+        const auto [i0, i1] = samples(0, x);
+        const auto [j0, j1] = samples(1, y);
+        const auto [k0, k1] = samples(2, z);
+        double m = -std::numeric_limits<double>::infinity();
+        for (int i = i0; i <= i1; ++i)
+          for (int j = j0; j <= j1; ++j)
+            for (int k = k0; k <= k1; ++k) {
+              const double v = values_[std::size_t(spec_.index(i, j, k))];
+              m = std::isnan(v) ? std::numeric_limits<double>::infinity() : std::max(m, v);  // NaN: never below
+            }
+        block_max_[std::size_t((long(x) * blocks_.y() + y) * blocks_.z() + z)] = m;
+      }
+  // Trilinear interpolation is a convex combination of a cell's eight samples: the exact value is at most their
+  // largest; the computed one exceeds it by a few rounding errors of the samples' size, which the margin covers.
+  for (double& m : block_max_)
+    if (std::isfinite(m)) m += 1e-12 * (1.0 + std::fabs(m));
 }
 
 namespace {

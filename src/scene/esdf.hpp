@@ -44,30 +44,39 @@ class Esdf {
   // Trilinear interpolation at a world point (m); `outside_value` beyond the grid (the reference: 0).
   // With gradient != nullptr also writes ∂d/∂p (1/m·m = unitless), zero outside. Never throws, never allocates.
   double value(const Eigen::Vector3d& p, Eigen::Vector3d* gradient = nullptr) const;
+  // value(p, gradient), except where every sample of the 4×4×4-cell block around p lies below `level` (so the
+  // interpolated value does too): then `level` at once, gradient zero. The collision costs sum max(0, d − level),
+  // to which both answers add exactly 0; the block test is one read of a small table instead of eight.
+  double value_or_below(const Eigen::Vector3d& p, double level, Eigen::Vector3d* gradient = nullptr) const;
 
   const GridSpec& spec() const { return spec_; }
   const std::vector<double>& values() const { return values_; }
   bool empty() const { return values_.empty(); }
 
  private:
+  // The cell of p (c: its lowest sample's index, t: p's place in it, 0..1) or false beyond the grid (or NaN).
+  bool locate(const Eigen::Vector3d& p, int c[3], double t[3]) const;
+  double interpolate(const int c[3], const double t[3], Eigen::Vector3d* gradient) const;
+
+  static constexpr int kBlock = 4;  // cells per block edge of block_max_
   GridSpec spec_;
   std::vector<double> values_;
   double outside_ = 0.0;
   Eigen::Vector3d inv_spacing_ = Eigen::Vector3d::Constant(100.0);  // 1 / spacing
+  // Per block of kBlock³ cells, the largest of their samples, minus a rounding margin ≥ the interpolation's
+  // rounding: blocks x-slowest as the values, shape blocks_.
+  std::vector<double> block_max_;
+  Eigen::Vector3i blocks_ = Eigen::Vector3i::Zero();
 };
 
 // Defined here so the solvers' per-point loops inline it (the hot path of the collision costs).
-inline double Esdf::value(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const {
-  if (gradient) gradient->setZero();
-  if (values_.empty()) return outside_;
+inline bool Esdf::locate(const Eigen::Vector3d& p, int c[3], double t[3]) const {
   // Like scipy's RegularGridInterpolator(bounds_error=False): a point on the closed grid box interpolates, one
-  // outside (or NaN) gets `outside_`. Cell index clamped so the last sample's face belongs to the last cell.
-  int c[3];
-  double t[3];
+  // outside (or NaN) does not. Cell index clamped so the last sample's face belongs to the last cell.
   for (int a = 0; a < 3; ++a) {
     const double u = (p[a] - spec_.origin[a]) * inv_spacing_[a];
     const int n = spec_.shape[a];
-    if (!(u >= 0.0 && u <= n - 1)) return outside_;
+    if (!(u >= 0.0 && u <= n - 1)) return false;
     if (n == 1) {
       c[a] = 0;
       t[a] = 0.0;
@@ -76,6 +85,10 @@ inline double Esdf::value(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) c
     c[a] = std::min(int(u), n - 2);
     t[a] = u - c[a];
   }
+  return true;
+}
+
+inline double Esdf::interpolate(const int c[3], const double t[3], Eigen::Vector3d* gradient) const {
   const int sy = spec_.shape.y() > 1 ? 1 : 0, sz = spec_.shape.z() > 1 ? 1 : 0, sx = spec_.shape.x() > 1 ? 1 : 0;
   const long nz = spec_.shape.z(), nyz = long(spec_.shape.y()) * nz;
   const double* b = values_.data() + c[0] * nyz + c[1] * nz + c[2];
@@ -94,6 +107,25 @@ inline double Esdf::value(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) c
     (*gradient)[2] = sz ? (dz0 + tx * (dz1 - dz0)) * inv_spacing_.z() : 0.0;
   }
   return v0 + tx * (v1 - v0);
+}
+
+// Defined here so the solvers' per-point loops inline them (the hot path of the collision costs).
+inline double Esdf::value(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const {
+  if (gradient) gradient->setZero();
+  int c[3];
+  double t[3];
+  if (values_.empty() || !locate(p, c, t)) return outside_;
+  return interpolate(c, t, gradient);
+}
+
+inline double Esdf::value_or_below(const Eigen::Vector3d& p, double level, Eigen::Vector3d* gradient) const {
+  if (gradient) gradient->setZero();
+  int c[3];
+  double t[3];
+  if (values_.empty() || !locate(p, c, t)) return outside_;
+  const long block = (long(c[0] / kBlock) * blocks_.y() + c[1] / kBlock) * blocks_.z() + c[2] / kBlock;
+  if (block_max_[std::size_t(block)] < level) return level;
+  return interpolate(c, t, gradient);
 }
 
 }  // namespace rekep::scene

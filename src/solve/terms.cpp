@@ -44,7 +44,7 @@ double PoseTerms::collision(const math::Mat3& R, const math::Vec3& t, double mar
   for (Eigen::Index i = 0; i < collision_local_.rows(); ++i) {
     const math::Vec3 q = collision_local_.row(i).transpose();
     const math::Vec3 w = R * q + t;
-    const double d = esdf_->value(w, grad ? &g : nullptr) + margin;
+    const double d = esdf_->value_or_below(w, -margin, grad ? &g : nullptr) + margin;  // 0 when surely free
     if (d > 0.0) {
       cost += d;
       if (grad) {

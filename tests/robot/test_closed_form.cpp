@@ -65,5 +65,54 @@ TEST(ClosedForm, UnreachableOrBadTargetsHaveNoSolution) {
   EXPECT_EQ(cf.solve(nan_target, 0.0, sols), 0);
 }
 
+// The elbow test is a necessary condition of reachability: no pose the arm takes, moved anywhere within the slack,
+// is rejected; every pose it rejects has no solution at any of 2001 joint-7 angles; and it rejects more than the
+// reach bound (targets whose wrist the elbow cannot fold back to, or that need the shoulder-wrist distance
+// between the arcs joint 7 allows).
+void expect_elbow_test_necessary(const PandaModel& arm) {
+  const PandaClosedForm cf(arm);
+  ASSERT_TRUE(cf.applicable());
+  std::mt19937 rng(11);
+  std::normal_distribution<double> n(0.0, 1.0);
+  auto direction = [&] { return math::Vec3(n(rng), n(rng), n(rng)).normalized(); };
+  constexpr double kPos = 0.01, kRot = 0.05;
+  for (int k = 0; k < 3000; ++k) {
+    const math::Pose exact = arm.ee_pose(random_joints(arm, rng));
+    ASSERT_TRUE(cf.elbow_can_reach(exact, 0.0, 0.0)) << "sample " << k;
+    math::Pose moved = exact;  // a target the joints meet within the slack, at its edge
+    moved.position += kPos * direction();
+    moved.orientation = math::Quat(Eigen::AngleAxisd(kRot, direction())) * exact.orientation;
+    ASSERT_TRUE(cf.elbow_can_reach(moved, kPos, kRot)) << "sample " << k;
+  }
+  int rejected = 0, beyond_reach = 0;
+  std::uniform_real_distribution<double> u(-0.9, 0.9);
+  Joints sols[PandaClosedForm::kMaxSolutions];
+  for (int k = 0; k < 1500; ++k) {
+    math::Pose target;
+    target.position = arm.placement().base * math::Vec3(u(rng), u(rng), 0.3 + u(rng));
+    target.orientation = math::Quat(Eigen::AngleAxisd(M_PI * std::abs(u(rng)), direction()));
+    if (cf.elbow_can_reach(target, 0.0, 0.0)) continue;
+    ++rejected;
+    const math::Vec3 wrist = target.position + target.orientation * arm.wrist_in_ee();
+    beyond_reach += (wrist - arm.shoulder()).norm() > arm.reach();
+    for (int i = 0; i <= 2000; ++i)
+      ASSERT_EQ(cf.solve(target, arm.lower()[6] + (arm.upper()[6] - arm.lower()[6]) * i / 2000.0, sols), 0)
+          << "sample " << k << " rejected but solved at joint 7 step " << i;
+  }
+  EXPECT_GT(rejected, 100);
+  EXPECT_GT(rejected - beyond_reach, 50) << "the elbow test rejects no more than the reach bound";
+}
+
+TEST(ClosedForm, ElbowTestRejectsOnlyPosesNoJointsReach) {
+  expect_elbow_test_necessary(PandaModel());
+  ArmPlacement place;
+  place.base.position = {-0.1, 0.2, 0.6};
+  place.base.orientation = math::Quat(Eigen::AngleAxisd(0.7, math::Vec3::UnitZ()));
+  expect_elbow_test_necessary(PandaModel(place));
+  math::Pose nan_target;
+  nan_target.position.x() = std::nan("");
+  EXPECT_FALSE(PandaClosedForm(PandaModel()).elbow_can_reach(nan_target, 0.01, 0.05));
+}
+
 }  // namespace
 }  // namespace rekep::robot
