@@ -83,6 +83,47 @@ TEST(Esdf, OutsideGridGivesOutsideValueAndZeroGradient) {
   EXPECT_EQ(e.value(s.point(0, 0, 0)), 0.5);
 }
 
+// value_or_below answers `level` only where the value is below it: every point's collision term max(0, d − level)
+// is the same as value()'s to the bit, gradient included, on a smooth field (a ball) and on isolated spikes (a
+// sample on a block's face belongs to both blocks), with a NaN sample and a grid whose shape is not a multiple of
+// the block; and it does skip the points far from any obstacle.
+TEST(Esdf, ValueOrBelowChangesNoCollisionTerm) {
+  GridSpec s = small_grid({0.01, 0.013, 0.007});
+  s.shape = {14, 9, 23};
+  std::mt19937 rng(9);
+  std::vector<double> ball(std::size_t(s.size())), spikes(std::size_t(s.size()), -1.0);
+  for (int i = 0; i < s.shape.x(); ++i)
+    for (int j = 0; j < s.shape.y(); ++j)
+      for (int k = 0; k < s.shape.z(); ++k)  // inside positive: a ball near one corner of the grid
+        ball[std::size_t(s.index(i, j, k))] = 0.03 - (s.point(i, j, k) - s.point(2, 2, 3)).norm();
+  std::bernoulli_distribution spike(0.01);
+  for (double& v : spikes) v = spike(rng) ? 0.5 : -1.0;
+  for (std::vector<double>* v : {&ball, &spikes}) (*v)[std::size_t(s.index(12, 7, 20))] = std::nan("");
+  std::uniform_real_distribution<double> u(-0.05, 1.05);  // some points beyond the grid
+  const Eigen::Vector3d extent = (s.shape.cast<double>() - Eigen::Vector3d::Ones()).cwiseProduct(s.spacing);
+  for (const std::vector<double>* values : {&ball, &spikes}) {
+    const Esdf e(s, *values);
+    int skipped = 0, colliding = 0;
+    for (double level : {-0.02, -0.05, 0.0}) {
+      for (int n = 0; n < 20000; ++n) {
+        Eigen::Vector3d p = s.origin + Eigen::Vector3d(u(rng), u(rng), u(rng)).cwiseProduct(extent);
+        if (n % 5 == 0) p.x() = s.origin.x() + 4 * s.spacing.x() * (n % 3);  // on block faces
+        Eigen::Vector3d g_full, g_fast;
+        const double full = e.value(p, &g_full), fast = e.value_or_below(p, level, &g_fast);
+        const double term_full = full > level ? full - level : 0.0, term_fast = fast > level ? fast - level : 0.0;
+        ASSERT_EQ(term_full, term_fast) << "at " << p.transpose() << ", level " << level;
+        if (term_full > 0) {
+          ++colliding;
+          ASSERT_EQ(g_full, g_fast);
+        }
+        if (fast == level && full != level) ++skipped;
+      }
+    }
+    EXPECT_GT(skipped, 10000);  // most points are far from the obstacles
+    EXPECT_GT(colliding, 1000);
+  }
+}
+
 TEST(Esdf, RejectsSizeMismatch) {
   const GridSpec s = small_grid({0.01, 0.01, 0.01});
   EXPECT_THROW(Esdf(s, std::vector<double>(5)), std::invalid_argument);
