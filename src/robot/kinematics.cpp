@@ -16,6 +16,16 @@ int require_id(const mjModel* m, int type, const std::string& name, const std::s
   return id;
 }
 
+// e_k · sign when v is that (to 1e-12), else k = −1.
+int coordinate_axis(const math::Vec3& v, double& sign) {
+  for (int k = 0; k < 3; ++k)
+    if (std::fabs(std::fabs(v[k]) - 1.0) < 1e-12 && std::fabs(v[(k + 1) % 3]) < 1e-12 && std::fabs(v[(k + 2) % 3]) < 1e-12) {
+      sign = v[k] > 0 ? 1.0 : -1.0;
+      return k;
+    }
+  return -1;
+}
+
 math::Pose pose_of(const mjtNum* xpos, const mjtNum* xmat) {
   math::Pose p;
   p.position = Eigen::Map<const math::Vec3>(xpos);
@@ -75,6 +85,12 @@ PandaModel::PandaModel(const ArmPlacement& placement, const std::string& arm_fil
       link.anchor = Eigen::Map<const math::Vec3>(m->jnt_pos + 3 * id);
       link.q0 = m->qpos0[m->jnt_qposadr[id]];
     }
+    link.permutation = true;
+    for (int j = 0; j < 3; ++j) {
+      link.column[j] = coordinate_axis(link.rotation.col(j), link.sign[j]);
+      link.permutation = link.permutation && link.column[j] >= 0;
+    }
+    link.axis_index = coordinate_axis(link.axis, link.axis_sign);
     chain_.insert(chain_.begin(), link);
   }
   site_offset_ = Eigen::Map<const math::Vec3>(m->site_pos + 3 * ee_site_);
@@ -101,12 +117,27 @@ math::Pose PandaModel::ee_pose(const Joints& q, Jacobian* J) const {
   math::Vec3 axes[kArmDof], anchors[kArmDof];
   for (const Link& link : chain_) {
     p += R * link.offset;
-    R = R * link.rotation;
+    if (link.permutation) {
+      const math::Mat3 before = R;
+      for (int j = 0; j < 3; ++j) R.col(j) = link.sign[j] * before.col(link.column[j]);
+    } else {
+      R = R * link.rotation;
+    }
     if (link.joint < 0) continue;
     const math::Vec3 anchor = p + R * link.anchor;
-    axes[link.joint] = R * link.axis;
     anchors[link.joint] = anchor;
-    R = R * Eigen::AngleAxisd(q[link.joint] - link.q0, link.axis).toRotationMatrix();
+    const double angle = q[link.joint] - link.q0;
+    if (link.axis_index >= 0) {  // R · Rot(e_k, ±angle): columns i, j = k + 1, k + 2 turn, column k stays
+      const int k = link.axis_index, i = (k + 1) % 3, j = (k + 2) % 3;
+      axes[link.joint] = link.axis_sign * R.col(k);
+      const double c = std::cos(angle), s = link.axis_sign * std::sin(angle);
+      const math::Vec3 ci = R.col(i), cj = R.col(j);
+      R.col(i) = c * ci + s * cj;
+      R.col(j) = c * cj - s * ci;
+    } else {
+      axes[link.joint] = R * link.axis;
+      R = R * Eigen::AngleAxisd(angle, link.axis).toRotationMatrix();
+    }
     p = anchor - R * link.anchor;
   }
   math::Pose ee;

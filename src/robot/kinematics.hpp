@@ -61,13 +61,20 @@ class PandaModel {
   // The kinematic chain world → EE site's body, root first, read from the compiled model: each body's fixed
   // offset in its parent and its hinge (MuJoCo's convention: rotation by q − qpos0 about `axis` through
   // `anchor`, both in the body frame). mj_kinematics walks every body, geom and site with quaternion algebra
-  // (≈ 750 ns with the Jacobian); this chain is the seven rotations (tests hold the two to 1e-12).
+  // (≈ 750 ns with the Jacobian); this chain is the seven rotations (tests hold the two to 1e-12). A fixed
+  // rotation that is a signed permutation (to 1e-12: Franka's quarter turns) is applied as one, exactly, and a
+  // hinge about a coordinate axis as a turn of two columns: ≈ 200 ns with the Jacobian instead of ≈ 430.
   struct Link {
     math::Mat3 rotation = math::Mat3::Identity();
     math::Vec3 offset = math::Vec3::Zero();
     int joint = -1;  // 0..6, or −1 for a fixed body
     math::Vec3 axis = math::Vec3::UnitZ(), anchor = math::Vec3::Zero();
     double q0 = 0.0;
+    bool permutation = false;  // rotation.col(j) = sign[j] · e_{column[j]}
+    int column[3] = {0, 1, 2};
+    double sign[3] = {1, 1, 1};
+    int axis_index = -1;       // axis = axis_sign · e_{axis_index}, or −1 for another axis
+    double axis_sign = 1.0;
   };
   std::vector<Link> chain_;
   math::Mat3 site_rotation_ = math::Mat3::Identity();

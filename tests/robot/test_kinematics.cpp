@@ -85,6 +85,18 @@ TEST(Kinematics, EndEffectorPoseMatchesTheDhChainAtRandomJoints) {
   EXPECT_LE(worst_p, 1e-9);
   EXPECT_LE(worst_r, 1e-9);
   EXPECT_LE(worst_mj, 1e-12);
+  // A base turned about a skew axis: its rotation is no signed permutation (the chain's general product).
+  math::Pose skew;
+  skew.position = {0.1, -0.2, 0.7};
+  skew.orientation = math::Quat(Eigen::AngleAxisd(0.9, math::Vec3(1, 2, 3).normalized()));
+  const auto turned = std::make_shared<const PandaModel>(ArmPlacement{"", skew});
+  PandaKinematics turned_kin(turned);
+  for (int k = 0; k < 200; ++k) {
+    const Joints q = dh.random(rng);
+    const math::Pose p = turned->ee_pose(q), mj = turned_kin.site_pose(turned->ee_site(), q);
+    ASSERT_LE((p.position - mj.position).norm(), 1e-12);
+    ASSERT_LE((p.rotation() - mj.rotation()).cwiseAbs().maxCoeff(), 1e-12);
+  }
 }
 
 TEST(Kinematics, EndEffectorFrameConvention) {
