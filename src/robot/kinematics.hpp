@@ -63,7 +63,7 @@ class PandaModel {
   // `anchor`, both in the body frame). mj_kinematics walks every body, geom and site with quaternion algebra
   // (≈ 750 ns with the Jacobian); this chain is the seven rotations (tests hold the two to 1e-12). A fixed
   // rotation that is a signed permutation (to 1e-12: Franka's quarter turns) is applied as one, exactly, and a
-  // hinge about a coordinate axis as a turn of two columns: ≈ 200 ns with the Jacobian instead of ≈ 430.
+  // hinge about a coordinate axis as a turn of two columns: ≈ 285 ns with the Jacobian instead of ≈ 430.
   struct Link {
     math::Mat3 rotation = math::Mat3::Identity();
     math::Vec3 offset = math::Vec3::Zero();

@@ -63,13 +63,13 @@ class Esdf {
   std::vector<double> values_;
   double outside_ = 0.0;
   Eigen::Vector3d inv_spacing_ = Eigen::Vector3d::Constant(100.0);  // 1 / spacing
-  // Per block of kBlock³ cells, the largest of their samples, minus a rounding margin ≥ the interpolation's
-  // rounding: blocks x-slowest as the values, shape blocks_.
+  // Per block of kBlock³ cells, the largest of their samples plus a margin ≥ the interpolation's rounding
+  // (+∞ if one is NaN): blocks x-slowest as the values, shape blocks_.
   std::vector<double> block_max_;
   Eigen::Vector3i blocks_ = Eigen::Vector3i::Zero();
 };
 
-// Defined here so the solvers' per-point loops inline it (the hot path of the collision costs).
+// Defined here so the solvers' per-point loops inline them (the hot path of the collision costs).
 inline bool Esdf::locate(const Eigen::Vector3d& p, int c[3], double t[3]) const {
   // Like scipy's RegularGridInterpolator(bounds_error=False): a point on the closed grid box interpolates, one
   // outside (or NaN) does not. Cell index clamped so the last sample's face belongs to the last cell.
@@ -109,7 +109,6 @@ inline double Esdf::interpolate(const int c[3], const double t[3], Eigen::Vector
   return v0 + tx * (v1 - v0);
 }
 
-// Defined here so the solvers' per-point loops inline them (the hot path of the collision costs).
 inline double Esdf::value(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const {
   if (gradient) gradient->setZero();
   int c[3];
