@@ -89,7 +89,6 @@ TEST(Task, BadValuesNameTheKey) {
       {"scene: scene.xml", "scene: missing.xml", "file not found"},
       {"name: pen\n", "name: pen\ncolour: red\n", "unknown key 'colour'"},
       {"start_s: 0.5", "start_s: -1", "start_s must be >= 0"},
-      {"  keypoint_proposer:\n    min_dist_bt_keypoints: 0.04", "  - keypoint_proposer", "config: expected a mapping"},
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const auto dir = edited_task("bad" + std::to_string(i), [&](std::string s) { return replace(s, cases[i].from, cases[i].to); });
@@ -97,6 +96,11 @@ TEST(Task, BadValuesNameTheKey) {
     EXPECT_NE(e.find(cases[i].expect), std::string::npos) << "case " << i << ": " << e;
     EXPECT_NE(e.find("task.yaml"), std::string::npos) << e;
   }
+  // The config section (the file's last) as a sequence instead of a mapping.
+  const auto dir = edited_task("bad_config", [](std::string s) { return s.substr(0, s.find("\nconfig:")) + "\nconfig: [1, 2]\n"; });
+  const std::string e = load_error(dir);
+  EXPECT_NE(e.find("config: expected a mapping"), std::string::npos) << e;
+  EXPECT_NE(e.find("task.yaml"), std::string::npos) << e;
 }
 
 }  // namespace
