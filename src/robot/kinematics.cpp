@@ -19,7 +19,8 @@ int require_id(const mjModel* m, int type, const std::string& name, const std::s
 // e_k · sign when v is that (to 1e-12), else k = −1.
 int coordinate_axis(const math::Vec3& v, double& sign) {
   for (int k = 0; k < 3; ++k)
-    if (std::fabs(std::fabs(v[k]) - 1.0) < 1e-12 && std::fabs(v[(k + 1) % 3]) < 1e-12 && std::fabs(v[(k + 2) % 3]) < 1e-12) {
+    if (std::fabs(std::fabs(v[k]) - 1.0) < 1e-12 && std::fabs(v[(k + 1) % 3]) < 1e-12 &&
+        std::fabs(v[(k + 2) % 3]) < 1e-12) {
       sign = v[k] > 0 ? 1.0 : -1.0;
       return k;
     }

@@ -58,6 +58,7 @@ void cos_range(double lo, double hi, double shift, double& min, double& max) {
 constexpr double kPx = -a4, kPy = -d3, kWx = -a4, kWy = d5;
 constexpr double kA = kPx * kWx + kPy * kWy, kB = kPy * kWx - kPx * kWy;
 constexpr double kElbowSum = kPx * kPx + kPy * kPy + kWx * kWx + kWy * kWy;
+const double kElbowRho = std::hypot(kA, kB), kElbowPhi = std::atan2(kB, kA);  // A cos q4 + B sin q4 = ρ cos(q4 − φ)
 
 }  // namespace
 
@@ -77,6 +78,10 @@ PandaClosedForm::PandaClosedForm(const PandaModel& arm) : arm_(arm) {
   const math::Pose ee0 = arm.ee_pose(q0);
   ee_in_7_R_ = R7.transpose() * ee0.rotation();
   ee_in_7_p_ = R7.transpose() * (ee0.position - p7);
+  // In link 7's frame O6 − EE = −(e + a7 u(q7)) for e = the EE's position there and u(q7) = (cos q7, −sin q7, 0):
+  // |·|² ≤ |e|² + a7² + 2 a7 |(e_x, e_y)| at any q7.
+  const Vec3& e = ee_in_7_p_;
+  wrist_lever_ = std::sqrt(e.squaredNorm() + a7 * a7 + 2 * a7 * std::hypot(e.x(), e.y()));
   applicable_ = true;
   const Joints probes[3] = {(Joints() << 0.3, -0.5, 0.7, -1.9, -0.4, 1.2, 2.0).finished(),
                             (Joints() << -1.5, 1.0, -2.0, -0.5, 2.2, 3.0, -1.0).finished(),
@@ -109,9 +114,8 @@ int PandaClosedForm::solve(const math::Pose& target, double q7, Joints* out) con
   const Vec3 d = Vec3(0, 0, d1) - p6;
   const double Px = kPx, Py = kPy, Wx = kWx, Wy = kWy;
   const double K = 0.5 * (kElbowSum - d.squaredNorm());
-  const double rho = std::hypot(kA, kB);
-  if (std::fabs(K) > rho) return 0;  // shoulder and wrist too far apart (or too close) for the elbow
-  const double phi = std::atan2(kB, kA), spread = std::acos(K / rho);
+  if (std::fabs(K) > kElbowRho) return 0;  // shoulder and wrist too far apart (or too close) for the elbow
+  const double phi = kElbowPhi, spread = std::acos(K / kElbowRho);
   const Vec3 v = R6.transpose() * d;  // O2 − O6 in link 6's frame
   int n = 0;
   for (double q4 : {wrap(phi + spread), wrap(phi - spread)}) {
@@ -163,16 +167,13 @@ bool PandaClosedForm::elbow_can_reach(const math::Pose& target, double position_
   const double wrist_min = std::sqrt(std::max(0.0, base2 + rho7 * cmin)), wrist_max = std::sqrt(base2 + rho7 * cmax);
   // The elbow spans |O2 − O6|² = Σ − 2 ρ4 cos(q4 − φ4) over joint 4's range.
   double emin, emax;
-  cos_range(lo[3], hi[3], -std::atan2(kB, kA), emin, emax);
-  const double rho4 = 2 * std::hypot(kA, kB);
-  const double elbow_min = std::sqrt(std::max(0.0, kElbowSum - rho4 * emax)), elbow_max = std::sqrt(kElbowSum - rho4 * emin);
+  cos_range(lo[3], hi[3], -kElbowPhi, emin, emax);
+  const double elbow_min = std::sqrt(std::max(0.0, kElbowSum - 2 * kElbowRho * emax));
+  const double elbow_max = std::sqrt(kElbowSum - 2 * kElbowRho * emin);
   // A pose within the slack of the target moves the wrist by at most position_slack + rotation_slack · |O6 − EE|
-  // (a turn by θ moves a point at lever l by 2 l sin(θ/2) ≤ θ l). In link 7's frame O6 − EE = −(e + a7 u(q7))
-  // for e = the EE's position there and u(q7) = (cos q7, −sin q7, 0): |·|² ≤ |e|² + a7² + 2 a7 |(e_x, e_y)|.
-  const Vec3& e = ee_in_7_p_;
-  const double lever = std::sqrt(e.squaredNorm() + a7 * a7 + 2 * a7 * std::hypot(e.x(), e.y()));
+  // (a turn by θ moves a point at lever l by 2 l sin(θ/2) ≤ θ l), |O6 − EE| ≤ wrist_lever_.
   constexpr double kRounding = 1e-9;  // m
-  const double slack = position_slack + rotation_slack * lever + kRounding;
+  const double slack = position_slack + rotation_slack * wrist_lever_ + kRounding;
   return wrist_min - slack <= elbow_max && wrist_max + slack >= elbow_min;
 }
 

@@ -37,6 +37,7 @@ class PandaClosedForm {
   const PandaModel& arm_;
   math::Mat3 ee_in_7_R_ = math::Mat3::Identity();  // the EE site in link 7's DH frame (after joint 7)
   math::Vec3 ee_in_7_p_ = math::Vec3::Zero();
+  double wrist_lever_ = 0.0;  // m, the largest |wrist O6 − EE site| over joint 7
   bool applicable_ = false;
 };
 

@@ -54,7 +54,7 @@ Esdf::Esdf(GridSpec spec, std::vector<double> values, double outside_value)
               const double v = values_[std::size_t(spec_.index(i, j, k))];
               m = std::isnan(v) ? std::numeric_limits<double>::infinity() : std::max(m, v);  // NaN: never below
             }
-        block_max_[std::size_t((long(x) * blocks_.y() + y) * blocks_.z() + z)] = m;
+        block_max_[block_index(x, y, z)] = m;
       }
   // Trilinear interpolation is a convex combination of a cell's eight samples: the exact value is at most their
   // largest; the computed one exceeds it by a few rounding errors of the samples' size, which the margin covers.

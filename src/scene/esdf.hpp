@@ -57,6 +57,9 @@ class Esdf {
   // The cell of p (c: its lowest sample's index, t: p's place in it, 0..1) or false beyond the grid (or NaN).
   bool locate(const Eigen::Vector3d& p, int c[3], double t[3]) const;
   double interpolate(const int c[3], const double t[3], Eigen::Vector3d* gradient) const;
+  std::size_t block_index(int x, int y, int z) const {  // block (x, y, z) in block_max_
+    return std::size_t((long(x) * blocks_.y() + y) * blocks_.z() + z);
+  }
 
   static constexpr int kBlock = 4;  // cells per block edge of block_max_
   GridSpec spec_;
@@ -122,8 +125,7 @@ inline double Esdf::value_or_below(const Eigen::Vector3d& p, double level, Eigen
   int c[3];
   double t[3];
   if (values_.empty() || !locate(p, c, t)) return outside_;
-  const long block = (long(c[0] / kBlock) * blocks_.y() + c[1] / kBlock) * blocks_.z() + c[2] / kBlock;
-  if (block_max_[std::size_t(block)] < level) return level;
+  if (block_max_[block_index(c[0] / kBlock, c[1] / kBlock, c[2] / kBlock)] < level) return level;
   return interpolate(c, t, gradient);
 }
 

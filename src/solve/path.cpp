@@ -233,7 +233,8 @@ double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, do
         }
       }
       bool solved = false;
-      const IkMemo::Answer a = solve::reachability(*p_.ik, pos_[j], rot_[j], p_.joints, x + 6 * (j - 1), memo_, &solved);
+      const IkMemo::Answer a =
+          solve::reachability(*p_.ik, pos_[j], rot_[j], p_.joints, x + 6 * (j - 1), memo_, &solved);
       c.reachability += cfg_.reachability_weight * descents(a.success, a.restarts, cfg_.ik_max_descents);
     }
     ik_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
