@@ -237,11 +237,13 @@ struct Agent::Impl {
                           {"subgoal_global", sg.global},
                           {"subgoal_evals", sg.evaluations},
                           {"subgoal_ms", subgoal_ms[a]},
+                          {"subgoal_ik_ms", sg.ik_ms},
                           {"path_feasible", pr.feasible},
                           {"path_reason", pr.reason},
                           {"path_cost", pr.cost.total},
                           {"path_evals", pr.evaluations},
                           {"path_ms", path_ms},
+                          {"path_ik_ms", pr.ik_ms},
                           {"path_actions", paths[a].size()}});
     }
     // One action per dense sample; arms with shorter paths hold their last pose.

@@ -1,4 +1,5 @@
-// Running the built `rekep` in a test: a fresh folder per test, stdout/stderr captured into it, files read back.
+// Running the built `rekep` in a test (tests/vlm, tests/apps): a fresh folder per test, stdout/stderr captured
+// into it, files read back.
 #pragma once
 
 #include <gtest/gtest.h>
