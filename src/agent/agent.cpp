@@ -224,6 +224,12 @@ struct Agent::Impl {
       solve::PathProblem pp = solve::path_problem_to(sp, goal);
       pp.dense_pos_step = main.interpolate_pos_step_size;
       pp.dense_rot_step = main.interpolate_rot_step_size;
+      // Two arms: the paths are solved one after the other, each later arm keeping away from the positions the
+      // earlier ones will pass (paper A.9's pairwise distance between the two sequences).
+      for (int b = 0; b < a; ++b) {
+        pp.other_arm_path.push_back(obs.arms[b].ee_pose.position);
+        for (const math::Pose& q : paths[b]) pp.other_arm_path.push_back(q.position);
+      }
       const auto tp = Clock::now();
       const solve::PathResult pr = path_solvers[a].solve(pp, first_iter);
       const double path_ms = ms_since(tp);
@@ -241,6 +247,7 @@ struct Agent::Impl {
                           {"path_feasible", pr.feasible},
                           {"path_reason", pr.reason},
                           {"path_cost", pr.cost.total},
+                          {"path_self_collision", pr.cost.self_collision},
                           {"path_evals", pr.evaluations},
                           {"path_ms", path_ms},
                           {"path_ik_ms", pr.ik_ms},

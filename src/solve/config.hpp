@@ -137,6 +137,11 @@ struct PathSolverConfig {
   double table_clearance_weight = 0.0;  // paper A.9: × Σ max(0, table_clearance − (z − table_z))
   double table_clearance = 0.0;         // m
   double table_z = 0.0;                 // m, world height of the table top
+  // Two arms (paper A.9; the reference has one arm): × Σ max(0, margin − ‖p − q‖) over the pairs of this arm's
+  // dense samples and the other arm's planned positions. End-effector points stand for the grippers, so the
+  // margin is a gripper's width (the sub-goal's 5 cm is between the arms' collision points).
+  double self_collision_weight = 1.0;
+  double self_collision_margin = 0.10;  // m
   double warm_noise = 0.01;             // normalised std of the noise on poses appended to a warm start
   double nonfinite_penalty = 1.0;
   Reachability reachability = Reachability::descents;
@@ -166,6 +171,8 @@ struct PathSolverConfig {
     v("table_clearance_weight", table_clearance_weight, "paper: table clearance weight");
     v("table_clearance", table_clearance, "m, wanted height above the table");
     v("table_z", table_z, "m, table top height (world)");
+    v("self_collision_weight", self_collision_weight, "two arms: weight of the path-vs-other-arm's-path term");
+    v("self_collision_margin", self_collision_margin, "m, end-effector distance below which the paths collide");
     v("warm_noise", warm_noise, "normalised std of noise on poses appended to a warm start");
     v("nonfinite_penalty", nonfinite_penalty, "violation charged for a NaN/inf constraint value");
     v("reachability", reachability, "reachability cost",

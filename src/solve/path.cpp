@@ -47,7 +47,8 @@ PathObjective::PathObjective(const PathProblem& p, const PathSolverConfig& cfg, 
     fixed_reachability_ = cfg.reachability_weight * (descents_at(*p.ik, p.start, p.joints, cfg.ik_max_descents) +
                                                      descents_at(*p.ik, p.goal, p.joints, cfg.ik_max_descents));
   for (double w : {cfg.collision_weight, cfg.length_weight, cfg.length_rot_weight, cfg.reachability_weight,
-                   cfg.constraint_weight, cfg.consistency_weight, cfg.table_clearance_weight})
+                   cfg.constraint_weight, cfg.consistency_weight, cfg.table_clearance_weight,
+                   cfg.self_collision_weight})
     nonnegative_ = nonnegative_ && w >= 0.0;
   if (previous_dense) previous_ = *previous_dense;
   values_.assign(p.path_constraints.size(), 0.0);
@@ -135,7 +136,10 @@ double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, do
   if (lazy && length + reach_floor >= bound) return length + reach_floor;
   c.samples = total_samples;
   // The terms summed so far but reachability (lazy rejection's running total).
-  auto summed = [&] { return c.collision + c.length + c.path_constraints + c.consistency + c.table_clearance; };
+  auto summed = [&] {
+    return c.collision + c.length + c.path_constraints + c.consistency + c.table_clearance + c.self_collision;
+  };
+  const bool self_collision = !p_.other_arm_path.empty() && cfg_.self_collision_weight != 0.0;
   const double inv_m = previous_.empty() ? 0.0 : 1.0 / total_samples;
   int s = 0;  // global sample index
   for (int i = 0; i + 1 < nc; ++i) {
@@ -175,6 +179,17 @@ double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, do
                                                                   g ? &cb : nullptr);
           gt += cfg_.collision_weight * ct;
           gb += cfg_.collision_weight * cb;
+        }
+        if (self_collision) {  // paper A.9 (two arms): away from the other arm's planned positions
+          const double m = cfg_.self_collision_margin;
+          for (const Vec3& q : p_.other_arm_path) {
+            const Vec3 d = ps - q;
+            const double r2 = d.squaredNorm();
+            if (r2 >= m * m) continue;
+            const double r = std::sqrt(r2);
+            c.self_collision += cfg_.self_collision_weight * (m - r);
+            if (r > 1e-12) gt -= cfg_.self_collision_weight * d / r;
+          }
         }
         if (!p_.path_constraints.empty()) {
           Vec3 ct = Vec3::Zero(), cb = Vec3::Zero();
@@ -239,7 +254,8 @@ double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, do
     }
     ik_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   }
-  c.total = c.collision + c.length + c.reachability + c.path_constraints + c.consistency + c.table_clearance;
+  c.total = c.collision + c.length + c.reachability + c.path_constraints + c.consistency + c.table_clearance +
+            c.self_collision;
   if (!std::isfinite(c.total)) c.total = 1e30;
   if (g)
     for (int j = 0; j < n_; ++j) {

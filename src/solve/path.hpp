@@ -36,14 +36,20 @@ struct PathProblem {
   const robot::InverseKinematics* ik = nullptr;  // null: no reachability term
   double dense_pos_step = 0.05;       // m, executed path sampling (the agent's interpolate_pos_step_size)
   double dense_rot_step = 0.34;       // rad
+  // Two arms (paper A.9, "self-collision ... pairwise distance between the two sequences"): the other arm's
+  // planned end-effector positions (world, m). Every interior dense sample pays self_collision_weight ×
+  // Σ_q max(0, self_collision_margin − ‖p − q‖). Empty: no term (one arm, or the arm planned first).
+  std::vector<math::Vec3> other_arm_path;
 };
 
 // The path problem from the state a sub-goal problem describes (its EE pose is the start) to `goal`: the same
-// joints, keypoints, grasp state, path constraints, scene, collision points, workspace and IK.
+// joints, keypoints, grasp state, path constraints, scene, collision points, workspace and IK (other_arm_path
+// stays empty: the caller knows the other arm's plan).
 PathProblem path_problem_to(const SubgoalProblem& from, const math::Pose& goal);
 
 struct PathCost {
   double collision = 0, length = 0, reachability = 0, path_constraints = 0, consistency = 0, table_clearance = 0;
+  double self_collision = 0;
   double total = 0;
   int nonfinite = 0;
   int samples = 0;  // dense samples of this candidate

@@ -53,7 +53,11 @@ TEST(PathObjective, GradientMatchesCentralDifferencesForEveryTerm) {
   cfg.table_z = 0.685;
   cfg.consistency_weight = 3.0;
   const std::vector<math::Vec3> previous{{-0.3, -0.2, 1.0}, {-0.35, 0.0, 1.05}, {-0.3, 0.2, 0.95}};
+  cfg.self_collision_weight = 2.0;  // the other arm's path crosses this one's straight line
+  cfg.self_collision_margin = 0.25;
+  for (int i = 0; i <= 10; ++i) p.other_arm_path.push_back({-0.5 + 0.05 * i, 0.05, 0.92});
   PathObjective obj(p, cfg, 3, &previous);
+  int self_active = 0;
   std::mt19937 rng(4);
   std::uniform_real_distribution<double> u(-0.8, 0.8);
   int checked = 0;
@@ -64,6 +68,7 @@ TEST(PathObjective, GradientMatchesCentralDifferencesForEveryTerm) {
     PathCost c;
     obj.evaluate(x.data(), g.data(), &c);
     EXPECT_GT(c.length, 0);
+    self_active += c.self_collision > 0;
     auto fd = [&](int i, double h) {
       Eigen::VectorXd a = x, b = x;
       a[i] += h;
@@ -78,6 +83,7 @@ TEST(PathObjective, GradientMatchesCentralDifferencesForEveryTerm) {
     }
   }
   EXPECT_GT(checked, 150);
+  EXPECT_GT(self_active, 5);
 }
 
 TEST(PathObjective, DenseSamplesAndLengthFollowTheReference) {
@@ -121,6 +127,38 @@ TEST(PathSolver, AvoidsTheObstacleKeepsConstraintsAndWarmStarts) {
   EXPECT_TRUE(warm.feasible) << warm.reason;
   EXPECT_LE(warm.cost.total, first.cost.total + 1e-9);
   EXPECT_LT(warm.evaluations, 200);
+}
+
+TEST(PathSolver, SecondArmsPathKeepsTheMarginFromTheFirstArmsPath) {
+  // No scene, no constraints: alone, the path is the straight line start → goal, through the middle of the
+  // other arm's path (a line across it, 1 cm below). With it, every executed sample keeps ~the margin away.
+  PathProblem p;
+  p.start.position = {-0.2, -0.3, 0.95};
+  p.goal.position = {-0.2, 0.3, 0.95};
+  p.start.orientation = p.goal.orientation = math::euler_xyz_to_quat({M_PI, 0.0, 0.0});
+  p.joints = Eigen::VectorXd::Zero(7);
+  for (int i = 0; i <= 40; ++i) p.other_arm_path.push_back({-0.4 + 0.01 * i, 0.0, 0.94});
+  auto closest = [&](const PathResult& r) {
+    double d = INFINITY;
+    for (const math::Pose& s : r.path)
+      for (const math::Vec3& q : p.other_arm_path) d = std::min(d, (s.position - q).norm());
+    return d;
+  };
+  PathSolverConfig cfg;
+  cfg.annealing.max_evaluations = 3000;
+  cfg.opt_pos_step_size = 0.12;  // 4 intermediate poses: room to go round
+  cfg.self_collision_weight = 0.0;
+  const PathResult alone = PathSolver(cfg).solve(p, true);
+  EXPECT_LT(closest(alone), 0.05);
+  cfg.self_collision_weight = 1.0;
+  PathSolver solver(cfg);
+  const PathResult first = solver.solve(p, true);
+  EXPECT_TRUE(first.feasible) << first.reason;
+  EXPECT_GT(closest(first), 0.8 * cfg.self_collision_margin);
+  EXPECT_LT(first.cost.self_collision, 0.05);
+  const PathResult warm = solver.solve(p, false);
+  EXPECT_GT(closest(warm), 0.8 * cfg.self_collision_margin);
+  EXPECT_LE(warm.cost.total, first.cost.total + 1e-9);
 }
 
 TEST(PathSolver, BadInputReportsAReason) {
