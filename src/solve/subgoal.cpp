@@ -291,7 +291,15 @@ BimanualSubgoalObjective::BimanualSubgoalObjective(const SubgoalProblem& a, cons
                                                    const SubgoalSolverConfig& cfg, const math::Pose* previous_a,
                                                    const math::Pose* previous_b, std::array<IkMemo*, 2> memos)
     : cfg_(cfg),
-      arms_{SubgoalObjective(a, cfg, previous_a, &b, memos[0]), SubgoalObjective(b, cfg, previous_b, &a, memos[1])} {}
+      arms_{SubgoalObjective(a, cfg, previous_a, &b, memos[0]), SubgoalObjective(b, cfg, previous_b, &a, memos[1])} {
+  for (int k = 0; k < 2; ++k) {  // each arm's points: the centroid and the radius of a ball holding them all
+    const math::Points3& q = arms_[std::size_t(k)].collision_local();
+    centre_[k] = q.rows() > 0 ? Vec3(q.colwise().mean().transpose()) : Vec3::Zero();
+    radius_[k] = 0.0;
+    for (Eigen::Index i = 0; i < q.rows(); ++i) radius_[k] = std::max(radius_[k], (q.row(i).transpose() - centre_[k]).norm());
+  }
+  world_b_.resize(std::size_t(arms_[1].collision_local().rows()));
+}
 
 PoseTerms::Carrier BimanualSubgoalObjective::carrier(int k, const double* x) const {
   const math::Pose p = arms_[std::size_t(k)].pose(x + 6 * k);
@@ -309,12 +317,21 @@ double BimanualSubgoalObjective::self_collision(const double* x, double* grad, d
   const double m = cfg_.self_collision_margin;
   double cost = 0.0, closest = INFINITY;
   Vec3 ga_t = Vec3::Zero(), ga_b = Vec3::Zero(), gb_t = Vec3::Zero(), gb_b = Vec3::Zero();
+  // A point of arm 0 farther than `reach` from the centre of arm 1's ball is farther than the margin from each of
+  // arm 1's points (triangle inequality; 1 nm covers rounding): its pairs add exactly nothing and are skipped,
+  // all of them when the balls are that far apart. min_distance needs every pair.
+  const bool every_pair = min_distance != nullptr;
+  const Vec3 cb = Rb * centre_[1] + pb.position;
+  const double reach = m + radius_[1] + 1e-9;
+  if (!every_pair && ((Ra * centre_[0] + pa.position) - cb).norm() >= reach + radius_[0])
+    return cfg_.self_collision_weight * cost;
+  for (Eigen::Index j = 0; j < qb.rows(); ++j) world_b_[std::size_t(j)] = Rb * qb.row(j).transpose() + pb.position;
   for (Eigen::Index i = 0; i < qa.rows(); ++i) {
     const Vec3 la = qa.row(i).transpose();
     const Vec3 wa = Ra * la + pa.position;
+    if (!every_pair && (wa - cb).norm() >= reach) continue;
     for (Eigen::Index j = 0; j < qb.rows(); ++j) {
-      const Vec3 lb = qb.row(j).transpose();
-      const Vec3 d = wa - (Rb * lb + pb.position);
+      const Vec3 d = wa - world_b_[std::size_t(j)];
       const double n = d.norm();
       closest = std::min(closest, n);
       if (n >= m) continue;
@@ -324,7 +341,7 @@ double BimanualSubgoalObjective::self_collision(const double* x, double* grad, d
       ga_t -= u;
       ga_b -= la.cross(Ra.transpose() * u);
       gb_t += u;
-      gb_b += lb.cross(Rb.transpose() * u);
+      gb_b += Vec3(qb.row(j).transpose()).cross(Rb.transpose() * u);
     }
   }
   if (grad) {
@@ -350,7 +367,7 @@ double BimanualSubgoalObjective::evaluate(const double* x, double* grad, Bimanua
     arms_[0].add_pose_gradient(x, by_a.g_t, by_a.g_body, grad);
     arms_[1].add_pose_gradient(x + 6, by_b.g_t, by_b.g_body, grad + 6);
   }
-  c.self_collision = self_collision(x, grad, &c.min_distance);
+  c.self_collision = self_collision(x, grad, cost ? &c.min_distance : nullptr);
   c.total += c.self_collision;
   if (!std::isfinite(c.total)) c.total = 1e30;
   if (cost) *cost = c;

@@ -151,6 +151,9 @@ class BimanualSubgoalObjective {
  private:
   const SubgoalSolverConfig& cfg_;
   std::array<SubgoalObjective, 2> arms_;
+  std::array<math::Vec3, 2> centre_;       // per arm: its collision points' centroid (its EE frame)
+  std::array<double, 2> radius_{};         // and the largest distance of a point from it (m)
+  mutable std::vector<math::Vec3> world_b_;  // arm 1's points at the candidate (scratch of self_collision)
 };
 
 struct BimanualSubgoalResult {

@@ -115,6 +115,39 @@ TEST(BimanualObjective, IsBothArmsPlusThePairwiseTermAndItsGradientMatches) {
   EXPECT_GT(checked, 150);
 }
 
+TEST(BimanualObjective, SkippingFarPairsChangesNoBit) {
+  // Without min_distance the term skips pairs the arms' bounding balls put beyond the margin; with it every pair
+  // is visited. Both must agree to the bit (value and gradient) and with brute force, from overlapping grippers
+  // to far apart ones (many candidates near the cut-off).
+  const SubgoalProblem a = arm_problem({0.0, 0.0, 1.0}, {0.0, 0.0, 0.85});
+  const SubgoalProblem b = arm_problem({0.03, 0.02, 1.01}, {0.0, 0.0, 0.85});
+  SubgoalSolverConfig cfg;
+  cfg.self_collision_margin = 0.05;
+  BimanualSubgoalObjective obj(a, b, cfg);
+  SubgoalObjective alone_a(a, cfg), alone_b(b, cfg);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> spread(0.0, 0.12);
+  int zero = 0, active = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    Eigen::Matrix<double, 12, 1> x;
+    x << obj.arm(0).normalise(a.ee_pose), obj.arm(1).normalise(b.ee_pose);
+    for (int i = 0; i < 12; ++i) x[i] = std::clamp(x[i] + spread(rng), -0.95, 0.95);
+    Eigen::Matrix<double, 12, 1> g_skip = Eigen::Matrix<double, 12, 1>::Zero(), g_all = g_skip;
+    double min_distance = 0, closest = 0;
+    const double skip = obj.self_collision(x.data(), g_skip.data());
+    const double all = obj.self_collision(x.data(), g_all.data(), &min_distance);
+    const double brute = brute_self_collision(a, b, alone_a.pose(x.data()), alone_b.pose(x.data() + 6),
+                                              cfg.self_collision_margin, &closest);
+    EXPECT_EQ(skip, all) << "trial " << trial;
+    EXPECT_TRUE(g_skip == g_all) << "trial " << trial;
+    EXPECT_NEAR(skip, cfg.self_collision_weight * brute, 1e-12) << "trial " << trial;
+    EXPECT_NEAR(min_distance, closest, 1e-12);
+    (skip == 0.0 ? zero : active)++;
+  }
+  EXPECT_GT(zero, 50);
+  EXPECT_GT(active, 50);
+}
+
 // A handover-like pair: arm a holds the object carrying keypoint 1 and must bring it onto keypoint 0; arm b must
 // put its gripper 15 cm beside keypoint 1. In the joint solve keypoint 1 follows arm a's candidate, so arm b meets
 // it where arm a takes it, and the gradient through that coupling matches central differences.
