@@ -1,8 +1,15 @@
 # End-to-end: the closed loop on the pen task in simulation (each test a whole run: tens of seconds).
 rekep_add_test(test_closed_loop SOURCES test_closed_loop.cpp DEPS rekep_trial LABELS integration)
 
-# `rekep config --task`: runs the built program (tests/vlm/cli.hpp's fixture).
-rekep_add_test(test_config_cli SOURCES test_config_cli.cpp DEPS yaml-cpp)
-add_dependencies(test_config_cli rekep)
-target_include_directories(test_config_cli PRIVATE ${PROJECT_SOURCE_DIR}/tests/vlm)
-target_compile_definitions(test_config_cli PRIVATE REKEP_EXE="$<TARGET_FILE:rekep>")
+# Tests that run the built `rekep` (tests/vlm/cli.hpp's fixture): its path as REKEP_EXE, built first.
+function(rekep_add_cli_test name)
+  rekep_add_test(${name} ${ARGN})
+  add_dependencies(${name} rekep)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/vlm)
+  target_compile_definitions(${name} PRIVATE REKEP_EXE="$<TARGET_FILE:rekep>")
+endfunction()
+
+# `rekep config --task`.
+rekep_add_cli_test(test_config_cli SOURCES test_config_cli.cpp DEPS yaml-cpp)
+# `rekep eval --shard` and `--merge`: two closed-loop trials in their own processes (seconds).
+rekep_add_cli_test(test_eval_cli SOURCES test_eval_cli.cpp DEPS nlohmann_json::nlohmann_json LABELS integration)

@@ -1,0 +1,59 @@
+// `rekep eval` as a user runs it on a cluster: two shards of the pen task, each its own process tree, merged
+// into one results.json. Runs the built binary (two closed-loop trials: seconds).
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "cli.hpp"
+
+namespace rekep::app {
+namespace {
+
+using EvalCli = vlm::testing::CliTest;
+const auto read = vlm::testing::read_file;
+
+nlohmann::json results(const std::filesystem::path& dir) {
+  return nlohmann::json::parse(read(dir / "results.json"));
+}
+
+TEST_F(EvalCli, ShardsRunTheirSeedsAndMergeIntoOneTable) {
+  const std::string a = (dir / "a").string(), b = (dir / "b").string(), merged = (dir / "merged").string();
+  ASSERT_EQ(rekep("eval --task pen --trials 2 --shard 0/2 --out " + a), 0) << read(dir / "stderr");
+  ASSERT_EQ(rekep("eval --task pen --trials 2 --shard 1/2 --out " + b), 0) << read(dir / "stderr");
+  const nlohmann::json ra = results(a), rb = results(b);
+  ASSERT_EQ(ra["trials"].size(), 1u);
+  ASSERT_EQ(rb["trials"].size(), 1u);
+  EXPECT_EQ(ra["trials"][0]["seed"], 0);
+  EXPECT_EQ(rb["trials"][0]["seed"], 1);
+  for (const nlohmann::json* r : {&ra, &rb}) {
+    const nlohmann::json& t = (*r)["trials"][0];
+    EXPECT_TRUE(t["success"].get<bool>()) << t.dump();  // seeds 0 and 1 succeed (README: 80/80 on 0-79)
+    EXPECT_GT(t["planning_ms_p95"].get<double>(), 0.0);
+    EXPECT_TRUE(std::filesystem::exists(t["run"].get<std::string>() + "/summary.json"));
+  }
+  ASSERT_EQ(rekep("eval --merge " + a + "/results.json " + b + "/results.json --out " + merged), 0)
+      << read(dir / "stderr");
+  const nlohmann::json m = results(merged);
+  ASSERT_EQ(m["trials"].size(), 2u);
+  EXPECT_EQ(m["trials"][0]["seed"], 0);
+  EXPECT_EQ(m["trials"][1]["seed"], 1);
+  EXPECT_EQ(m["successes"], ra["successes"].get<int>() + rb["successes"].get<int>());
+  EXPECT_EQ(m["task"], "pen");
+  const std::string table = read(dir / "stdout");
+  EXPECT_NE(table.find("2/2 successes (pen); planning p95 per trial"), std::string::npos) << table;
+  // A shard of another setting does not merge: the error names the file.
+  nlohmann::json other = rb;
+  other["disturb"] = true;
+  std::ofstream(dir / "other.json") << other.dump();
+  EXPECT_NE(rekep("eval --merge " + a + "/results.json " + (dir / "other.json").string()), 0);
+  EXPECT_NE(read(dir / "stderr").find("other.json"), std::string::npos) << read(dir / "stderr");
+}
+
+TEST_F(EvalCli, BadShardIsAClearError) {
+  EXPECT_NE(rekep("eval --task pen --trials 2 --shard 2/2 --out " + (dir / "x").string()), 0);
+  EXPECT_NE(read(dir / "stderr").find("--shard '2/2'"), std::string::npos) << read(dir / "stderr");
+}
+
+}  // namespace
+}  // namespace rekep::app
