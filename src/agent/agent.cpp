@@ -383,7 +383,7 @@ struct Agent::Impl {
         for (const auto& t : act.targets) targets.push_back(pose_json(t));
         acts.push_back({{"targets", targets}, {"precise", act.precise}, {"reached", r.reached},
                         {"position_error", r.position_error}, {"orientation_error", r.orientation_error},
-                        {"message", r.message}});
+                        {"reconfigurations", r.reconfigurations}, {"message", r.message}});
       }
       rec["actions"] = std::move(acts);
       std::ostringstream line;

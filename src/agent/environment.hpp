@@ -47,6 +47,7 @@ struct ActionReport {
   double position_error = 0;       // m, worst arm
   double orientation_error = 0;    // rad, worst arm
   bool clipped = false;            // a target lay outside the workspace and was clipped
+  int reconfigurations = 0;        // times an arm left its IK branch through joint space (0 for most actions)
   std::string message;             // why not reached (unreachable, timeout, …); empty when reached
 };
 

@@ -20,6 +20,9 @@ struct SimConfig {
   double max_joint_jump = 0.5;          // rad, an IK answer further than this from the last command is not
                                         // stepped to: the arm re-configures to it through joint space instead
   double reconfigure_speed = 1.0;       // rad/s, fastest joint of such a re-configuration
+  // Re-configure through the reset posture (the arm raised above the table) instead of straight across in joint
+  // space, which sweeps the forearm through whatever lies between the two branches.
+  bool reconfigure_via_reset = true;
   double gripper_time = 0.5;            // s, open_gripper / close_gripper duration
   double grasp_margin = 0.003;          // m, an object "lies between the fingers" within this distance
   double esdf_voxel_size = 0.01;        // m
@@ -42,6 +45,7 @@ struct SimConfig {
     v("ik_orientation_tolerance", ik_orientation_tolerance, "rad, IK tolerance of the controller");
     v("max_joint_jump", max_joint_jump, "rad, largest joint change of one IK step; beyond it, re-configure");
     v("reconfigure_speed", reconfigure_speed, "rad/s, fastest joint while re-configuring to another IK branch");
+    v("reconfigure_via_reset", reconfigure_via_reset, "re-configure through the reset posture (else straight)");
     v("gripper_time", gripper_time, "s, duration of open/close");
     v("grasp_margin", grasp_margin, "m, distance at which an object counts as between the fingers");
     v("esdf_voxel_size", esdf_voxel_size, "m, ESDF voxel edge");

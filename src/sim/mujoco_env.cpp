@@ -728,7 +728,9 @@ agent::ActionReport MujocoEnv::execute(const agent::Action& action) {
         // The pose lies on another IK branch than the arm's (the seed's descent met a joint limit): move there
         // through joint space at reconfigure_speed, as a position-controlled arm would, then go on along the
         // path. Without it the arm stays where the branch ends and every later action fails the same way.
+        if (s.cfg.reconfigure_via_reset) s.reconfigure(int(a), arm.ik->reset_posture());
         s.reconfigure(int(a), r.q);
+        ++rep.reconfigurations;
         near = true;
       }
       if (near) arm.q_cmd = r.q;

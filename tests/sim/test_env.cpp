@@ -59,11 +59,32 @@ TEST(Env, ReachesTargetsInFreeSpace) {
     const agent::ActionReport r = env->execute(action(p, top_down(), agent::Gripper::keep, true));
     EXPECT_TRUE(r.reached) << r.message;
     EXPECT_FALSE(r.clipped);
+    EXPECT_EQ(r.reconfigurations, 0);  // on the arm's branch all the way
     EXPECT_LE(r.position_error, env->config().precise_position_tolerance);
     EXPECT_LE(r.orientation_error, env->config().precise_rotation_tolerance);
     const agent::Observation o = env->observe();
     EXPECT_LE((o.arms[0].ee_pose.position - p).norm(), env->config().precise_position_tolerance);
   }
+}
+
+TEST(Env, ReconfiguresToAnotherIkBranchThroughTheResetPosture) {
+  // From a pose on the right, a half-turned gripper ahead is on another IK branch: the controller's IK cannot
+  // follow the interpolated poses (joint 7's limit), so the arm re-configures through joint space, reports it,
+  // and reaches the target. Through the reset posture (the default) that takes longer than straight across.
+  double elapsed[2] = {0, 0};
+  for (bool via_reset : {true, false}) {
+    SimConfig cfg;
+    cfg.reconfigure_via_reset = via_reset;
+    auto env = make_panda_env(load_task(kPen), cfg);
+    ASSERT_TRUE(env->execute(action({-0.3, -0.25, 0.85}, top_down(), agent::Gripper::keep, true)).reached);
+    const double t0 = env->observe().time;
+    const agent::ActionReport r = env->execute(
+        action({-0.2, 0.0, 0.9}, top_down({std::cos(2.5), std::sin(2.5), 0.0}), agent::Gripper::keep, true));
+    EXPECT_TRUE(r.reached) << r.message;
+    EXPECT_EQ(r.reconfigurations, 1);
+    elapsed[via_reset ? 0 : 1] = env->observe().time - t0;
+  }
+  EXPECT_GT(elapsed[0], elapsed[1] + 1.0) << "via reset " << elapsed[0] << " s, straight " << elapsed[1] << " s";
 }
 
 TEST(Env, ClipsToTheWorkspaceAndReportsTheUnreachable) {
