@@ -50,9 +50,16 @@ TEST_F(EvalCli, ShardsRunTheirSeedsAndMergeIntoOneTable) {
   EXPECT_NE(read(dir / "stderr").find("other.json"), std::string::npos) << read(dir / "stderr");
 }
 
-TEST_F(EvalCli, BadShardIsAClearError) {
+TEST_F(EvalCli, BadArgumentsAreClearErrorsBeforeAnyTrial) {
   EXPECT_NE(rekep("eval --task pen --trials 2 --shard 2/2 --out " + (dir / "x").string()), 0);
   EXPECT_NE(read(dir / "stderr").find("--shard '2/2'"), std::string::npos) << read(dir / "stderr");
+  // Disturbing a task that defines none would count undisturbed runs as disturbed successes.
+  EXPECT_NE(rekep("eval --task pen_two_arms --disturb --trials 2 --out " + (dir / "y").string()), 0);
+  EXPECT_NE(read(dir / "stderr").find("pen_two_arms/task.yaml) defines no disturbance"), std::string::npos)
+      << read(dir / "stderr");
+  EXPECT_NE(rekep("run --disturb --disturb-stage 7 --no-video --out " + (dir / "z").string()), 0);
+  EXPECT_NE(read(dir / "stderr").find("defines no disturbance in stage 7"), std::string::npos) << read(dir / "stderr");
+  EXPECT_FALSE(std::filesystem::exists(dir / "y" / "trial_0"));
 }
 
 }  // namespace

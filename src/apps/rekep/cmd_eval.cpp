@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "sim/task.hpp"
 #include "trial.hpp"
 
 extern char** environ;
@@ -159,7 +160,8 @@ void add_eval_command(CLI::App& app) {
       return;
     }
     const auto [shard_i, shard_n] = parse_shard(o->shard);
-    resolve_task_dir(o->task);  // fail early on an unknown task
+    const sim::Task task = sim::load_task(resolve_task_dir(o->task));  // fail early on an unknown task
+    if (o->disturb) check_disturbances(task);
     if (o->out.empty()) o->out = default_run_folder(o->task) + "-eval";
     fs::create_directories(o->out);
     std::vector<int> seeds;

@@ -126,9 +126,19 @@ std::string generate_program(const vlm::Query& q, const Config& cfg, const std::
   return g.answer;
 }
 
+void check_disturbances(const sim::Task& task, int stage) {
+  // A run asked to be disturbed must not pass undisturbed and be counted as a disturbed success.
+  for (const sim::Disturbance& d : task.disturbances)
+    if (stage <= 0 || d.stage == stage) return;
+  throw std::invalid_argument("--disturb: task '" + task.name + "' (" + (task.dir / "task.yaml").string() +
+                              ") defines no disturbance" +
+                              (stage > 0 ? " in stage " + std::to_string(stage) : std::string(" (no `disturbances`)")));
+}
+
 agent::Summary run_trial(const TrialRequest& request) {
   TrialRequest r = request;
   sim::Task task = sim::load_task(resolve_task_dir(r.task));
+  if (r.disturb) check_disturbances(task, r.disturb_stage);
   if (!r.disturb) task.disturbances.clear();
   if (r.disturb_stage > 0)
     std::erase_if(task.disturbances, [&](const sim::Disturbance& d) { return d.stage != r.disturb_stage; });

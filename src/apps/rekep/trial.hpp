@@ -31,6 +31,9 @@ struct TrialRequest {
 // Runs it, writes the run folder, returns the summary (success from the task's criterion).
 agent::Summary run_trial(const TrialRequest& r);
 
+// Throws std::invalid_argument naming the task file when `task` has no disturbance to apply (in `stage` if > 0).
+void check_disturbances(const sim::Task& task, int stage = 0);
+
 // The configuration of a run on `task`: the defaults, the task's `config:` section over them, then the user's
 // YAML file (if not empty) over both. Throws ConfigError naming the file and key.
 Config task_config(const sim::Task& task, const std::string& user_file);
