@@ -296,7 +296,8 @@ BimanualSubgoalObjective::BimanualSubgoalObjective(const SubgoalProblem& a, cons
     const math::Points3& q = arms_[std::size_t(k)].collision_local();
     centre_[k] = q.rows() > 0 ? Vec3(q.colwise().mean().transpose()) : Vec3::Zero();
     radius_[k] = 0.0;
-    for (Eigen::Index i = 0; i < q.rows(); ++i) radius_[k] = std::max(radius_[k], (q.row(i).transpose() - centre_[k]).norm());
+    for (Eigen::Index i = 0; i < q.rows(); ++i)
+      radius_[k] = std::max(radius_[k], (q.row(i).transpose() - centre_[k]).norm());
   }
   world_b_.resize(std::size_t(arms_[1].collision_local().rows()));
 }

@@ -142,7 +142,8 @@ class BimanualSubgoalObjective {
   static constexpr int dimension = 12;
   // Never throws, never NaN. `bound` as SubgoalObjective::evaluate.
   double evaluate(const double* x, double* grad, BimanualCost* cost = nullptr, double bound = INFINITY);
-  // The weighted self-collision term alone; adds its gradient to grad (12) when non-null.
+  // The weighted self-collision term alone; adds its gradient to grad (12) when non-null. Pairs farther apart
+  // than the margin are skipped unless min_distance (the closest pair's distance, m) is asked for.
   double self_collision(const double* x, double* grad, double* min_distance = nullptr) const;
   SubgoalObjective& arm(int k) { return arms_[std::size_t(k)]; }
   // Arm k's candidate pose at x (12) as the other arm's constraints see it.
@@ -153,7 +154,8 @@ class BimanualSubgoalObjective {
   std::array<SubgoalObjective, 2> arms_;
   std::array<math::Vec3, 2> centre_;       // per arm: its collision points' centroid (its EE frame)
   std::array<double, 2> radius_{};         // and the largest distance of a point from it (m)
-  mutable std::vector<math::Vec3> world_b_;  // arm 1's points at the candidate (scratch of self_collision)
+  mutable std::vector<math::Vec3> world_b_;  // arm 1's points at the candidate (self_collision's scratch: one
+                                             // objective per thread)
 };
 
 struct BimanualSubgoalResult {

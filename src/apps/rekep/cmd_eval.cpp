@@ -96,14 +96,16 @@ void print_table(const nlohmann::json& results) {
   std::vector<double> p95;  // per trial, for the line below the table
   auto ms = [](const nlohmann::json& t, const char* k) { return t.contains(k) ? t[k].get<double>() : NAN; };
   for (const auto& t : results["trials"]) {
-    std::cout << std::setw(4) << t["seed"].get<int>() << "  " << std::setw(7) << (t["success"].get<bool>() ? "yes" : "no")
-              << "  " << std::setw(6) << t["stages_visited"].size() << "  " << std::setw(10) << t["backtracks"].get<int>()
-              << "  " << std::setw(6) << std::fixed << std::setprecision(1) << t["wall_s"].get<double>() << "  "
-              << std::setw(11) << ms(t, "planning_ms_p50") << "  " << std::setw(11) << ms(t, "planning_ms_p95") << "\n";
+    std::cout << std::setw(4) << t["seed"].get<int>() << "  " << std::setw(7)
+              << (t["success"].get<bool>() ? "yes" : "no") << "  " << std::setw(6) << t["stages_visited"].size()
+              << "  " << std::setw(10) << t["backtracks"].get<int>() << "  " << std::setw(6) << std::fixed
+              << std::setprecision(1) << t["wall_s"].get<double>() << "  " << std::setw(11)
+              << ms(t, "planning_ms_p50") << "  " << std::setw(11) << ms(t, "planning_ms_p95") << "\n";
     if (t.contains("planning_ms_p95")) p95.push_back(ms(t, "planning_ms_p95"));
   }
   std::cout << results["successes"].get<int>() << "/" << results["trials"].size() << " successes ("
-            << results["task"].get<std::string>() << (results["disturb"].get<bool>() ? ", with disturbances" : "") << ")";
+            << results["task"].get<std::string>() << (results["disturb"].get<bool>() ? ", with disturbances" : "")
+            << ")";
   if (!p95.empty()) {
     std::sort(p95.begin(), p95.end());
     std::cout << "; planning p95 per trial: median " << p95[p95.size() / 2] << " ms, worst " << p95.back() << " ms";
