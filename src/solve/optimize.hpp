@@ -36,8 +36,9 @@ OptimizeResult slsqp_minimize(const Objective& f, const Eigen::VectorXd& x0, con
 // Deterministic for a given cfg.seed; f must be a function of x alone (with cfg.reuse_local_searches a local
 // search from a point searched from before is not run again: its result and evaluation count are reused).
 // evaluations counts the calls the budget charged, reused ones included. With `bounded` (and
-// cfg.lazy_rejection) the strategy chain's candidates are evaluated by it, bounded where SciPy's acceptance probability is exactly zero: the same points, values,
-// evaluation counts and result as without it (written here; a branch-and-bound style shortcut).
+// cfg.lazy_rejection) the strategy chain's candidates are evaluated by it, bounded where SciPy's acceptance
+// probability is exactly zero: the same points, values, evaluation counts and result as without it (written
+// here; a branch-and-bound style shortcut).
 OptimizeResult dual_annealing(const Objective& f, const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
                               const Eigen::VectorXd& x0, const AnnealingConfig& cfg, const LocalSearchConfig* local,
                               const BoundedObjective* bounded = nullptr);

@@ -49,6 +49,6 @@ config:                       # this task's settings over the defaults (a user's
   keypoint_proposer:
     min_dist_bt_keypoints: 0.04  # m; the reference's 0.06 merges the 14 cm pen's candidates into one mark,
                                  # 0.04 keeps one at each end, which the program's constraints need
-  path_solver:                # denser control poses than the reference's 0.20 m / 0.78 rad: with those, stage 2's
-    opt_pos_step_size: 0.12   # quarter turn of the pen gets a single intermediate pose and the forearm, which no
-    opt_rot_step_size: 0.45   # collision point covers, sweeps the holder over in ~1 trial in 10 (README, closed loop)
+  path_solver:                # the pen task's denser control poses (why: tasks/pen/task.yaml)
+    opt_pos_step_size: 0.12
+    opt_rot_step_size: 0.45

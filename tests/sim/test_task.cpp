@@ -97,7 +97,8 @@ TEST(Task, BadValuesNameTheKey) {
     EXPECT_NE(e.find("task.yaml"), std::string::npos) << e;
   }
   // The config section (the file's last) as a sequence instead of a mapping.
-  const auto dir = edited_task("bad_config", [](std::string s) { return s.substr(0, s.find("\nconfig:")) + "\nconfig: [1, 2]\n"; });
+  const auto dir = edited_task("bad_config",
+                               [](std::string s) { return s.substr(0, s.find("\nconfig:")) + "\nconfig: [1, 2]\n"; });
   const std::string e = load_error(dir);
   EXPECT_NE(e.find("config: expected a mapping"), std::string::npos) << e;
   EXPECT_NE(e.find("task.yaml"), std::string::npos) << e;
