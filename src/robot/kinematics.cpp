@@ -85,6 +85,7 @@ PandaModel::PandaModel(const ArmPlacement& placement, const std::string& arm_fil
       link.axis = Eigen::Map<const math::Vec3>(m->jnt_axis + 3 * id).normalized();
       link.anchor = Eigen::Map<const math::Vec3>(m->jnt_pos + 3 * id);
       link.q0 = m->qpos0[m->jnt_qposadr[id]];
+      link.anchored = !link.anchor.isZero(0.0);
     }
     link.permutation = true;
     for (int j = 0; j < 3; ++j) {
@@ -125,7 +126,7 @@ math::Pose PandaModel::ee_pose(const Joints& q, Jacobian* J) const {
       R = R * link.rotation;
     }
     if (link.joint < 0) continue;
-    const math::Vec3 anchor = p + R * link.anchor;
+    const math::Vec3 anchor = link.anchored ? math::Vec3(p + R * link.anchor) : p;  // the same bits for a zero anchor
     anchors[link.joint] = anchor;
     const double angle = q[link.joint] - link.q0;
     if (link.axis_index >= 0) {  // R · Rot(e_k, ±angle): columns i, j = k + 1, k + 2 turn, column k stays
@@ -139,7 +140,7 @@ math::Pose PandaModel::ee_pose(const Joints& q, Jacobian* J) const {
       axes[link.joint] = R * link.axis;
       R = R * Eigen::AngleAxisd(angle, link.axis).toRotationMatrix();
     }
-    p = anchor - R * link.anchor;
+    if (link.anchored) p = anchor - R * link.anchor;
   }
   math::Pose ee;
   ee.position = p + R * site_offset_;

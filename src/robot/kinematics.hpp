@@ -69,6 +69,7 @@ class PandaModel {
     math::Vec3 offset = math::Vec3::Zero();
     int joint = -1;  // 0..6, or −1 for a fixed body
     math::Vec3 axis = math::Vec3::UnitZ(), anchor = math::Vec3::Zero();
+    bool anchored = false;  // anchor ≠ 0 (Franka's joints sit at their bodies' origins: the FK skips them)
     double q0 = 0.0;
     bool permutation = false;  // rotation.col(j) = sign[j] · e_{column[j]}
     int column[3] = {0, 1, 2};

@@ -1,6 +1,5 @@
 #include "robot/panda_ik.hpp"
 
-#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -10,10 +9,8 @@ namespace rekep::robot {
 
 namespace {
 
-using Mat7 = Eigen::Matrix<double, kArmDof, kArmDof>;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
-constexpr double kProjectorDamping = 1e-6;  // keeps the null-space projector defined at singularities
 constexpr double kAtLimit = 1e-9;           // rad, a joint this close to a limit counts as on it
 
 // Rotation vector of target · current⁻¹ (world frame): the angular error, |w| = rotation distance (rad).
@@ -26,6 +23,32 @@ math::Vec3 rotation_error(const math::Quat& target, const math::Quat& current) {
 }
 
 bool finite(const math::Pose& p) { return p.position.allFinite() && p.orientation.coeffs().allFinite(); }
+
+// x = (M + shift·I)⁻¹ b for a symmetric positive semi-definite 6×6 M and shift > 0, by Cholesky. Written out
+// because Eigen's LLT runs its dynamic-size unblocked kernel even on fixed 6×6 matrices: ~170 ns a solve against
+// ~110 ns here (2-core EPYC VM), in an IK iteration of ~700 ns.
+Vec6 shifted_spd_solve(const Mat6& M, double shift, Vec6 b) {
+  double L[6][6], inv[6];  // the factor's lower triangle and its diagonal's reciprocals
+  for (int j = 0; j < 6; ++j) {
+    double d = M(j, j) + shift;
+    for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
+    inv[j] = 1.0 / std::sqrt(std::max(d, shift));  // a shifted PSD pivot is ≥ shift up to rounding
+    for (int i = j + 1; i < 6; ++i) {
+      double v = M(i, j);
+      for (int k = 0; k < j; ++k) v -= L[i][k] * L[j][k];
+      L[i][j] = v * inv[j];
+    }
+  }
+  for (int i = 0; i < 6; ++i) {  // L y = b
+    for (int k = 0; k < i; ++k) b[i] -= L[i][k] * b[k];
+    b[i] *= inv[i];
+  }
+  for (int i = 5; i >= 0; --i) {  // Lᵀ x = y
+    for (int k = i + 1; k < 6; ++k) b[i] -= L[k][i] * b[k];
+    b[i] *= inv[i];
+  }
+  return b;
+}
 
 }  // namespace
 
@@ -201,14 +224,12 @@ bool PandaIk::descend(const math::Pose& goal, Joints q, int& iterations, Best& b
 
 Joints PandaIk::step(const Jacobian& J, const Eigen::Matrix<double, 6, 1>& e, const Joints& pull) const {
   const IkConfig& c = config_;
-  // Levenberg–Marquardt step with damping E + λ (Sugihara 2011): (JᵀJ + (E + λ) I) dq = Jᵀ e, E = ½|e|².
-  Mat7 A = J.transpose() * J;
-  A.diagonal().array() += 0.5 * e.squaredNorm() + c.damping;
-  Joints dq = A.llt().solve(J.transpose() * e);
-  // The pull projected on the Jacobian's null space, N = I − Jᵀ(JJᵀ + μI)⁻¹J.
-  Mat6 JJt = J * J.transpose();
-  JJt.diagonal().array() += kProjectorDamping;
-  dq += pull - J.transpose() * JJt.llt().solve(J * pull);
+  // The pull, then the Levenberg–Marquardt step (damping E + λ, E = ½|e|², Sugihara 2011) for the error left after
+  // it: dq = pull + (JᵀJ + (E + λ) I)⁻¹ Jᵀ (e − J pull), solved in the task space as Jᵀ (JJᵀ + (E + λ) I)⁻¹ (…)
+  // (the same matrix identity, a 6×6 system instead of 7×7). This is the pull projected on the damped null space
+  // I − Jᵀ(JJᵀ + (E + λ) I)⁻¹J: as the error vanishes, on J's null space.
+  const Mat6 JJt = J * J.transpose();
+  Joints dq = pull + J.transpose() * shifted_spd_solve(JJt, 0.5 * e.squaredNorm() + c.damping, e - J * pull);
   const double biggest = dq.cwiseAbs().maxCoeff();
   if (biggest > c.max_step) dq *= c.max_step / biggest;
   return dq;

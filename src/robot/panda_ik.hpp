@@ -55,7 +55,7 @@ class PandaIk final : public InverseKinematics {
   // One damped least-squares descent from q; true when it meets the tolerances (best then holds its solution).
   bool descend(const math::Pose& goal, Joints q, int& iterations, Best& best) const;
   // One damped least-squares step (rad) for the weighted error e and Jacobian J, plus the joint motion `pull`
-  // (rad) projected on J's null space; scaled down to max_step.
+  // (rad) projected on J's damped null space (J's null space as the error vanishes); scaled down to max_step.
   Joints step(const Jacobian& J, const Eigen::Matrix<double, 6, 1>& e, const Joints& pull) const;
   // The seed clamped to the limits; the reset posture for one of the wrong size or with non-finite values.
   Joints seed_joints(const Eigen::VectorXd& seed) const;

@@ -46,18 +46,15 @@ TEST(Config, LayersGoOverTheirBase) {
 }
 
 TEST(Config, ShippedPresetsLoadAndSayWhatTheyChange) {
-  // configs/fast-replanning.yaml (README "Faster re-planning"): smaller annealing budgets, closed-form restarts.
+  // configs/fast-replanning.yaml (README "Faster re-planning"): smaller annealing budgets.
   const Config fast = cfg::load_file(REKEP_SOURCE_DIR "/configs/fast-replanning.yaml");
   const Config defaults;
   EXPECT_EQ(fast.subgoal_solver.annealing.max_evaluations, 1000);
   EXPECT_EQ(fast.path_solver.annealing.max_evaluations, 1000);
-  EXPECT_TRUE(fast.ik.closed_form_reachability);
-  EXPECT_FALSE(defaults.ik.closed_form_reachability);
   // Everything else stays the reference's.
   Config back = fast;
   back.subgoal_solver.annealing.max_evaluations = defaults.subgoal_solver.annealing.max_evaluations;
   back.path_solver.annealing.max_evaluations = defaults.path_solver.annealing.max_evaluations;
-  back.ik.closed_form_reachability = false;
   EXPECT_EQ(cfg::dump_yaml(back), cfg::dump_yaml(defaults));
 }
 
