@@ -11,5 +11,7 @@ endfunction()
 
 # `rekep config --task`.
 rekep_add_cli_test(test_config_cli SOURCES test_config_cli.cpp DEPS yaml-cpp)
+# `rekep bench solve --seeds`: the pen problems' solves at two annealing seeds (seconds).
+rekep_add_cli_test(test_bench_cli SOURCES test_bench_cli.cpp DEPS nlohmann_json::nlohmann_json)
 # `rekep eval --shard` and `--merge`: two closed-loop trials in their own processes (seconds).
 rekep_add_cli_test(test_eval_cli SOURCES test_eval_cli.cpp DEPS nlohmann_json::nlohmann_json LABELS integration)

@@ -1,7 +1,8 @@
 // `rekep bench solve [--problems DIR] [--program ANSWER] [--config YAML] [--no-reachability] [--repeat N]
-// [--multistart N]`:
+// [--multistart N] [--seeds N]`:
 // the sub-goal and path solvers on frozen problems of the pen task (issues 5 and 9). Without --problems it runs
 // the project's copy in tests/data/solve/pen-problems (three stages, from ../shared/bench/pen-problems).
+#include <algorithm>
 #include <chrono>
 #include <memory>
 #include <sstream>
@@ -24,6 +25,7 @@ struct SolveBenchOptions {
   bool no_reachability = false;
   int repeat = 5;
   int multistart = 0;
+  int seeds = 0;  // also the first solves at annealing seeds 0…N−1: their spread (the default seed is one draw)
 };
 
 template <class F>
@@ -127,6 +129,31 @@ BenchReport run(const SolveBenchOptions& o) {
       }
       j["multistart_objective"] = best;
     }
+    if (o.seeds > 0) {  // a solve's time and minimum depend on its annealing path: the spread over seeds
+      std::vector<double> ms, obj, pms;
+      int infeasible = 0;
+      for (int s = 0; s < o.seeds; ++s) {
+        solve::SubgoalSolverConfig m = scfg;
+        solve::PathSolverConfig pm = pcfg;
+        m.annealing.seed = pm.annealing.seed = s;
+        const solve::SubgoalResult r = solve::SubgoalSolver(m).solve(sp, true);
+        const solve::PathResult pr = solve::PathSolver(pm).solve(solve::path_problem(set, c, program, ik, r.pose), true);
+        ms.push_back(r.wall_ms);
+        obj.push_back(r.cost.total);
+        pms.push_back(pr.wall_ms);
+        infeasible += !r.feasible || !pr.feasible;
+      }
+      const auto [lo, hi] = std::minmax_element(obj.begin(), obj.end());
+      j["seeds"] = {{"count", o.seeds},
+                    {"first_ms_median", median(ms)},
+                    {"first_ms_min", *std::min_element(ms.begin(), ms.end())},
+                    {"first_ms_max", *std::max_element(ms.begin(), ms.end())},
+                    {"path_first_ms_median", median(pms)},
+                    {"objective_min", *lo},
+                    {"objective_median", median(obj)},
+                    {"objective_max", *hi},
+                    {"infeasible", infeasible}};
+    }
     rep.figures[c.name] = j;
     char line[256];
     std::snprintf(line, sizeof line, "%-7s %8.2f %5d %8.3f %13.2f %12.3f %7.0f %7.0f %7.2f %9.4f  %s%s\n",
@@ -137,6 +164,17 @@ BenchReport run(const SolveBenchOptions& o) {
     if (!first.feasible) t << "        reason: " << first.reason << "\n";
     if (o.multistart > 0)
       t << "        multi-start best objective: " << j["multistart_objective"].get<double>() << "\n";
+    if (o.seeds > 0) {
+      const nlohmann::json& sj = j["seeds"];
+      std::snprintf(line, sizeof line,
+                    "        seeds 0-%d: first_ms median %.2f (%.2f-%.2f), path_first_ms median %.2f, objective "
+                    "%.4f-%.4f (median %.4f)%s\n",
+                    o.seeds - 1, sj["first_ms_median"].get<double>(), sj["first_ms_min"].get<double>(),
+                    sj["first_ms_max"].get<double>(), sj["path_first_ms_median"].get<double>(),
+                    sj["objective_min"].get<double>(), sj["objective_max"].get<double>(),
+                    sj["objective_median"].get<double>(), sj["infeasible"].get<int>() ? ", some infeasible" : "");
+      t << line;
+    }
   }
   rep.table = t.str();
   return rep;
@@ -155,6 +193,8 @@ void add_solve_bench(BenchRegistry& r) {
   sub->add_flag("--no-reachability", o->no_reachability, "drop the IK and reset-posture terms");
   sub->add_option("--repeat", o->repeat, "repetitions; times are medians")->check(CLI::PositiveNumber);
   sub->add_option("--multistart", o->multistart, "also run N extra seeds at 4x budget and report the best objective");
+  sub->add_option("--seeds", o->seeds, "also solve at annealing seeds 0..N-1: spread of first-solve time and objective")
+      ->check(CLI::NonNegativeNumber);
 }
 
 }  // namespace rekep::app

@@ -1,0 +1,40 @@
+// `rekep bench solve --seeds N` as a user runs it: the real binary, its JSON read back.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli.hpp"
+
+namespace rekep::app {
+namespace {
+
+using BenchCli = vlm::testing::CliTest;
+const auto read = vlm::testing::read_file;
+
+TEST_F(BenchCli, SeedSpreadHoldsTheDefaultSeedsSolve) {
+  ASSERT_EQ(rekep("bench solve --repeat 1 --seeds 2 --json"), 0) << read(dir / "stderr");
+  const nlohmann::json j = nlohmann::json::parse(read(dir / "stdout"));
+  for (const char* stage : {"stage1", "stage2", "stage3"}) {
+    SCOPED_TRACE(stage);
+    const nlohmann::json& c = j.at(stage);
+    const nlohmann::json& s = c.at("seeds");
+    EXPECT_EQ(s.at("count"), 2);
+    // Seed 0 is the default: the annealing is deterministic, so its objective is one end of the spread.
+    const double objective = c.at("objective");
+    EXPECT_TRUE(objective == s.at("objective_min").get<double>() || objective == s.at("objective_max").get<double>())
+        << objective << " not in " << s.dump();
+    EXPECT_LE(s.at("objective_min").get<double>(), s.at("objective_median").get<double>());
+    EXPECT_LE(s.at("objective_median").get<double>(), s.at("objective_max").get<double>());
+    EXPECT_LE(s.at("first_ms_min").get<double>(), s.at("first_ms_median").get<double>());
+    EXPECT_LE(s.at("first_ms_median").get<double>(), s.at("first_ms_max").get<double>());
+    EXPECT_EQ(s.at("infeasible"), 0);
+  }
+}
+
+TEST_F(BenchCli, NegativeSeedCountIsRefused) {
+  EXPECT_NE(rekep("bench solve --seeds -1"), 0);
+  EXPECT_NE(read(dir / "stderr").find("--seeds"), std::string::npos) << read(dir / "stderr");
+}
+
+}  // namespace
+}  // namespace rekep::app
