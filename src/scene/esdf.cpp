@@ -33,10 +33,19 @@ Esdf::Esdf(GridSpec spec, std::vector<double> values, double outside_value)
                                 std::to_string(spec_.shape.x()) + "x" + std::to_string(spec_.shape.y()) + "x" +
                                 std::to_string(spec_.shape.z()) + "), got " + std::to_string(values_.size()));
   if (!(spec_.spacing.minCoeff() > 0.0)) throw std::invalid_argument("Esdf: grid spacing must be positive");
-  inv_spacing_ = spec_.spacing.cwiseInverse();
+  for (int a = 0; a < 3; ++a) {
+    lattice_.origin[a] = spec_.origin[a];
+    lattice_.inv_spacing[a] = 1.0 / spec_.spacing[a];
+    lattice_.shape[a] = spec_.shape[a];
+  }
+  lattice_.stride_y = spec_.shape.z();
+  lattice_.stride_x = long(spec_.shape.y()) * spec_.shape.z();
+  full_ = spec_.shape.minCoeff() > 1;
   // Blocks of kBlock³ cells; cell c (samples c, c + 1 an axis) lies in block c / kBlock, whose samples are
   // kBlock·b … kBlock·b + kBlock (clamped to the grid; a face's samples belong to the blocks on both sides).
   for (int a = 0; a < 3; ++a) blocks_[a] = (std::max(1, spec_.shape[a] - 1) + kBlock - 1) / kBlock;
+  lattice_.blocks_y = blocks_.y();
+  lattice_.blocks_z = blocks_.z();
   block_max_.resize(std::size_t(blocks_.prod()));
   auto samples = [&](int a, int b) {  // block b's samples on axis a: [first, last]
     return std::pair{kBlock * b, std::min(kBlock * (b + 1), spec_.shape[a] - 1)};
@@ -54,7 +63,7 @@ Esdf::Esdf(GridSpec spec, std::vector<double> values, double outside_value)
               const double v = values_[std::size_t(spec_.index(i, j, k))];
               m = std::isnan(v) ? std::numeric_limits<double>::infinity() : std::max(m, v);  // NaN: never below
             }
-        block_max_[block_index(x, y, z)] = m;
+        block_max_[block_index(lattice_, x, y, z)] = m;
       }
   // Trilinear interpolation is a convex combination of a cell's eight samples: the exact value is at most their
   // largest; the computed one exceeds it by a few rounding errors of the samples' size, which the margin covers.

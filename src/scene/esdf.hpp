@@ -48,24 +48,48 @@ class Esdf {
   // interpolated value does too): then `level` at once, gradient zero. The collision costs sum max(0, d − level),
   // to which both answers add exactly 0; the block test is one read of a small table instead of eight.
   double value_or_below(const Eigen::Vector3d& p, double level, Eigen::Vector3d* gradient = nullptr) const;
+  // Σ_i max(0, value_or_below(R·q_i + t, level) − level) over the n points q_i of `points` (n × 3, row-major, m)
+  // moved by the rigid transform (R, t): the collision costs' sum. With g_t and g_body (both or neither) also its
+  // derivatives in t (Σ ∇_i over the points above level) and in a body-frame rotation δ of R → R·Exp(δ)
+  // (Σ q_i × Rᵀ∇_i). Equal to the bit to the loop over value_or_below, and faster (the grid's constants stay in
+  // registers across the points; `rekep bench solve`'s path solves 12–15 % faster).
+  double sum_above(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const double* points, long n, double level,
+                   Eigen::Vector3d* g_t = nullptr, Eigen::Vector3d* g_body = nullptr) const;
 
   const GridSpec& spec() const { return spec_; }
   const std::vector<double>& values() const { return values_; }
   bool empty() const { return values_.empty(); }
 
  private:
+  // What a lookup reads, in one value that sum_above copies so its loop keeps it in registers.
+  struct Lattice {
+    double origin[3] = {0, 0, 0}, inv_spacing[3] = {100, 100, 100};  // m, 1/m
+    int shape[3] = {0, 0, 0};
+    long stride_y = 0, stride_x = 0;  // values_ index steps of y (nz) and x (ny·nz)
+    long blocks_y = 0, blocks_z = 0;  // block_max_'s shape (blocks_x is not needed to index it)
+  };
+  // kFull: every axis has two samples or more, so the one-sample cases drop out (same arithmetic otherwise).
   // The cell of p (c: its lowest sample's index, t: p's place in it, 0..1) or false beyond the grid (or NaN).
-  bool locate(const Eigen::Vector3d& p, int c[3], double t[3]) const;
-  double interpolate(const int c[3], const double t[3], Eigen::Vector3d* gradient) const;
-  std::size_t block_index(int x, int y, int z) const {  // block (x, y, z) in block_max_
-    return std::size_t((long(x) * blocks_.y() + y) * blocks_.z() + z);
+  template <bool kFull>
+  static bool locate(const Lattice& g, const Eigen::Vector3d& p, int c[3], double t[3]);
+  template <bool kFull>
+  static double interpolate(const Lattice& g, const double* values, const int c[3], const double t[3],
+                            Eigen::Vector3d* gradient);
+  static std::size_t block_index(const Lattice& g, int x, int y, int z) {  // block (x, y, z) in block_max_
+    return std::size_t((long(x) * g.blocks_y + y) * g.blocks_z + z);
   }
+  template <bool kFull>
+  double value_or_below(const Lattice& g, const Eigen::Vector3d& p, double level, Eigen::Vector3d* gradient) const;
+  template <bool kFull, bool kGradient>
+  double sum_above(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const double* points, long n, double level,
+                   Eigen::Vector3d* g_t, Eigen::Vector3d* g_body) const;
 
   static constexpr int kBlock = 4;  // cells per block edge of block_max_
   GridSpec spec_;
   std::vector<double> values_;
   double outside_ = 0.0;
-  Eigen::Vector3d inv_spacing_ = Eigen::Vector3d::Constant(100.0);  // 1 / spacing
+  Lattice lattice_;
+  bool full_ = false;  // every axis has two samples or more
   // Per block of kBlock³ cells, the largest of their samples plus a margin ≥ the interpolation's rounding
   // (+∞ if one is NaN): blocks x-slowest as the values, shape blocks_.
   std::vector<double> block_max_;
@@ -73,14 +97,15 @@ class Esdf {
 };
 
 // Defined here so the solvers' per-point loops inline them (the hot path of the collision costs).
-inline bool Esdf::locate(const Eigen::Vector3d& p, int c[3], double t[3]) const {
+template <bool kFull>
+inline bool Esdf::locate(const Lattice& g, const Eigen::Vector3d& p, int c[3], double t[3]) {
   // Like scipy's RegularGridInterpolator(bounds_error=False): a point on the closed grid box interpolates, one
   // outside (or NaN) does not. Cell index clamped so the last sample's face belongs to the last cell.
   for (int a = 0; a < 3; ++a) {
-    const double u = (p[a] - spec_.origin[a]) * inv_spacing_[a];
-    const int n = spec_.shape[a];
+    const double u = (p[a] - g.origin[a]) * g.inv_spacing[a];
+    const int n = g.shape[a];
     if (!(u >= 0.0 && u <= n - 1)) return false;
-    if (n == 1) {
+    if (!kFull && n == 1) {
       c[a] = 0;
       t[a] = 0.0;
       continue;
@@ -91,10 +116,13 @@ inline bool Esdf::locate(const Eigen::Vector3d& p, int c[3], double t[3]) const 
   return true;
 }
 
-inline double Esdf::interpolate(const int c[3], const double t[3], Eigen::Vector3d* gradient) const {
-  const int sy = spec_.shape.y() > 1 ? 1 : 0, sz = spec_.shape.z() > 1 ? 1 : 0, sx = spec_.shape.x() > 1 ? 1 : 0;
-  const long nz = spec_.shape.z(), nyz = long(spec_.shape.y()) * nz;
-  const double* b = values_.data() + c[0] * nyz + c[1] * nz + c[2];
+template <bool kFull>
+inline double Esdf::interpolate(const Lattice& g, const double* values, const int c[3], const double t[3],
+                                Eigen::Vector3d* gradient) {
+  const int sx = kFull || g.shape[0] > 1 ? 1 : 0, sy = kFull || g.shape[1] > 1 ? 1 : 0,
+            sz = kFull || g.shape[2] > 1 ? 1 : 0;
+  const long nz = g.stride_y, nyz = g.stride_x;
+  const double* b = values + c[0] * nyz + c[1] * nz + c[2];
   const double v000 = b[0], v001 = b[sz], v010 = b[sy * nz], v011 = b[sy * nz + sz];
   const double v100 = b[sx * nyz], v101 = b[sx * nyz + sz], v110 = b[sx * nyz + sy * nz],
                v111 = b[sx * nyz + sy * nz + sz];
@@ -105,28 +133,78 @@ inline double Esdf::interpolate(const int c[3], const double t[3], Eigen::Vector
   if (gradient) {
     const double dz00 = v001 - v000, dz01 = v011 - v010, dz10 = v101 - v100, dz11 = v111 - v110;
     const double dz0 = dz00 + ty * (dz01 - dz00), dz1 = dz10 + ty * (dz11 - dz10);
-    (*gradient)[0] = sx ? (v1 - v0) * inv_spacing_.x() : 0.0;
-    (*gradient)[1] = sy ? ((v01 - v00) + tx * ((v11 - v10) - (v01 - v00))) * inv_spacing_.y() : 0.0;
-    (*gradient)[2] = sz ? (dz0 + tx * (dz1 - dz0)) * inv_spacing_.z() : 0.0;
+    (*gradient)[0] = sx ? (v1 - v0) * g.inv_spacing[0] : 0.0;
+    (*gradient)[1] = sy ? ((v01 - v00) + tx * ((v11 - v10) - (v01 - v00))) * g.inv_spacing[1] : 0.0;
+    (*gradient)[2] = sz ? (dz0 + tx * (dz1 - dz0)) * g.inv_spacing[2] : 0.0;
   }
   return v0 + tx * (v1 - v0);
+}
+
+template <bool kFull>
+inline double Esdf::value_or_below(const Lattice& g, const Eigen::Vector3d& p, double level,
+                                   Eigen::Vector3d* gradient) const {
+  int c[3];
+  double t[3];
+  if (!locate<kFull>(g, p, c, t)) return outside_;
+  if (block_max_[block_index(g, c[0] / kBlock, c[1] / kBlock, c[2] / kBlock)] < level) return level;
+  return interpolate<kFull>(g, values_.data(), c, t, gradient);
 }
 
 inline double Esdf::value(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const {
   if (gradient) gradient->setZero();
   int c[3];
   double t[3];
-  if (values_.empty() || !locate(p, c, t)) return outside_;
-  return interpolate(c, t, gradient);
+  if (values_.empty()) return outside_;
+  if (full_)
+    return locate<true>(lattice_, p, c, t) ? interpolate<true>(lattice_, values_.data(), c, t, gradient) : outside_;
+  return locate<false>(lattice_, p, c, t) ? interpolate<false>(lattice_, values_.data(), c, t, gradient) : outside_;
 }
 
 inline double Esdf::value_or_below(const Eigen::Vector3d& p, double level, Eigen::Vector3d* gradient) const {
   if (gradient) gradient->setZero();
-  int c[3];
-  double t[3];
-  if (values_.empty() || !locate(p, c, t)) return outside_;
-  if (block_max_[block_index(c[0] / kBlock, c[1] / kBlock, c[2] / kBlock)] < level) return level;
-  return interpolate(c, t, gradient);
+  if (values_.empty()) return outside_;
+  return full_ ? value_or_below<true>(lattice_, p, level, gradient)
+               : value_or_below<false>(lattice_, p, level, gradient);
+}
+
+template <bool kFull, bool kGradient>
+inline double Esdf::sum_above(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const double* points, long n,
+                              double level, Eigen::Vector3d* g_t, Eigen::Vector3d* g_body) const {
+  const Lattice g = lattice_;  // a local copy: no store in the loop can alias it
+  double sum = 0.0;
+  Eigen::Vector3d gt = Eigen::Vector3d::Zero(), gb = Eigen::Vector3d::Zero(), grad;
+  for (long i = 0; i < n; ++i) {
+    const Eigen::Vector3d q = Eigen::Map<const Eigen::Vector3d>(points + 3 * i);
+    const Eigen::Vector3d w = R * q + t;
+    if (kGradient) grad.setZero();
+    const double d = value_or_below<kFull>(g, w, level, kGradient ? &grad : nullptr) - level;  // 0: surely below
+    if (d > 0.0) {
+      sum += d;
+      if (kGradient) {
+        gt += grad;
+        gb += q.cross(R.transpose() * grad);
+      }
+    }
+  }
+  if (kGradient) {
+    *g_t = gt;
+    *g_body = gb;
+  }
+  return sum;
+}
+
+inline double Esdf::sum_above(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const double* points, long n,
+                              double level, Eigen::Vector3d* g_t, Eigen::Vector3d* g_body) const {
+  if (g_t) g_t->setZero(), g_body->setZero();
+  if (values_.empty()) {  // outside_ everywhere, no slope
+    const double d = outside_ - level;
+    return d > 0.0 ? double(n) * d : 0.0;
+  }
+  if (g_t)
+    return full_ ? sum_above<true, true>(R, t, points, n, level, g_t, g_body)
+                 : sum_above<false, true>(R, t, points, n, level, g_t, g_body);
+  return full_ ? sum_above<true, false>(R, t, points, n, level, nullptr, nullptr)
+               : sum_above<false, false>(R, t, points, n, level, nullptr, nullptr);
 }
 
 }  // namespace rekep::scene

@@ -37,26 +37,11 @@ PoseTerms::PoseTerms(const math::Pose& ee, const math::Points3& keypoints, const
 double PoseTerms::collision(const math::Mat3& R, const math::Vec3& t, double margin, math::Vec3* g_t,
                             math::Vec3* g_body) const {
   if (!esdf_ || esdf_->empty()) return 0.0;
-  double cost = 0.0;
-  math::Vec3 gt = math::Vec3::Zero(), gb = math::Vec3::Zero();
-  const bool grad = g_t != nullptr;
-  math::Vec3 g;
-  for (Eigen::Index i = 0; i < collision_local_.rows(); ++i) {
-    const math::Vec3 q = collision_local_.row(i).transpose();
-    const math::Vec3 w = R * q + t;
-    const double d = esdf_->value_or_below(w, -margin, grad ? &g : nullptr) + margin;  // 0 when surely free
-    if (d > 0.0) {
-      cost += d;
-      if (grad) {
-        gt += g;
-        gb += q.cross(R.transpose() * g);
-      }
-    }
-  }
-  if (grad) {
-    *g_t += gt;
-    *g_body += gb;
-  }
+  if (!g_t) return esdf_->sum_above(R, t, collision_local_.data(), collision_local_.rows(), -margin);
+  math::Vec3 gt, gb;
+  const double cost = esdf_->sum_above(R, t, collision_local_.data(), collision_local_.rows(), -margin, &gt, &gb);
+  *g_t += gt;
+  *g_body += gb;
   return cost;
 }
 

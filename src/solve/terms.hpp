@@ -36,7 +36,7 @@ class PoseTerms {
     math::Vec3 g_t = math::Vec3::Zero(), g_body = math::Vec3::Zero();
   };
 
-  // Σ_points max(0, sdf(R q + t) + margin) (sdf positive inside obstacles, m).
+  // Σ_points max(0, sdf(R q + t) + margin) (sdf positive inside obstacles, m); g_t and g_body both or neither.
   double collision(const math::Mat3& R, const math::Vec3& t, double margin, math::Vec3* g_t,
                    math::Vec3* g_body) const;
 

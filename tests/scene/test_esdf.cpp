@@ -3,6 +3,8 @@
 #include <cmath>
 #include <random>
 
+#include <Eigen/Geometry>
+
 #include "scene/esdf.hpp"
 
 using rekep::scene::Esdf;
@@ -121,6 +123,87 @@ TEST(Esdf, ValueOrBelowChangesNoCollisionTerm) {
     }
     EXPECT_GT(skipped, 10000);  // most points are far from the obstacles
     EXPECT_GT(colliding, 1000);
+  }
+}
+
+// sum_above, the collision costs' batch over rigidly moved points, is the loop over value_or_below to the bit —
+// the sum and both gradient sums — on a full grid and on one with an axis of a single sample (the lookups'
+// one-sample cases), with points beyond the grid and a NaN sample.
+TEST(Esdf, SumAboveIsThePerPointLoopToTheBit) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (const Eigen::Vector3i& shape : {Eigen::Vector3i(14, 9, 23), Eigen::Vector3i(14, 1, 23)}) {
+    const bool flat = shape.y() == 1;
+    GridSpec s = small_grid({0.01, 0.013, 0.007});
+    s.shape = shape;
+    std::vector<double> values(std::size_t(s.size()));
+    for (int i = 0; i < s.shape.x(); ++i)
+      for (int j = 0; j < s.shape.y(); ++j)
+        for (int k = 0; k < s.shape.z(); ++k)  // inside positive: a ball near one corner, and some bumps
+          values[std::size_t(s.index(i, j, k))] =
+              0.03 - (s.point(i, j, k) - s.point(2, 0, 3)).norm() + 0.01 * std::sin(7.0 * i + 3.0 * k);
+    values[std::size_t(s.index(12, 0, 20))] = std::nan("");
+    const Esdf e(s, values);
+    // The flat grid's lookups against a full grid of two identical y-slabs (whose y interpolation adds exactly 0).
+    GridSpec s2 = s;
+    s2.shape.y() = 2;
+    std::vector<double> doubled(std::size_t(s2.size()));
+    for (int i = 0; i < s2.shape.x(); ++i)
+      for (int j = 0; j < 2; ++j)
+        for (int k = 0; k < s2.shape.z(); ++k)
+          doubled[std::size_t(s2.index(i, j, k))] = values[std::size_t(s.index(i, flat ? 0 : j, k))];
+    const Esdf twin(s2, doubled);
+    int on_plane = 0;
+    const Eigen::Vector3d centre =
+        s.origin + 0.5 * (s.shape.cast<double>() - Eigen::Vector3d::Ones()).cwiseProduct(s.spacing);
+    int above = 0;
+    for (int trial = 0; trial < 200; ++trial) {
+      // On the flat grid, turns about y and points at y = 0 land exactly on its one plane of samples.
+      const Eigen::Vector3d axis = flat ? Eigen::Vector3d::UnitY() : Eigen::Vector3d(u(rng), u(rng), u(rng));
+      const Eigen::Matrix3d R = Eigen::AngleAxisd(3.0 * u(rng), axis.normalized()).toRotationMatrix();
+      Eigen::Vector3d t = centre + 0.08 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+      if (flat) t.y() = s.origin.y();
+      Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> q(60, 3);
+      for (Eigen::Index i = 0; i < q.rows(); ++i) q.row(i) = 0.07 * Eigen::RowVector3d(u(rng), u(rng), u(rng));
+      if (flat)
+        for (Eigen::Index i = 0; i < q.rows(); i += 2) q(i, 1) = 0.0;  // the others fall beyond the grid
+      if (flat)
+        for (Eigen::Index i = 0; i < q.rows(); i += 2) {
+          const Eigen::Vector3d w = R * q.row(i).transpose() + t;
+          Eigen::Vector3d g1, g2;
+          const double v1 = e.value(w, &g1), v2 = twin.value(w, &g2);
+          ASSERT_TRUE(v1 == v2 || (std::isnan(v1) && std::isnan(v2))) << w.transpose();
+          if (!std::isnan(v1)) {
+            ASSERT_EQ(g1.x(), g2.x());
+            ASSERT_EQ(g1.z(), g2.z());
+            ASSERT_EQ(g1.y(), 0.0);
+          }
+          on_plane += v1 != 0.0;  // 0: beyond the grid's x or z range
+        }
+      for (double level : {-0.10, -0.02}) {
+        double sum = 0.0;
+        Eigen::Vector3d gt = Eigen::Vector3d::Zero(), gb = Eigen::Vector3d::Zero(), g;
+        for (Eigen::Index i = 0; i < q.rows(); ++i) {
+          const Eigen::Vector3d qi = q.row(i).transpose();
+          const double d = e.value_or_below(R * qi + t, level, &g) - level;
+          if (d > 0.0) {
+            sum += d;
+            gt += g;
+            gb += qi.cross(R.transpose() * g);
+            ++above;
+          }
+        }
+        Eigen::Vector3d bt, bb;
+        ASSERT_EQ(e.sum_above(R, t, q.data(), q.rows(), level, &bt, &bb), sum) << "trial " << trial;
+        ASSERT_EQ(e.sum_above(R, t, q.data(), q.rows(), level), sum);
+        ASSERT_EQ(bt, gt);
+        ASSERT_EQ(bb, gb);
+      }
+    }
+    EXPECT_GT(above, 2000) << shape.transpose();  // the sums are not all empty
+    if (flat) {
+      EXPECT_GT(on_plane, 2000);
+    }
   }
 }
 

@@ -137,7 +137,8 @@ BenchReport run(const SolveBenchOptions& o) {
         solve::PathSolverConfig pm = pcfg;
         m.annealing.seed = pm.annealing.seed = s;
         const solve::SubgoalResult r = solve::SubgoalSolver(m).solve(sp, true);
-        const solve::PathResult pr = solve::PathSolver(pm).solve(solve::path_problem(set, c, program, ik, r.pose), true);
+        const solve::PathProblem pp = solve::path_problem(set, c, program, ik, r.pose);
+        const solve::PathResult pr = solve::PathSolver(pm).solve(pp, true);
         ms.push_back(r.wall_ms);
         obj.push_back(r.cost.total);
         pms.push_back(pr.wall_ms);
