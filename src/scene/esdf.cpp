@@ -43,16 +43,17 @@ Esdf::Esdf(GridSpec spec, std::vector<double> values, double outside_value)
   full_ = spec_.shape.minCoeff() > 1;
   // Blocks of kBlock³ cells; cell c (samples c, c + 1 an axis) lies in block c / kBlock, whose samples are
   // kBlock·b … kBlock·b + kBlock (clamped to the grid; a face's samples belong to the blocks on both sides).
-  for (int a = 0; a < 3; ++a) blocks_[a] = (std::max(1, spec_.shape[a] - 1) + kBlock - 1) / kBlock;
-  lattice_.blocks_y = blocks_.y();
-  lattice_.blocks_z = blocks_.z();
-  block_max_.resize(std::size_t(blocks_.prod()));
+  Eigen::Vector3i blocks;
+  for (int a = 0; a < 3; ++a) blocks[a] = (std::max(1, spec_.shape[a] - 1) + kBlock - 1) / kBlock;
+  lattice_.blocks_y = blocks.y();
+  lattice_.blocks_z = blocks.z();
+  block_max_.resize(std::size_t(blocks.prod()));
   auto samples = [&](int a, int b) {  // block b's samples on axis a: [first, last]
     return std::pair{kBlock * b, std::min(kBlock * (b + 1), spec_.shape[a] - 1)};
   };
-  for (int x = 0; x < blocks_.x(); ++x)
-    for (int y = 0; y < blocks_.y(); ++y)
-      for (int z = 0; z < blocks_.z(); ++z) {
+  for (int x = 0; x < blocks.x(); ++x)
+    for (int y = 0; y < blocks.y(); ++y)
+      for (int z = 0; z < blocks.z(); ++z) {
         const auto [i0, i1] = samples(0, x);
         const auto [j0, j1] = samples(1, y);
         const auto [k0, k1] = samples(2, z);

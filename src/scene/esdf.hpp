@@ -66,7 +66,7 @@ class Esdf {
     double origin[3] = {0, 0, 0}, inv_spacing[3] = {100, 100, 100};  // m, 1/m
     int shape[3] = {0, 0, 0};
     long stride_y = 0, stride_x = 0;  // values_ index steps of y (nz) and x (ny·nz)
-    long blocks_y = 0, blocks_z = 0;  // block_max_'s shape (blocks_x is not needed to index it)
+    long blocks_y = 0, blocks_z = 0;  // block_max_'s shape in y and z (x is not needed to index it)
   };
   // kFull: every axis has two samples or more, so the one-sample cases drop out (same arithmetic otherwise).
   // The cell of p (c: its lowest sample's index, t: p's place in it, 0..1) or false beyond the grid (or NaN).
@@ -91,9 +91,8 @@ class Esdf {
   Lattice lattice_;
   bool full_ = false;  // every axis has two samples or more
   // Per block of kBlock³ cells, the largest of their samples plus a margin ≥ the interpolation's rounding
-  // (+∞ if one is NaN): blocks x-slowest as the values, shape blocks_.
+  // (+∞ if one is NaN): blocks x-slowest as the values, indexed by block_index.
   std::vector<double> block_max_;
-  Eigen::Vector3i blocks_ = Eigen::Vector3i::Zero();
 };
 
 // Defined here so the solvers' per-point loops inline them (the hot path of the collision costs).
@@ -195,7 +194,10 @@ inline double Esdf::sum_above(const Eigen::Matrix3d& R, const Eigen::Vector3d& t
 
 inline double Esdf::sum_above(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const double* points, long n,
                               double level, Eigen::Vector3d* g_t, Eigen::Vector3d* g_body) const {
-  if (g_t) g_t->setZero(), g_body->setZero();
+  if (g_t) {
+    g_t->setZero();
+    g_body->setZero();
+  }
   if (values_.empty()) {  // outside_ everywhere, no slope
     const double d = outside_ - level;
     return d > 0.0 ? double(n) * d : 0.0;

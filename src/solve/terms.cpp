@@ -37,11 +37,13 @@ PoseTerms::PoseTerms(const math::Pose& ee, const math::Points3& keypoints, const
 double PoseTerms::collision(const math::Mat3& R, const math::Vec3& t, double margin, math::Vec3* g_t,
                             math::Vec3* g_body) const {
   if (!esdf_ || esdf_->empty()) return 0.0;
-  if (!g_t) return esdf_->sum_above(R, t, collision_local_.data(), collision_local_.rows(), -margin);
   math::Vec3 gt, gb;
-  const double cost = esdf_->sum_above(R, t, collision_local_.data(), collision_local_.rows(), -margin, &gt, &gb);
-  *g_t += gt;
-  *g_body += gb;
+  const double cost = esdf_->sum_above(R, t, collision_local_.data(), collision_local_.rows(), -margin,
+                                       g_t ? &gt : nullptr, g_t ? &gb : nullptr);
+  if (g_t) {
+    *g_t += gt;
+    *g_body += gb;
+  }
   return cost;
 }
 

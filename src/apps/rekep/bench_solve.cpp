@@ -144,11 +144,12 @@ BenchReport run(const SolveBenchOptions& o) {
         pms.push_back(pr.wall_ms);
         infeasible += !r.feasible || !pr.feasible;
       }
+      const auto [fast, slow] = std::minmax_element(ms.begin(), ms.end());
       const auto [lo, hi] = std::minmax_element(obj.begin(), obj.end());
       j["seeds"] = {{"count", o.seeds},
                     {"first_ms_median", median(ms)},
-                    {"first_ms_min", *std::min_element(ms.begin(), ms.end())},
-                    {"first_ms_max", *std::max_element(ms.begin(), ms.end())},
+                    {"first_ms_min", *fast},
+                    {"first_ms_max", *slow},
                     {"path_first_ms_median", median(pms)},
                     {"objective_min", *lo},
                     {"objective_median", median(obj)},
