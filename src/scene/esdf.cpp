@@ -1,5 +1,11 @@
 #include "scene/esdf.hpp"
 
+#include <Eigen/Geometry>
+
+#if REKEP_ESDF_AVX2
+#include <immintrin.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -41,6 +47,12 @@ Esdf::Esdf(GridSpec spec, std::vector<double> values, double outside_value)
   lattice_.stride_y = spec_.shape.z();
   lattice_.stride_x = long(spec_.shape.y()) * spec_.shape.z();
   full_ = spec_.shape.minCoeff() > 1;
+#if REKEP_ESDF_AVX2
+  // The kernel indexes samples with 32-bit lanes.
+  avx2_available_ =
+      full_ && __builtin_cpu_supports("avx2") && spec_.size() + lattice_.stride_x + lattice_.stride_y < (1L << 31);
+#endif
+  avx2_ = avx2_available_;
   // Blocks of kBlock³ cells; cell c (samples c, c + 1 an axis) lies in block c / kBlock, whose samples are
   // kBlock·b … kBlock·b + kBlock (clamped to the grid; a face's samples belong to the blocks on both sides).
   Eigen::Vector3i blocks;
@@ -71,6 +83,8 @@ Esdf::Esdf(GridSpec spec, std::vector<double> values, double outside_value)
   for (double& m : block_max_)
     if (std::isfinite(m)) m += 1e-12 * (1.0 + std::fabs(m));
 }
+
+void Esdf::use_avx2(bool on) { avx2_ = on && avx2_available_; }
 
 namespace {
 
@@ -135,6 +149,12 @@ std::vector<double> squared_edt(const GridSpec& s, const std::vector<unsigned ch
   return d;
 }
 
+// base[index] in each lane. The masked form with a defined source: GCC 12 flags the plain one's undefined
+// source as maybe-uninitialized.
+__attribute__((target("avx2"), always_inline)) inline __m256d gather(const double* base, __m128i index) {
+  return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, index, _mm256_castsi256_pd(_mm256_set1_epi64x(-1)), 8);
+}
+
 }  // namespace
 
 Esdf Esdf::from_occupancy(const GridSpec& spec, const std::vector<unsigned char>& occupied) {
@@ -164,3 +184,139 @@ Esdf Esdf::from_function(const GridSpec& spec, const std::function<double(const 
 }
 
 }  // namespace rekep::scene
+
+#if REKEP_ESDF_AVX2
+namespace rekep::scene {
+namespace {
+
+// a + s·(b − a), a multiply and an add (the scalar interpolation's step).
+__attribute__((target("avx2"), always_inline)) inline __m256d lerp(__m256d a, __m256d b, __m256d s) {
+  return _mm256_add_pd(a, _mm256_mul_pd(s, _mm256_sub_pd(b, a)));
+}
+
+}  // namespace
+
+// sum_above on a full grid, four points at a time (AVX2 gathers for the block table and the eight samples). Every
+// lane does the scalar path's arithmetic in its order — the transform as Eigen's R·q + t (rows x and y
+// ((p0 + p1) + p2) + t, row z (p0 + (p1 + p2)) + t), the trilinear steps one multiply and one add each (this
+// function's target has no FMA, so nothing is contracted) — and the lanes' terms are added to the sums one after
+// the other with the scalar path's own expressions, so the results are its to the bit (test
+// Esdf.SumAboveIsThePerPointLoopToTheBit runs both). Written by hand: the compilers do not vectorise a loop with
+// gathers and per-lane branches.
+__attribute__((target("avx2"))) double Esdf::sum_above_avx2(const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+                                                            const double* points, long n, double level,
+                                                            Eigen::Vector3d* g_t, Eigen::Vector3d* g_body) const {
+  const Lattice& g = lattice_;
+  const bool with_gradient = g_t != nullptr;
+  const double* values = values_.data();
+  const double* blocks = block_max_.data();
+  const __m256d zero = _mm256_setzero_pd(), lvl = _mm256_set1_pd(level),
+                outside_d = _mm256_set1_pd(outside_ - level);
+  __m256d r[3][3], tv[3], origin[3], inv[3], top[3];
+  __m128i cell_top[3];
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) r[a][b] = _mm256_set1_pd(R(a, b));
+    tv[a] = _mm256_set1_pd(t[a]);
+    origin[a] = _mm256_set1_pd(g.origin[a]);
+    inv[a] = _mm256_set1_pd(g.inv_spacing[a]);
+    top[a] = _mm256_set1_pd(double(g.shape[a] - 1));
+    cell_top[a] = _mm_set1_epi32(g.shape[a] - 2);
+  }
+  const __m128i blocks_y = _mm_set1_epi32(int(g.blocks_y)), blocks_z = _mm_set1_epi32(int(g.blocks_z)),
+                stride_y = _mm_set1_epi32(int(g.stride_y)), stride_x = _mm_set1_epi32(int(g.stride_x));
+  const long nz = g.stride_y, nyz = g.stride_x;
+  double sum = 0.0;
+  Eigen::Vector3d gt = Eigen::Vector3d::Zero(), gb = Eigen::Vector3d::Zero();
+  long i = 0;
+  for (; i + 4 <= n; i += 4) {
+    const double* p = points + 3 * i;
+    const __m256d qx = _mm256_set_pd(p[9], p[6], p[3], p[0]), qy = _mm256_set_pd(p[10], p[7], p[4], p[1]),
+                  qz = _mm256_set_pd(p[11], p[8], p[5], p[2]);
+    __m256d w[3];
+    for (int a = 0; a < 2; ++a)
+      w[a] = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r[a][0], qx), _mm256_mul_pd(r[a][1], qy)),
+                                         _mm256_mul_pd(r[a][2], qz)),
+                           tv[a]);
+    w[2] = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r[2][0], qx),
+                                       _mm256_add_pd(_mm256_mul_pd(r[2][1], qy), _mm256_mul_pd(r[2][2], qz))),
+                         tv[2]);
+    __m256d inside = _mm256_castsi256_pd(_mm256_set1_epi64x(-1)), u[3];
+    for (int a = 0; a < 3; ++a) {
+      u[a] = _mm256_mul_pd(_mm256_sub_pd(w[a], origin[a]), inv[a]);
+      inside = _mm256_and_pd(inside, _mm256_and_pd(_mm256_cmp_pd(u[a], zero, _CMP_GE_OQ),
+                                                   _mm256_cmp_pd(u[a], top[a], _CMP_LE_OQ)));
+    }
+    __m128i c[3];
+    __m256d f[3];
+    for (int a = 0; a < 3; ++a) {  // lanes beyond the grid (or NaN) read cell 0, then take outside_
+      const __m256d ua = _mm256_blendv_pd(zero, u[a], inside);
+      c[a] = _mm_min_epi32(_mm256_cvttpd_epi32(ua), cell_top[a]);
+      f[a] = _mm256_sub_pd(ua, _mm256_cvtepi32_pd(c[a]));
+    }
+    static_assert(kBlock == 4, "the block index shifts by 2");
+    const __m128i block = _mm_add_epi32(
+        _mm_mullo_epi32(_mm_add_epi32(_mm_mullo_epi32(_mm_srai_epi32(c[0], 2), blocks_y), _mm_srai_epi32(c[1], 2)),
+                        blocks_z),
+        _mm_srai_epi32(c[2], 2));
+    const __m256d below = _mm256_cmp_pd(gather(blocks, block), lvl, _CMP_LT_OQ);
+    const __m256d active = _mm256_andnot_pd(below, inside);
+    __m256d d = _mm256_andnot_pd(inside, outside_d);  // beyond the grid: outside_ − level; surely below: 0
+    __m256d grad[3] = {zero, zero, zero};             // zero but where interpolated, as the scalar path's
+    if (_mm256_movemask_pd(active)) {
+      const __m128i b =
+          _mm_add_epi32(_mm_add_epi32(_mm_mullo_epi32(c[0], stride_x), _mm_mullo_epi32(c[1], stride_y)), c[2]);
+      const __m256d v000 = gather(values, b), v001 = gather(values + 1, b), v010 = gather(values + nz, b),
+                    v011 = gather(values + nz + 1, b), v100 = gather(values + nyz, b),
+                    v101 = gather(values + nyz + 1, b), v110 = gather(values + nyz + nz, b),
+                    v111 = gather(values + nyz + nz + 1, b);
+      const __m256d v00 = lerp(v000, v001, f[2]), v01 = lerp(v010, v011, f[2]), v10 = lerp(v100, v101, f[2]),
+                    v11 = lerp(v110, v111, f[2]);
+      const __m256d v0 = lerp(v00, v01, f[1]), v1 = lerp(v10, v11, f[1]);
+      d = _mm256_blendv_pd(d, _mm256_sub_pd(lerp(v0, v1, f[0]), lvl), active);
+      if (with_gradient) {  // Esdf::interpolate's gradient
+        const __m256d dz0 = lerp(_mm256_sub_pd(v001, v000), _mm256_sub_pd(v011, v010), f[1]),
+                      dz1 = lerp(_mm256_sub_pd(v101, v100), _mm256_sub_pd(v111, v110), f[1]);
+        grad[0] = _mm256_and_pd(active, _mm256_mul_pd(_mm256_sub_pd(v1, v0), inv[0]));
+        grad[1] = _mm256_and_pd(active, _mm256_mul_pd(lerp(_mm256_sub_pd(v01, v00), _mm256_sub_pd(v11, v10), f[0]),
+                                                      inv[1]));
+        grad[2] = _mm256_and_pd(active, _mm256_mul_pd(lerp(dz0, dz1, f[0]), inv[2]));
+      }
+    }
+    alignas(32) double terms[4];
+    if (!with_gradient) {
+      _mm256_store_pd(terms, _mm256_and_pd(d, _mm256_cmp_pd(d, zero, _CMP_GT_OQ)));  // max(0, d); NaN → 0
+      sum = (((sum + terms[0]) + terms[1]) + terms[2]) + terms[3];
+      continue;
+    }
+    alignas(32) double gx[4], gy[4], gz[4];
+    _mm256_store_pd(terms, d);
+    _mm256_store_pd(gx, grad[0]);
+    _mm256_store_pd(gy, grad[1]);
+    _mm256_store_pd(gz, grad[2]);
+    for (int k = 0; k < 4; ++k)
+      if (terms[k] > 0.0) {
+        const Eigen::Vector3d q = Eigen::Map<const Eigen::Vector3d>(p + 3 * k), gk(gx[k], gy[k], gz[k]);
+        sum += terms[k];
+        gt += gk;
+        gb += q.cross(R.transpose() * gk);
+      }
+  }
+  for (; i < n; ++i) {  // the last n mod 4 points as the scalar path, continuing its sums
+    const Eigen::Vector3d q = Eigen::Map<const Eigen::Vector3d>(points + 3 * i);
+    Eigen::Vector3d gk = Eigen::Vector3d::Zero();
+    const double d = value_or_below<true>(g, R * q + t, level, with_gradient ? &gk : nullptr) - level;
+    if (d > 0.0) {
+      sum += d;
+      gt += gk;
+      gb += q.cross(R.transpose() * gk);
+    }
+  }
+  if (with_gradient) {
+    *g_t = gt;
+    *g_body = gb;
+  }
+  return sum;
+}
+
+}  // namespace rekep::scene
+#endif

@@ -31,6 +31,21 @@ TEST_F(BenchCli, SeedSpreadHoldsTheDefaultSeedsSolve) {
   }
 }
 
+// The collision sums' AVX2 kernel changes no result: the scalar loop (--scalar-esdf) reaches the same objectives
+// with the same evaluation counts, to the bit.
+TEST_F(BenchCli, ScalarCollisionSumsSolveTheSame) {
+  ASSERT_EQ(rekep("bench solve --repeat 1 --json"), 0) << read(dir / "stderr");
+  const nlohmann::json fast = nlohmann::json::parse(read(dir / "stdout"));
+  ASSERT_EQ(rekep("bench solve --repeat 1 --json --scalar-esdf"), 0) << read(dir / "stderr");
+  const nlohmann::json scalar = nlohmann::json::parse(read(dir / "stdout"));
+  for (const char* stage : {"stage1", "stage2", "stage3"}) {
+    SCOPED_TRACE(stage);
+    EXPECT_FALSE(scalar.at(stage).at("avx2_collision").get<bool>());
+    for (const char* key : {"objective", "first_evals", "warm_evals", "path_first_evals"})
+      EXPECT_EQ(fast.at(stage).at(key), scalar.at(stage).at(key)) << key;
+  }
+}
+
 TEST_F(BenchCli, NegativeSeedCountIsRefused) {
   EXPECT_NE(rekep("bench solve --seeds -1"), 0);
   EXPECT_NE(read(dir / "stderr").find("--seeds"), std::string::npos) << read(dir / "stderr");

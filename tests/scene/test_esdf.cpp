@@ -143,7 +143,8 @@ TEST(Esdf, SumAboveIsThePerPointLoopToTheBit) {
           values[std::size_t(s.index(i, j, k))] =
               0.03 - (s.point(i, j, k) - s.point(2, 0, 3)).norm() + 0.01 * std::sin(7.0 * i + 3.0 * k);
     values[std::size_t(s.index(12, 0, 20))] = std::nan("");
-    const Esdf e(s, values);
+    Esdf e(s, values);
+    EXPECT_EQ(e.avx2(), !flat && REKEP_ESDF_AVX2 && __builtin_cpu_supports("avx2"));
     // The flat grid's lookups against a full grid of two identical y-slabs (whose y interpolation adds exactly 0).
     GridSpec s2 = s;
     s2.shape.y() = 2;
@@ -163,7 +164,8 @@ TEST(Esdf, SumAboveIsThePerPointLoopToTheBit) {
       const Eigen::Matrix3d R = Eigen::AngleAxisd(3.0 * u(rng), axis.normalized()).toRotationMatrix();
       Eigen::Vector3d t = centre + 0.08 * Eigen::Vector3d(u(rng), u(rng), u(rng));
       if (flat) t.y() = s.origin.y();
-      Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> q(60, 3);
+      // 57–60 points: the AVX2 kernel's four-point groups and each length of its scalar tail.
+      Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> q(57 + trial % 4, 3);
       for (Eigen::Index i = 0; i < q.rows(); ++i) q.row(i) = 0.07 * Eigen::RowVector3d(u(rng), u(rng), u(rng));
       if (flat)
         for (Eigen::Index i = 0; i < q.rows(); i += 2) q(i, 1) = 0.0;  // the others fall beyond the grid
@@ -180,25 +182,36 @@ TEST(Esdf, SumAboveIsThePerPointLoopToTheBit) {
           }
           on_plane += v1 != 0.0;  // 0: beyond the grid's x or z range
         }
-      for (double level : {-0.10, -0.02}) {
-        double sum = 0.0;
-        Eigen::Vector3d gt = Eigen::Vector3d::Zero(), gb = Eigen::Vector3d::Zero(), g;
-        for (Eigen::Index i = 0; i < q.rows(); ++i) {
-          const Eigen::Vector3d qi = q.row(i).transpose();
-          const double d = e.value_or_below(R * qi + t, level, &g) - level;
-          if (d > 0.0) {
-            sum += d;
-            gt += g;
-            gb += qi.cross(R.transpose() * g);
-            ++above;
+      // Every point set and, one at a time, its groups of four (few terms, so a last-bit difference in one
+      // point's term is not rounded away in the sum).
+      std::vector<std::pair<Eigen::Index, Eigen::Index>> sets{{0, q.rows()}};
+      for (Eigen::Index i = 0; i + 4 <= q.rows(); i += 4) sets.emplace_back(i, 4);
+      for (double level : {-0.10, -0.02})
+        for (const auto& [first, count] : sets) {
+          double sum = 0.0;
+          Eigen::Vector3d gt = Eigen::Vector3d::Zero(), gb = Eigen::Vector3d::Zero(), g;
+          for (Eigen::Index i = first; i < first + count; ++i) {
+            const Eigen::Vector3d qi = q.row(i).transpose();
+            const double d = e.value_or_below(R * qi + t, level, &g) - level;
+            if (d > 0.0) {
+              sum += d;
+              gt += g;
+              gb += qi.cross(R.transpose() * g);
+              above += count == q.rows();
+            }
           }
+          const bool avx2 = e.avx2();
+          for (bool kernel : {false, true}) {  // the scalar loop, then the AVX2 kernel where the CPU has it
+            e.use_avx2(kernel);
+            const double* p = q.data() + 3 * first;
+            Eigen::Vector3d bt, bb;
+            ASSERT_EQ(e.sum_above(R, t, p, count, level, &bt, &bb), sum) << "trial " << trial << " at " << first;
+            ASSERT_EQ(e.sum_above(R, t, p, count, level), sum);
+            ASSERT_EQ(bt, gt);
+            ASSERT_EQ(bb, gb);
+          }
+          e.use_avx2(avx2);
         }
-        Eigen::Vector3d bt, bb;
-        ASSERT_EQ(e.sum_above(R, t, q.data(), q.rows(), level, &bt, &bb), sum) << "trial " << trial;
-        ASSERT_EQ(e.sum_above(R, t, q.data(), q.rows(), level), sum);
-        ASSERT_EQ(bt, gt);
-        ASSERT_EQ(bb, gb);
-      }
     }
     EXPECT_GT(above, 2000) << shape.transpose();  // the sums are not all empty
     if (flat) {

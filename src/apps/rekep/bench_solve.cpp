@@ -1,5 +1,5 @@
-// `rekep bench solve [--problems DIR] [--program ANSWER] [--config YAML] [--no-reachability] [--repeat N]
-// [--multistart N] [--seeds N]`:
+// `rekep bench solve [--problems DIR] [--program ANSWER] [--config YAML] [--no-reachability] [--scalar-esdf]
+// [--repeat N] [--multistart N] [--seeds N]`:
 // the sub-goal and path solvers on frozen problems of the pen task (issues 5 and 9). Without --problems it runs
 // the project's copy in tests/data/solve/pen-problems (three stages, from ../shared/bench/pen-problems).
 #include <algorithm>
@@ -23,6 +23,7 @@ struct SolveBenchOptions {
   std::string program;  // default: DIR/program.md
   std::string config_file;  // sections subgoal_solver, path_solver, ik over the defaults
   bool no_reachability = false;
+  bool scalar_esdf = false;  // the collision sums' scalar loop where the AVX2 kernel would run (same results)
   int repeat = 5;
   int multistart = 0;
   int seeds = 0;  // also the first solves at annealing seeds 0…N−1: their spread (the default seed is one draw)
@@ -49,7 +50,9 @@ nlohmann::json breakdown(const solve::SubgoalCost& c) {
 }
 
 BenchReport run(const SolveBenchOptions& o) {
-  const solve::ProblemSet set = solve::load_problems(o.problems);
+  solve::ProblemSet set = solve::load_problems(o.problems);
+  if (o.scalar_esdf)
+    for (solve::ProblemCase& c : set.cases) c.esdf.use_avx2(false);
   const int k = int(set.cases.front().keypoints.rows());
   const lang::Program program = lang::load_program(o.program.empty() ? o.problems + "/program.md" : o.program, k);
   robot::ArmPlacement placement;
@@ -65,7 +68,8 @@ BenchReport run(const SolveBenchOptions& o) {
   BenchReport rep;
   std::ostringstream t;
   t << "rekep bench solve: " << o.problems << (o.no_reachability ? " (no reachability)" : " (Panda IK)")
-    << ", median of " << repeat << "\n";
+    << (set.cases.front().esdf.avx2() ? ", AVX2 collision sums" : ", scalar collision sums") << ", median of "
+    << repeat << "\n";
   t << "case    first_ms evals  warm_ms path_first_ms path_warm_ms eval_ns grad_ns ik_frac objective  feasible\n";
   for (const solve::ProblemCase& c : set.cases) {
     const solve::SubgoalProblem sp = solve::subgoal_problem(set, c, program, ik);
@@ -95,7 +99,8 @@ BenchReport run(const SolveBenchOptions& o) {
     const double eval_ns = ns_per_call(100000, [&](int) { sink = sink + obj.evaluate(x.data(), nullptr); });
     const double grad_ns = ns_per_call(100000, [&](int) { sink = sink + obj.evaluate(x.data(), g); });
     const double ik_fraction = first.wall_ms > 0 ? first.ik_ms / first.wall_ms : 0.0;
-    nlohmann::json j = {{"first_ms", median(first_ms)},
+    nlohmann::json j = {{"avx2_collision", c.esdf.avx2()},
+                        {"first_ms", median(first_ms)},
                         {"first_evals", first.evaluations},
                         {"warm_ms", median(warm_ms)},
                         {"warm_evals", warm.evaluations},
@@ -193,6 +198,8 @@ void add_solve_bench(BenchRegistry& r) {
   sub->add_option("--config", o->config_file, "YAML over the defaults (sections subgoal_solver, path_solver, ik)")
       ->check(CLI::ExistingFile);
   sub->add_flag("--no-reachability", o->no_reachability, "drop the IK and reset-posture terms");
+  sub->add_flag("--scalar-esdf", o->scalar_esdf,
+                "the collision sums' scalar loop instead of the AVX2 kernel (same results)");
   sub->add_option("--repeat", o->repeat, "repetitions; times are medians")->check(CLI::PositiveNumber);
   sub->add_option("--multistart", o->multistart, "also run N extra seeds at 4x budget and report the best objective");
   sub->add_option("--seeds", o->seeds, "also solve at annealing seeds 0..N-1: spread of first-solve time and objective")
