@@ -149,12 +149,6 @@ std::vector<double> squared_edt(const GridSpec& s, const std::vector<unsigned ch
   return d;
 }
 
-// base[index] in each lane. The masked form with a defined source: GCC 12 flags the plain one's undefined
-// source as maybe-uninitialized.
-__attribute__((target("avx2"), always_inline)) inline __m256d gather(const double* base, __m128i index) {
-  return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, index, _mm256_castsi256_pd(_mm256_set1_epi64x(-1)), 8);
-}
-
 }  // namespace
 
 Esdf Esdf::from_occupancy(const GridSpec& spec, const std::vector<unsigned char>& occupied) {
@@ -192,6 +186,12 @@ namespace {
 // a + s·(b − a), a multiply and an add (the scalar interpolation's step).
 __attribute__((target("avx2"), always_inline)) inline __m256d lerp(__m256d a, __m256d b, __m256d s) {
   return _mm256_add_pd(a, _mm256_mul_pd(s, _mm256_sub_pd(b, a)));
+}
+
+// base[index] in each lane. The masked form with a defined source: GCC 12 flags the plain one's undefined
+// source as maybe-uninitialized.
+__attribute__((target("avx2"), always_inline)) inline __m256d gather(const double* base, __m128i index) {
+  return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, index, _mm256_castsi256_pd(_mm256_set1_epi64x(-1)), 8);
 }
 
 }  // namespace

@@ -144,7 +144,12 @@ TEST(Esdf, SumAboveIsThePerPointLoopToTheBit) {
               0.03 - (s.point(i, j, k) - s.point(2, 0, 3)).norm() + 0.01 * std::sin(7.0 * i + 3.0 * k);
     values[std::size_t(s.index(12, 0, 20))] = std::nan("");
     Esdf e(s, values);
-    EXPECT_EQ(e.avx2(), !flat && REKEP_ESDF_AVX2 && __builtin_cpu_supports("avx2"));
+#if REKEP_ESDF_AVX2
+    const bool cpu_avx2 = __builtin_cpu_supports("avx2");
+#else
+    const bool cpu_avx2 = false;
+#endif
+    EXPECT_EQ(e.avx2(), !flat && cpu_avx2);
     // The flat grid's lookups against a full grid of two identical y-slabs (whose y interpolation adds exactly 0).
     GridSpec s2 = s;
     s2.shape.y() = 2;
