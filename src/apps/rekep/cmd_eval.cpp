@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "math/statistics.hpp"
 #include "sim/task.hpp"
 #include "trial.hpp"
 
@@ -106,10 +107,9 @@ void print_table(const nlohmann::json& results) {
   std::cout << results["successes"].get<int>() << "/" << results["trials"].size() << " successes ("
             << results["task"].get<std::string>() << (results["disturb"].get<bool>() ? ", with disturbances" : "")
             << ")";
-  if (!p95.empty()) {
-    std::sort(p95.begin(), p95.end());
-    std::cout << "; planning p95 per trial: median " << p95[p95.size() / 2] << " ms, worst " << p95.back() << " ms";
-  }
+  if (!p95.empty())  // the median by nearest rank, as the run summaries' percentiles
+    std::cout << "; planning p95 per trial: median " << math::median(p95) << " ms, worst "
+              << *std::max_element(p95.begin(), p95.end()) << " ms";
   std::cout << "\n";
 }
 
