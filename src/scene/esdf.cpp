@@ -1,7 +1,5 @@
 #include "scene/esdf.hpp"
 
-#include <Eigen/Geometry>
-
 #if REKEP_ESDF_AVX2
 #include <immintrin.h>
 #endif
@@ -216,11 +214,10 @@ __attribute__((target("avx2"), always_inline)) inline void pairs(const double* v
 // the other with the scalar path's own expressions, so the results are its to the bit (test
 // Esdf.SumAboveIsThePerPointLoopToTheBit runs both). Written by hand: the compilers do not vectorise a loop with
 // gathers and per-lane branches.
-__attribute__((target("avx2"))) double Esdf::sum_above_avx2(const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-                                                            const double* points, long n, double level,
-                                                            Eigen::Vector3d* g_t, Eigen::Vector3d* g_body) const {
+__attribute__((target("avx2"))) void Esdf::sum_above_avx2(const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+                                                          const double* points, long n, double level,
+                                                          bool with_gradient, Sums& s) const {
   const Lattice& g = lattice_;
-  const bool with_gradient = g_t != nullptr;
   const double* values = values_.data();
   const double* blocks = block_max_.data();
   const __m256d zero = _mm256_setzero_pd(), lvl = _mm256_set1_pd(level),
@@ -238,8 +235,7 @@ __attribute__((target("avx2"))) double Esdf::sum_above_avx2(const Eigen::Matrix3
   const __m128i blocks_y = _mm_set1_epi32(int(g.blocks_y)), blocks_z = _mm_set1_epi32(int(g.blocks_z)),
                 stride_y = _mm_set1_epi32(int(g.stride_y)), stride_x = _mm_set1_epi32(int(g.stride_x));
   const long nz = g.stride_y, nyz = g.stride_x;
-  double sum = 0.0;
-  Eigen::Vector3d gt = Eigen::Vector3d::Zero(), gb = Eigen::Vector3d::Zero();
+  Sums acc = s;
   long i = 0;
   for (; i + 4 <= n; i += 4) {
     const double* p = points + 3 * i;
@@ -300,8 +296,9 @@ __attribute__((target("avx2"))) double Esdf::sum_above_avx2(const Eigen::Matrix3
     }
     alignas(32) double terms[4];
     if (!with_gradient) {
-      _mm256_store_pd(terms, _mm256_and_pd(d, _mm256_cmp_pd(d, zero, _CMP_GT_OQ)));  // max(0, d); NaN → 0
-      sum = (((sum + terms[0]) + terms[1]) + terms[2]) + terms[3];
+      // max(0, d), NaN → 0: the terms add_term leaves out add exactly 0 here, without its branches.
+      _mm256_store_pd(terms, _mm256_and_pd(d, _mm256_cmp_pd(d, zero, _CMP_GT_OQ)));
+      acc.sum = (((acc.sum + terms[0]) + terms[1]) + terms[2]) + terms[3];
       continue;
     }
     alignas(32) double gx[4], gy[4], gz[4];
@@ -310,28 +307,15 @@ __attribute__((target("avx2"))) double Esdf::sum_above_avx2(const Eigen::Matrix3
     _mm256_store_pd(gy, grad[1]);
     _mm256_store_pd(gz, grad[2]);
     for (int k = 0; k < 4; ++k)
-      if (terms[k] > 0.0) {
-        const Eigen::Vector3d q = Eigen::Map<const Eigen::Vector3d>(p + 3 * k), gk(gx[k], gy[k], gz[k]);
-        sum += terms[k];
-        gt += gk;
-        gb += q.cross(R.transpose() * gk);
-      }
+      add_term<true>(acc, terms[k], Eigen::Map<const Eigen::Vector3d>(p + 3 * k), Eigen::Vector3d(gx[k], gy[k], gz[k]),
+                     R);
   }
-  for (; i < n; ++i) {  // the last n mod 4 points as the scalar path, continuing its sums
-    const Eigen::Vector3d q = Eigen::Map<const Eigen::Vector3d>(points + 3 * i);
-    Eigen::Vector3d gk = Eigen::Vector3d::Zero();
-    const double d = value_or_below<true>(g, R * q + t, level, with_gradient ? &gk : nullptr) - level;
-    if (d > 0.0) {
-      sum += d;
-      gt += gk;
-      gb += q.cross(R.transpose() * gk);
-    }
-  }
-  if (with_gradient) {
-    *g_t = gt;
-    *g_body = gb;
-  }
-  return sum;
+  // The last n mod 4 points by the scalar loop, continuing the sums.
+  if (with_gradient)
+    sum_above<true, true>(R, t, points + 3 * i, n - i, level, acc);
+  else
+    sum_above<true, false>(R, t, points + 3 * i, n - i, level, acc);
+  s = acc;
 }
 
 }  // namespace rekep::scene

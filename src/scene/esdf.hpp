@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <functional>
 #include <vector>
@@ -94,12 +95,29 @@ class Esdf {
   }
   template <bool kFull>
   double value_or_below(const Lattice& g, const Eigen::Vector3d& p, double level, Eigen::Vector3d* gradient) const;
+  // sum_above's running sums: the collision sum, its gradient sums in t and in the body rotation.
+  struct Sums {
+    double sum = 0.0;
+    Eigen::Vector3d t = Eigen::Vector3d::Zero(), body = Eigen::Vector3d::Zero();
+  };
+  // Point q's term d (with kGradient its lookup's gradient too) added to s if above the level: the one place both
+  // batch loops add, so the AVX2 kernel adds as the scalar loop does.
+  template <bool kGradient>
+  static void add_term(Sums& s, double d, const Eigen::Vector3d& q, const Eigen::Vector3d& gradient,
+                       const Eigen::Matrix3d& R) {
+    if (!(d > 0.0)) return;
+    s.sum += d;
+    if (kGradient) {
+      s.t += gradient;
+      s.body += q.cross(R.transpose() * gradient);
+    }
+  }
+  // The batch loops over n points, continuing the sums in s.
   template <bool kFull, bool kGradient>
-  double sum_above(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const double* points, long n, double level,
-                   Eigen::Vector3d* g_t, Eigen::Vector3d* g_body) const;
-
-  double sum_above_avx2(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const double* points, long n,
-                        double level, Eigen::Vector3d* g_t, Eigen::Vector3d* g_body) const;
+  void sum_above(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const double* points, long n, double level,
+                 Sums& s) const;
+  void sum_above_avx2(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const double* points, long n, double level,
+                      bool gradient, Sums& s) const;
 
   static constexpr int kBlock = 4;  // cells per block edge of block_max_
   GridSpec spec_;
@@ -185,29 +203,19 @@ inline double Esdf::value_or_below(const Eigen::Vector3d& p, double level, Eigen
 }
 
 template <bool kFull, bool kGradient>
-inline double Esdf::sum_above(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const double* points, long n,
-                              double level, Eigen::Vector3d* g_t, Eigen::Vector3d* g_body) const {
-  const Lattice g = lattice_;  // a local copy: no store in the loop can alias it
-  double sum = 0.0;
-  Eigen::Vector3d gt = Eigen::Vector3d::Zero(), gb = Eigen::Vector3d::Zero(), grad;
+inline void Esdf::sum_above(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const double* points, long n,
+                            double level, Sums& s) const {
+  const Lattice g = lattice_;  // local copies: no store in the loop can alias them
+  Sums acc = s;
+  Eigen::Vector3d grad;
   for (long i = 0; i < n; ++i) {
     const Eigen::Vector3d q = Eigen::Map<const Eigen::Vector3d>(points + 3 * i);
     const Eigen::Vector3d w = R * q + t;
     if (kGradient) grad.setZero();
     const double d = value_or_below<kFull>(g, w, level, kGradient ? &grad : nullptr) - level;  // 0: surely below
-    if (d > 0.0) {
-      sum += d;
-      if (kGradient) {
-        gt += grad;
-        gb += q.cross(R.transpose() * grad);
-      }
-    }
+    add_term<kGradient>(acc, d, q, grad, R);
   }
-  if (kGradient) {
-    *g_t = gt;
-    *g_body = gb;
-  }
-  return sum;
+  s = acc;
 }
 
 inline double Esdf::sum_above(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const double* points, long n,
@@ -220,14 +228,27 @@ inline double Esdf::sum_above(const Eigen::Matrix3d& R, const Eigen::Vector3d& t
     const double d = outside_ - level;
     return d > 0.0 ? double(n) * d : 0.0;
   }
+  Sums s;
+  if (avx2_) {  // never set without the kernel
 #if REKEP_ESDF_AVX2
-  if (avx2_) return sum_above_avx2(R, t, points, n, level, g_t, g_body);
+    sum_above_avx2(R, t, points, n, level, g_t != nullptr, s);
 #endif
-  if (g_t)
-    return full_ ? sum_above<true, true>(R, t, points, n, level, g_t, g_body)
-                 : sum_above<false, true>(R, t, points, n, level, g_t, g_body);
-  return full_ ? sum_above<true, false>(R, t, points, n, level, nullptr, nullptr)
-               : sum_above<false, false>(R, t, points, n, level, nullptr, nullptr);
+  } else if (full_) {
+    if (g_t)
+      sum_above<true, true>(R, t, points, n, level, s);
+    else
+      sum_above<true, false>(R, t, points, n, level, s);
+  } else {
+    if (g_t)
+      sum_above<false, true>(R, t, points, n, level, s);
+    else
+      sum_above<false, false>(R, t, points, n, level, s);
+  }
+  if (g_t) {
+    *g_t = s.t;
+    *g_body = s.body;
+  }
+  return s.sum;
 }
 
 }  // namespace rekep::scene
