@@ -64,6 +64,24 @@ TEST(ClosedLoop, PenTaskSucceeds) {
   fs::remove_all(r.out);
 }
 
+TEST(ClosedLoop, PenTaskSucceedsWithTheFiftyHertzPreset) {
+  // configs/replan-50hz.yaml (README "Faster re-planning"): the demo with the preset a user picks for re-planning
+  // at 50 Hz still puts the pen in the holder, re-planning after the first iterations with warm solves.
+  TrialRequest r = request("pen", "pen_50hz");
+  r.config_file = REKEP_SOURCE_DIR "/configs/replan-50hz.yaml";
+  const auto s = run_trial(r);
+  EXPECT_TRUE(s.success) << s.failure;
+  EXPECT_EQ(s.stages_visited, (std::vector<int>{1, 2, 3}));
+  const auto log = read_log(r.out);
+  int global = 0, warm = 0;
+  for (const auto& l : log)
+    if (l["event"] == "plan")
+      for (const auto& a : l["arms"]) (a["subgoal_global"].get<bool>() ? global : warm) += 1;
+  EXPECT_EQ(global, 3);  // one first solve a stage
+  EXPECT_GE(warm, 1);
+  fs::remove_all(r.out);
+}
+
 TEST(ClosedLoop, RecoversWhenThePenIsPulledFromTheGripper) {
   TrialRequest r = request("pen", "pen_disturb");
   r.disturb = true;
