@@ -52,10 +52,12 @@ TEST(Config, ShippedPresetsLoadAndSayWhatTheyChange) {
   EXPECT_EQ(fast.subgoal_solver.annealing.max_evaluations, 1000);
   EXPECT_EQ(fast.path_solver.annealing.max_evaluations, 1000);
   // Everything else stays the reference's.
-  Config back = fast;
-  back.subgoal_solver.annealing.max_evaluations = defaults.subgoal_solver.annealing.max_evaluations;
-  back.path_solver.annealing.max_evaluations = defaults.path_solver.annealing.max_evaluations;
-  EXPECT_EQ(cfg::dump_yaml(back), cfg::dump_yaml(defaults));
+  auto budgets_back = [&](Config c) {
+    c.subgoal_solver.annealing.max_evaluations = defaults.subgoal_solver.annealing.max_evaluations;
+    c.path_solver.annealing.max_evaluations = defaults.path_solver.annealing.max_evaluations;
+    return c;
+  };
+  EXPECT_EQ(cfg::dump_yaml(budgets_back(fast)), cfg::dump_yaml(defaults));
   // configs/replan-50hz.yaml: smaller budgets, the paper's 30 collision points, closed-form IK restarts.
   const Config hz = cfg::load_file(REKEP_SOURCE_DIR "/configs/replan-50hz.yaml");
   EXPECT_EQ(hz.subgoal_solver.annealing.max_evaluations, 1000);
@@ -63,9 +65,7 @@ TEST(Config, ShippedPresetsLoadAndSayWhatTheyChange) {
   EXPECT_EQ(hz.subgoal_solver.max_collision_points, 30);
   EXPECT_EQ(hz.path_solver.max_collision_points, 30);
   EXPECT_TRUE(hz.ik.closed_form_reachability);
-  back = hz;
-  back.subgoal_solver.annealing.max_evaluations = defaults.subgoal_solver.annealing.max_evaluations;
-  back.path_solver.annealing.max_evaluations = defaults.path_solver.annealing.max_evaluations;
+  Config back = budgets_back(hz);
   back.subgoal_solver.max_collision_points = defaults.subgoal_solver.max_collision_points;
   back.path_solver.max_collision_points = defaults.path_solver.max_collision_points;
   back.ik.closed_form_reachability = defaults.ik.closed_form_reachability;
