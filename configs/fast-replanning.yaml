@@ -4,7 +4,7 @@
 # Measured on the 2-core VM, 2026-12-15 evening (README, "Faster re-planning"): pen 80/80 on seeds 0-79,
 # disturbed 30/30, pen_two_arms 30/30, as with the defaults; the median over trials of each trial's planning p95
 # 50 ms against 102 ms with the defaults (two arms 75 against 186 ms). configs/replan-50hz.yaml goes further (the
-# paper's 30 collision points, closed-form IK restarts) for planning p95 <= 20 ms in the demo.
+# paper's 30 collision points, closed-form IK restarts): demo planning p95 about 20 ms.
 subgoal_solver:
   annealing:
     max_evaluations: 1000
