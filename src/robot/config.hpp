@@ -1,5 +1,11 @@
 // Settings of the inverse kinematics (section `ik` of rekep::Config). Tolerances are the reference's
-// (ik_solver.py: 0.01 m, 0.05 rad; 20 descents = the seed plus 19 restarts).
+// (ik_solver.py: 0.01 m, 0.05 rad; 20 descents = the seed plus 19 restarts). The descent's own settings are the
+// project's (the reference runs Lula's CCD + BFGS). error_damping 0.1 and max_step 1 rad replace the plain ½|e|²
+// and 0.4 rad of earlier versions, under which descents toward far targets crawled: `rekep bench ik` (10,000
+// random reachable poses from the reset posture) 9.84 iterations a solve instead of 14.54 at the same success
+// rate (99.95 % against 99.94 %), and 37 % fewer iterations on the 2709 IK solves of the pen task's stage 2
+// sub-goal solve. (A stronger null-space pull, 0.1, would keep the solutions nearer the reset posture but stops
+// descents short of tight tolerances, Ik.SolvesFromANearbySeedAtTightTolerances.)
 #pragma once
 
 #include "config/fields.hpp"
@@ -13,9 +19,10 @@ struct IkConfig {
   int num_restarts = 19;                // descents after the seed's, from fixed pseudo-random joints
   double orientation_weight = 0.3;      // m/rad, weight of the rotation error against the position error
   double damping = 1e-3;                // Levenberg–Marquardt damping floor (added to the error-based one)
+  double error_damping = 0.1;           // weight w of the error-based damping w·½|e|² (Sugihara's W_E = w·I)
   double nullspace_gain = 0.05;         // pull toward the reset posture in the task's null space, at the first
                                         // iteration of a descent; it decays as 1 / (1 + iteration)
-  double max_step = 0.4;                // rad, largest joint change of one iteration
+  double max_step = 1.0;                // rad, largest joint change of one iteration
   int sampling_seed = 123456;           // seed of the restart joints (Lula's default)
   bool closed_form_reachability = false;  // the solvers' reachability restarts in closed form (PandaClosedForm)
                                           // over bands of joint 7 instead of numeric descents (PandaIk)
@@ -28,6 +35,7 @@ struct IkConfig {
     v("num_restarts", num_restarts, "descents after the seed's (fixed pseudo-random starts)");
     v("orientation_weight", orientation_weight, "m/rad, rotation error weight in the least squares");
     v("damping", damping, "damping floor of the least squares");
+    v("error_damping", error_damping, "weight of the error-based damping (1/2)|e|^2 of the least squares");
     v("nullspace_gain", nullspace_gain, "pull toward the reset posture in the null space, per iteration");
     v("max_step", max_step, "rad, largest joint change of one iteration");
     v("sampling_seed", sampling_seed, "seed of the restart joints");

@@ -224,12 +224,13 @@ bool PandaIk::descend(const math::Pose& goal, Joints q, int& iterations, Best& b
 
 Joints PandaIk::step(const Jacobian& J, const Eigen::Matrix<double, 6, 1>& e, const Joints& pull) const {
   const IkConfig& c = config_;
-  // The pull, then the Levenberg–Marquardt step (damping E + λ, E = ½|e|², Sugihara 2011) for the error left after
+  // The pull, then the Levenberg–Marquardt step (damping E + λ, E = w·½|e|², Sugihara 2011) for the error left after
   // it: dq = pull + (JᵀJ + (E + λ) I)⁻¹ Jᵀ (e − J pull), solved in the task space as Jᵀ (JJᵀ + (E + λ) I)⁻¹ (…)
   // (the same matrix identity, a 6×6 system instead of 7×7). This is the pull projected on the damped null space
   // I − Jᵀ(JJᵀ + (E + λ) I)⁻¹J: as the error vanishes, on J's null space.
   const Mat6 JJt = J * J.transpose();
-  Joints dq = pull + J.transpose() * shifted_spd_solve(JJt, 0.5 * e.squaredNorm() + c.damping, e - J * pull);
+  const double shift = c.error_damping * 0.5 * e.squaredNorm() + c.damping;
+  Joints dq = pull + J.transpose() * shifted_spd_solve(JJt, shift, e - J * pull);
   const double biggest = dq.cwiseAbs().maxCoeff();
   if (biggest > c.max_step) dq *= c.max_step / biggest;
   return dq;

@@ -1,6 +1,7 @@
-// `rekep bench solve --seeds N` as a user runs it: the real binary, its JSON read back.
+// `rekep bench solve` and `rekep bench ik` as a user runs them: the real binary, its JSON read back.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
@@ -44,6 +45,18 @@ TEST_F(BenchCli, ScalarCollisionSumsSolveTheSame) {
     for (const char* key : {"objective", "first_evals", "warm_evals", "path_first_evals"})
       EXPECT_EQ(fast.at(stage).at(key), scalar.at(stage).at(key)) << key;
   }
+}
+
+// `bench ik --config` solves with the file's IK settings: with the earlier heavy damping (error_damping 1,
+// max_step 0.4 rad) the same poses take more iterations than with the defaults.
+TEST_F(BenchCli, IkBenchTakesItsSettingsFromTheConfigFile) {
+  std::ofstream(dir / "ik.yaml") << "ik:\n  error_damping: 1.0\n  max_step: 0.4\n";
+  ASSERT_EQ(rekep("bench ik --poses 200 --json"), 0) << read(dir / "stderr");
+  const nlohmann::json defaults = nlohmann::json::parse(read(dir / "stdout"));
+  ASSERT_EQ(rekep("bench ik --poses 200 --json --config " + (dir / "ik.yaml").string()), 0) << read(dir / "stderr");
+  const nlohmann::json heavy = nlohmann::json::parse(read(dir / "stdout"));
+  EXPECT_EQ(heavy.at("success_rate"), defaults.at("success_rate"));
+  EXPECT_GT(heavy.at("mean_iterations").get<double>(), 1.2 * defaults.at("mean_iterations").get<double>());
 }
 
 TEST_F(BenchCli, NegativeSeedCountIsRefused) {

@@ -39,6 +39,29 @@ TEST(Ik, SolvesReachablePosesFromTheResetPosture) {
   EXPECT_GE(solved, 0.98 * n);
 }
 
+// The defaults' light error-based damping and 1 rad step bound (robot/config.hpp) against the plain ½|e|² damping
+// and 0.4 rad bound they replaced: as many reachable poses solved from the reset posture, in fewer iterations.
+TEST(Ik, DefaultDampingReachesFarTargetsInFewerIterations) {
+  IkConfig heavy;
+  heavy.error_damping = 1.0;
+  heavy.max_step = 0.4;
+  const PandaIk fast, slow(std::make_shared<const PandaModel>(), heavy);
+  std::mt19937 rng(11);
+  int solved_fast = 0, solved_slow = 0;
+  long iterations_fast = 0, iterations_slow = 0;
+  for (int k = 0; k < 300; ++k) {
+    const math::Pose target = fast.forward(random_joints(fast.arm(), rng));
+    const IkResult a = fast.solve(target, fast.reset_posture()), b = slow.solve(target, slow.reset_posture());
+    expect_consistent(fast, target, a);
+    solved_fast += a.success;
+    solved_slow += b.success;
+    iterations_fast += a.iterations;
+    iterations_slow += b.iterations;
+  }
+  EXPECT_GE(solved_fast, solved_slow - 1);
+  EXPECT_LT(double(iterations_fast), 0.8 * double(iterations_slow));
+}
+
 TEST(Ik, SolvesFromANearbySeedAtTightTolerances) {
   IkConfig c;
   // 20× tighter than the reference's (what arm control needs); the decaying null-space pull allows this.

@@ -1,7 +1,8 @@
-// `rekep bench ik`: the Panda IK on random reachable poses (FK of uniform random joints within the limits),
-// seeded from the reset posture (`--seed reset`, the default) or from the solution's joints perturbed by
-// N(0, 0.2 rad) per joint (`--seed nearby`, as in closed-loop use where the seed is the current posture). Also
-// the closed-form solver (robot::PandaClosedForm) on the same poses at their joint 7: time per call (all branches).
+// `rekep bench ik [--poses N] [--seed reset|nearby] [--config YAML]`: the Panda IK on random reachable poses (FK
+// of uniform random joints within the limits), seeded from the reset posture (`--seed reset`, the default) or from
+// the solution's joints perturbed by N(0, 0.2 rad) per joint (`--seed nearby`, as in closed-loop use where the seed
+// is the current posture), with the `ik` section of the YAML over the defaults. Also the closed-form solver
+// (robot::PandaClosedForm) on the same poses at their joint 7: time per call (all branches).
 #include <time.h>
 
 #include <chrono>
@@ -11,6 +12,7 @@
 
 #include "bench.hpp"
 #include "commands.hpp"
+#include "config/config.hpp"
 #include "robot/panda_closed_form.hpp"
 #include "robot/panda_ik.hpp"
 
@@ -28,6 +30,7 @@ double thread_cpu_us() {
 struct IkBenchOptions {
   int poses = 10000;
   std::string seed = "reset";
+  std::string config_file;  // section ik over the defaults
 };
 
 }  // namespace
@@ -35,7 +38,8 @@ struct IkBenchOptions {
 void add_ik_bench(BenchRegistry& r) {
   auto opt = std::make_shared<IkBenchOptions>();
   CLI::App* sub = r.add("ik", "Panda IK on random reachable poses: success rate and time per solve", [opt] {
-    const robot::PandaIk ik;
+    const Config cfg = opt->config_file.empty() ? Config{} : config::load_file(opt->config_file);
+    const robot::PandaIk ik(std::make_shared<const robot::PandaModel>(), cfg.ik);
     const robot::PandaModel& arm = ik.arm();
     std::mt19937 rng(0);
     std::normal_distribution<double> noise(0.0, 0.2);
@@ -122,6 +126,7 @@ void add_ik_bench(BenchRegistry& r) {
     return rep;
   });
   sub->add_option("--poses", opt->poses, "number of random target poses")->check(CLI::PositiveNumber);
+  sub->add_option("--config", opt->config_file, "YAML over the defaults (section ik)")->check(CLI::ExistingFile);
   sub->add_option("--seed", opt->seed, "seed of each solve: reset | nearby")
       ->check(CLI::IsMember({"reset", "nearby"}));
 }
