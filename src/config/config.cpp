@@ -37,6 +37,10 @@ Config load_file(const std::string& path, Config base) {
   return load_yaml(ss.str(), path, std::move(base));
 }
 
+Config load_file_if_given(const std::string& path, Config base) {
+  return path.empty() ? base : load_file(path, std::move(base));
+}
+
 std::string dump_yaml(const Config& c) {
   YAML::Emitter out;
   out << YAML::BeginMap;

@@ -47,6 +47,8 @@ Config load_yaml(const std::string& text, const std::string& source);
 Config load_yaml(const std::string& text, const std::string& source, Config base);
 Config load_file(const std::string& path);  // throws ConfigError naming the path if it cannot be read
 Config load_file(const std::string& path, Config base);
+// The same, for an optional file (a command's --config): `base` itself when path is empty.
+Config load_file_if_given(const std::string& path, Config base = {});
 std::string dump_yaml(const Config& c);     // loads back to the same Config, and dumps to the same bytes
 }  // namespace config
 

@@ -45,6 +45,15 @@ TEST(Config, LayersGoOverTheirBase) {
   EXPECT_DOUBLE_EQ(user.main.constraint_tolerance, 0.10);
 }
 
+TEST(Config, AnOptionalFileGoesOverItsBaseOnlyWhenGiven) {
+  const Config task = cfg::load_yaml("main:\n  grasp_depth: 0.2\n", "task.yaml");
+  EXPECT_DOUBLE_EQ(cfg::load_file_if_given("", task).main.grasp_depth, 0.2);  // no --config: the base as it is
+  const Config fast = cfg::load_file_if_given(REKEP_SOURCE_DIR "/configs/fast-replanning.yaml", task);
+  EXPECT_EQ(fast.subgoal_solver.annealing.max_evaluations, 1000);
+  EXPECT_DOUBLE_EQ(fast.main.grasp_depth, 0.2);
+  EXPECT_THROW(cfg::load_file_if_given("/nonexistent/rekep.yaml"), cfg::ConfigError);
+}
+
 TEST(Config, ShippedPresetsLoadAndSayWhatTheyChange) {
   // configs/fast-replanning.yaml (README "Faster re-planning"): smaller annealing budgets.
   const Config fast = cfg::load_file(REKEP_SOURCE_DIR "/configs/fast-replanning.yaml");

@@ -38,7 +38,7 @@ struct IkBenchOptions {
 void add_ik_bench(BenchRegistry& r) {
   auto opt = std::make_shared<IkBenchOptions>();
   CLI::App* sub = r.add("ik", "Panda IK on random reachable poses: success rate and time per solve", [opt] {
-    const Config cfg = opt->config_file.empty() ? Config{} : config::load_file(opt->config_file);
+    const Config cfg = config::load_file_if_given(opt->config_file);
     const robot::PandaIk ik(std::make_shared<const robot::PandaModel>(), cfg.ik);
     const robot::PandaModel& arm = ik.arm();
     std::mt19937 rng(0);

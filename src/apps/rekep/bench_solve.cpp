@@ -57,7 +57,7 @@ BenchReport run(const SolveBenchOptions& o) {
   const lang::Program program = lang::load_program(o.program.empty() ? o.problems + "/program.md" : o.program, k);
   robot::ArmPlacement placement;
   placement.base = set.robot_base;
-  const Config cfg = o.config_file.empty() ? Config{} : config::load_file(o.config_file);
+  const Config cfg = config::load_file_if_given(o.config_file);
   const robot::PandaIk panda(std::make_shared<const robot::PandaModel>(placement), cfg.ik);
   const robot::InverseKinematics* ik = o.no_reachability ? nullptr : &panda;
   solve::SubgoalSolverConfig scfg = cfg.subgoal_solver;

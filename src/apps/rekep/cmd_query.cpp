@@ -91,8 +91,7 @@ void run_query(const QueryOptions& o) {
   if (o.task.empty() == o.image.empty()) throw std::invalid_argument("give either --task NAME or --image PNG");
   const std::optional<sim::Task> task =
       o.task.empty() ? std::nullopt : std::optional<sim::Task>(sim::load_task(resolve_task_dir(o.task)));
-  const Config cfg = task ? task_config(*task, o.config_file)
-                          : (o.config_file.empty() ? Config{} : config::load_file(o.config_file));
+  const Config cfg = task ? task_config(*task, o.config_file) : config::load_file_if_given(o.config_file);
   vlm::client_options(cfg.constraint_generator);  // fails early (no key) before rendering anything
   const vlm::Query q = task ? task_query(*task, o.seed, cfg, o.instruction) : query_from_image(o);
   const fs::path out = o.out.empty() ? fs::path("vlm_query") / vlm::cache_folder_name(q.instruction) : fs::path(o.out);

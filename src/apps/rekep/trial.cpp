@@ -67,7 +67,7 @@ Config task_config(const sim::Task& task, const std::string& user_file) {
   Config cfg = task.config_yaml.empty() ? Config{}
                                         : config::load_yaml(task.config_yaml, (task.dir / "task.yaml").string() +
                                                                                   " (section config)");
-  return user_file.empty() ? cfg : config::load_file(user_file, std::move(cfg));
+  return config::load_file_if_given(user_file, std::move(cfg));
 }
 
 TaskProposal propose_on_task(const sim::Task& task, std::optional<std::uint64_t> seed, const Config& cfg) {
