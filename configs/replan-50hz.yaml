@@ -1,6 +1,8 @@
 # Re-planning the pen demo at about 50 Hz (`rekep run --config configs/replan-50hz.yaml`; README, "Faster
 # re-planning"): planning p95 17.5-18.5 ms per iteration on the 2-core VM in a slow phase, 20.6-31 ms in its slowest
-# (the defaults 63-64 and 73-103 ms then). Beyond configs/fast-replanning.yaml's smaller budgets it
+# (the defaults 63-64 and 73-103 ms then), with the IK's earlier damping; with ik.error_damping 0.1 (2026-12-17)
+# 29-36 ms in the slowest phase against 27-34 ms for the earlier damping, interleaved. Beyond
+# configs/fast-replanning.yaml's smaller budgets it
 # leaves the reference's cost terms in two places, both measured:
 # - 30 collision points per solve instead of the reference's 60 (farthest-point sampled): the paper's count
 #   (appendix A.8, "a maximum of 30 points"); the collision sums are most of a path solve's time;
