@@ -1,7 +1,10 @@
 #include "robot/panda_ik.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <random>
 
@@ -54,6 +57,8 @@ Vec6 shifted_spd_solve(const Mat6& M, double shift, Vec6 b) {
 
 PandaIk::PandaIk(std::shared_ptr<const PandaModel> arm, const IkConfig& config)
     : arm_(std::move(arm)), closed_form_(*arm_), config_(config), reset_(arm_->reset_posture()) {
+  static std::atomic<std::uint64_t> instances{0};
+  id_ = ++instances;
   // Restart starts as Lula draws them: Irwin–Hall of order 2 over the joint ranges, fixed seed.
   std::mt19937 rng(static_cast<std::mt19937::result_type>(config_.sampling_seed));
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -87,7 +92,7 @@ IkResult PandaIk::solve(const math::Pose& target, const Eigen::VectorXd& seed) c
   const int descents = 1 + static_cast<int>(restart_seeds_.size());
   for (int d = 0; d < descents; ++d) {
     Joints q = d == 0 ? q_seed : aim(restart_seeds_[static_cast<std::size_t>(d - 1)], goal);
-    if (descend(goal, q, result.iterations, best)) {
+    if (descend(goal, q, result.iterations, best, d == 0)) {
       result.success = true;
       result.restarts = d;
       break;
@@ -108,7 +113,7 @@ IkResult PandaIk::solve_if_reachable(const math::Pose& target, const Eigen::Vect
   const Joints q_seed = seed_joints(seed);
   const math::Pose goal{target.position, target.orientation.normalized()};
   Best best;
-  if (descend(goal, q_seed, result.iterations, best)) {  // the seed's descent, as solve()
+  if (descend(goal, q_seed, result.iterations, best, true)) {  // the seed's descent, as solve()
     result.success = true;
     result.q = best.q;
     result.position_error = best.position_error;
@@ -158,6 +163,22 @@ bool PandaIk::out_of_reach(const math::Pose& target) const {
   return !closed_form_.elbow_can_reach(target, config_.position_tolerance, config_.orientation_tolerance);
 }
 
+math::Pose PandaIk::seed_pose(const Joints& q, Jacobian& J) const {
+  thread_local struct {
+    std::uint64_t owner = 0;
+    Joints q;
+    math::Pose p;
+    Jacobian J;
+  } last;
+  if (last.owner != id_ || std::memcmp(last.q.data(), q.data(), sizeof(double) * kArmDof) != 0) {
+    last.p = arm_->ee_pose(q, &last.J);
+    last.q = q;
+    last.owner = id_;
+  }
+  J = last.J;
+  return last.p;
+}
+
 Joints PandaIk::aim(Joints q, const math::Pose& goal) const {
   // Turn the base joint so the arm faces the target's azimuth (about the base z axis, in the base frame), then
   // the flange joint so the fingers' closing axis lines up with the target's about the approach axis.
@@ -179,14 +200,14 @@ Joints PandaIk::aim(Joints q, const math::Pose& goal) const {
   return q;
 }
 
-bool PandaIk::descend(const math::Pose& goal, Joints q, int& iterations, Best& best) const {
+bool PandaIk::descend(const math::Pose& goal, Joints q, int& iterations, Best& best, bool from_seed) const {
   const IkConfig& c = config_;
   const Joints& lo = arm_->lower();
   const Joints& hi = arm_->upper();
   Jacobian J;
   double history[kStallWindow] = {};
   for (int it = 0;; ++it) {
-    const math::Pose p = arm_->ee_pose(q, &J);
+    const math::Pose p = it == 0 && from_seed ? seed_pose(q, J) : arm_->ee_pose(q, &J);
     Vec6 e;
     e.head<3>() = goal.position - p.position;
     const math::Vec3 w = rotation_error(goal.orientation, p.orientation);

@@ -1,10 +1,11 @@
 // Inverse kinematics of the Panda (robot/ik.hpp): damped least squares (Levenberg–Marquardt with error-based
 // damping, Sugihara 2011) on the EE Jacobian, joint limits by clamping, a null-space pull toward the reset
 // posture, and deterministic restarts. A descent ends when it meets both tolerances, after max_iterations, or when
-// 6 iterations cut the error by less than 10 %. Thread-safe (the kinematics is PandaModel's const chain); a
-// solve allocates only IkResult::q.
+// 6 iterations cut the error by less than 10 %. Thread-safe (the kinematics is PandaModel's const chain; the one
+// thing remembered between solves, the last seed's kinematics, is per thread); a solve allocates only IkResult::q.
 #pragma once
 
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <vector>
@@ -53,7 +54,10 @@ class PandaIk final : public InverseKinematics {
   static constexpr int kStallWindow = 6;
   static constexpr double kStallRatio = 0.9;
   // One damped least-squares descent from q; true when it meets the tolerances (best then holds its solution).
-  bool descend(const math::Pose& goal, Joints q, int& iterations, Best& best) const;
+  bool descend(const math::Pose& goal, Joints q, int& iterations, Best& best, bool from_seed) const;
+  // ee_pose(q, &J) at a seed: remembered per thread for the last seed met (the solvers call the IK thousands of
+  // times a solve from one seed, the current joints), keyed by this IK's id_ and q's bits.
+  math::Pose seed_pose(const Joints& q, Jacobian& J) const;
   // One damped least-squares step (rad) for the weighted error e and Jacobian J, plus the joint motion `pull`
   // (rad) projected on J's damped null space (J's null space as the error vanishes); scaled down to max_step.
   Joints step(const Jacobian& J, const Eigen::Matrix<double, 6, 1>& e, const Joints& pull) const;
@@ -67,6 +71,7 @@ class PandaIk final : public InverseKinematics {
   IkConfig config_;
   Eigen::VectorXd reset_;
   std::vector<Joints> restart_seeds_;
+  std::uint64_t id_ = 0;  // unique per instance (seed_pose's key)
 };
 
 }  // namespace rekep::robot

@@ -153,6 +153,31 @@ TEST(Ik, DeterministicAndThreadSafe) {
     }
 }
 
+// The seed's kinematics are remembered per thread for the last seed met (PandaIk::seed_pose): answers must not
+// depend on what this or another IK solved before. Two arms on other bases and two seeds, interleaved, against
+// each solve alone on a new thread (nothing remembered there).
+TEST(Ik, AnswersDoNotDependOnWhatTheIkSolvedBefore) {
+  ArmPlacement moved;
+  moved.base.position = {-0.7, 0.2, 0.685};
+  const auto origin_arm = std::make_shared<const PandaModel>(), moved_arm = std::make_shared<const PandaModel>(moved);
+  const PandaIk a(origin_arm), b(moved_arm);
+  std::mt19937 rng(19);
+  const Joints seeds[2] = {origin_arm->reset_posture(), random_joints(*origin_arm, rng)};
+  for (int k = 0; k < 24; ++k) {
+    const Joints q = random_joints(*origin_arm, rng);
+    const Eigen::VectorXd seed = seeds[k % 2];
+    for (const PandaIk* ik : {&a, &b}) {
+      const math::Pose target = ik->forward(q);
+      const IkResult r = ik->solve(target, seed);
+      IkResult fresh;
+      std::thread([&] { fresh = ik->solve(target, seed); }).join();
+      EXPECT_EQ(r.q, fresh.q) << k;
+      EXPECT_EQ(r.iterations, fresh.iterations) << k;
+      EXPECT_EQ(r.success, fresh.success) << k;
+    }
+  }
+}
+
 TEST(Ik, BadAndUnreachableTargetsFailWithoutThrowing) {
   const PandaIk ik;
   math::Pose nan_target;
