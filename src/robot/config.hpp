@@ -6,6 +6,12 @@
 // rate (99.95 % against 99.94 %), and 37 % fewer iterations on the 2709 IK solves of the pen task's stage 2
 // sub-goal solve. (A stronger null-space pull, 0.1, would keep the solutions nearer the reset posture but stops
 // descents short of tight tolerances, Ik.SolvesFromANearbySeedAtTightTolerances.)
+// closed_form_failure_test (the solvers' reachability cost only, not the controller's IK): a third of the
+// iterations of stage 2's first sub-goal solve went to targets that fail all 20 descents; none of them has a
+// closed-form solution at the 57 joint-7 angles of the restart bands, so such a target is answered as failed after
+// its seed descent (~50 µs of closed form against ~250 µs of restarts). The price: a target the restarts would
+// solve only within the tolerances, with no exact solution at those angles, counts as unreachable (14 of the 257
+// solved after restarts in that solve; the loop's success rates in README "Solvers").
 #pragma once
 
 #include "config/fields.hpp"
@@ -26,6 +32,9 @@ struct IkConfig {
   int sampling_seed = 123456;           // seed of the restart joints (Lula's default)
   bool closed_form_reachability = false;  // the solvers' reachability restarts in closed form (PandaClosedForm)
                                           // over bands of joint 7 instead of numeric descents (PandaIk)
+  bool closed_form_failure_test = true;   // the solvers' reachability: after a failed seed descent, numeric
+                                          // restarts only if the closed form solves the target at some joint-7
+                                          // angle of those bands (else a failure)
 
   template <class V>
   void visit(V& v) {
@@ -41,6 +50,8 @@ struct IkConfig {
     v("sampling_seed", sampling_seed, "seed of the restart joints");
     v("closed_form_reachability", closed_form_reachability,
       "reachability restarts by the closed-form IK over bands of joint 7 (false: numeric descents)");
+    v("closed_form_failure_test", closed_form_failure_test,
+      "reachability: no numeric restarts for a target the closed-form IK solves at no joint-7 angle of the bands");
   }
 };
 

@@ -80,6 +80,10 @@ Joints PandaIk::seed_joints(const Eigen::VectorXd& seed) const {
 }
 
 IkResult PandaIk::solve(const math::Pose& target, const Eigen::VectorXd& seed) const {
+  return run_descents(target, seed, false);
+}
+
+IkResult PandaIk::run_descents(const math::Pose& target, const Eigen::VectorXd& seed, bool screen_restarts) const {
   IkResult result;
   const Joints q_seed = seed_joints(seed);
   result.q = q_seed;
@@ -98,6 +102,7 @@ IkResult PandaIk::solve(const math::Pose& target, const Eigen::VectorXd& seed) c
       break;
     }
     result.restarts = d;
+    if (d == 0 && screen_restarts && !closed_form_solves(goal, q_seed)) break;
   }
   result.q = best.q;
   result.position_error = best.position_error;
@@ -106,10 +111,10 @@ IkResult PandaIk::solve(const math::Pose& target, const Eigen::VectorXd& seed) c
 }
 
 IkResult PandaIk::solve_if_reachable(const math::Pose& target, const Eigen::VectorXd& seed) const {
-  if (!config_.closed_form_reachability || !closed_form_.applicable())
-    return InverseKinematics::solve_if_reachable(target, seed);
+  if (out_of_reach(target)) return IkResult{};
+  if (!closed_form_.applicable()) return solve(target, seed);
+  if (!config_.closed_form_reachability) return run_descents(target, seed, config_.closed_form_failure_test);
   IkResult result;
-  if (out_of_reach(target)) return result;
   const Joints q_seed = seed_joints(seed);
   const math::Pose goal{target.position, target.orientation.normalized()};
   Best best;
@@ -120,22 +125,14 @@ IkResult PandaIk::solve_if_reachable(const math::Pose& target, const Eigen::Vect
     result.orientation_error = best.orientation_error;
     return result;
   }
-  // The restarts: joint 7's range cut into as many bands as restarts, nearest the seed's joint 7 first; restart
-  // d is the closed-form solution nearest the seed at three angles across band d.
-  constexpr int kMaxBands = 64;
-  const int nb = std::min(int(restart_seeds_.size()), kMaxBands);
-  const double lo7 = arm_->lower()[6], width = (arm_->upper()[6] - lo7) / std::max(1, nb);
-  int order[kMaxBands];
-  for (int b = 0; b < nb; ++b) order[b] = b;
-  std::sort(order, order + nb, [&](int a, int b) {
-    return std::fabs(lo7 + (a + 0.5) * width - q_seed[6]) < std::fabs(lo7 + (b + 0.5) * width - q_seed[6]);
-  });
+  // The restarts: restart d is the closed-form solution nearest the seed at three angles across band d.
+  const Bands b = bands(q_seed);
   Joints solutions[PandaClosedForm::kMaxSolutions];
-  for (int d = 0; d < nb; ++d) {
+  for (int d = 0; d < b.count; ++d) {
     result.restarts = d + 1;
     double nearest = INFINITY;
-    for (double at : {1.0 / 6, 0.5, 5.0 / 6}) {
-      const int n = closed_form_.solve(goal, lo7 + (order[d] + at) * width, solutions);
+    for (double at : Bands::kAt) {
+      const int n = closed_form_.solve(goal, b.angle(d, at), solutions);
       for (int i = 0; i < n; ++i)
         if (const double dist = (solutions[i] - q_seed).squaredNorm(); dist < nearest) {
           nearest = dist;
@@ -148,6 +145,27 @@ IkResult PandaIk::solve_if_reachable(const math::Pose& target, const Eigen::Vect
     }
   }
   return result;
+}
+
+PandaIk::Bands PandaIk::bands(const Joints& q_seed) const {
+  Bands b;
+  b.count = std::min(int(restart_seeds_.size()), Bands::kMax);
+  b.lo = arm_->lower()[6];
+  b.width = (arm_->upper()[6] - b.lo) / std::max(1, b.count);
+  for (int i = 0; i < b.count; ++i) b.order[i] = i;
+  std::sort(b.order, b.order + b.count, [&](int i, int j) {
+    return std::fabs(b.lo + (i + 0.5) * b.width - q_seed[6]) < std::fabs(b.lo + (j + 0.5) * b.width - q_seed[6]);
+  });
+  return b;
+}
+
+bool PandaIk::closed_form_solves(const math::Pose& goal, const Joints& q_seed) const {
+  const Bands b = bands(q_seed);
+  Joints solutions[PandaClosedForm::kMaxSolutions];
+  for (int d = 0; d < b.count; ++d)
+    for (double at : Bands::kAt)
+      if (closed_form_.solve(goal, b.angle(d, at), solutions) > 0) return true;
+  return false;
 }
 
 bool PandaIk::out_of_reach(const math::Pose& target) const {

@@ -37,7 +37,9 @@ class PandaIk final : public InverseKinematics {
   // With config().closed_form_reachability (and the arm's chain Franka's): the seed's descent as solve(), then
   // restarts in closed form: joint 7's range cut into num_restarts bands (at most 64), nearest the seed's joint 7
   // first, restart d = the solution nearest the seed at three angles across band d (exact, no tolerance).
-  // ~20× cheaper than numeric restarts on a failure. Otherwise the base class's (solve()).
+  // ~20× cheaper than numeric restarts on a failure. Otherwise solve(), except with
+  // config().closed_form_failure_test: when the seed's descent fails and the closed form solves the target at none
+  // of those angles, a failure without the numeric restarts.
   IkResult solve_if_reachable(const math::Pose& target, const Eigen::VectorXd& seed) const override;
 
   // World pose of the EE at joints q (size 7, rad).
@@ -53,6 +55,21 @@ class PandaIk final : public InverseKinematics {
   };
   static constexpr int kStallWindow = 6;
   static constexpr double kStallRatio = 0.9;
+  // Joint 7's range cut into min(num_restarts, 64) bands, nearest the seed's joint 7 first; the closed form's
+  // angles are kAt across each band.
+  struct Bands {
+    static constexpr int kMax = 64;
+    static constexpr double kAt[3] = {1.0 / 6, 0.5, 5.0 / 6};
+    int count = 0;
+    int order[kMax] = {};
+    double lo = 0.0, width = 0.0;  // rad
+    double angle(int d, double at) const { return lo + (order[d] + at) * width; }  // in the d-th nearest band
+  };
+  Bands bands(const Joints& q_seed) const;
+  // Whether the closed form solves goal at any of the bands' angles.
+  bool closed_form_solves(const math::Pose& goal, const Joints& q_seed) const;
+  // solve(); with screen_restarts, no restarts after a failed seed descent unless closed_form_solves.
+  IkResult run_descents(const math::Pose& target, const Eigen::VectorXd& seed, bool screen_restarts) const;
   // One damped least-squares descent from q; true when it meets the tolerances (best then holds its solution).
   bool descend(const math::Pose& goal, Joints q, int& iterations, Best& best, bool from_seed) const;
   // ee_pose(q, &J) at a seed: remembered per thread for the last seed met (the solvers call the IK thousands of

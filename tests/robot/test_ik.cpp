@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "helpers.hpp"
+#include "robot/panda_closed_form.hpp"
 #include "robot/panda_ik.hpp"
 
 namespace rekep::robot {
@@ -277,6 +278,51 @@ TEST(Ik, ClosedFormReachabilityAgreesWithTheDescents) {
               missed, failed, differ);
   EXPECT_GT(failed, 20);
   EXPECT_LE(differ, 400 / 20);
+}
+
+// The solvers' failure test (ik.closed_form_failure_test, on by default): after a failed seed descent the numeric
+// restarts run only if the closed form solves the target at one of 57 joint-7 angles (19 bands × 3). Around the
+// border of the workspace: every success is the numeric restarts' own (same joints, same restart), every skipped
+// target has no closed-form solution at those angles (checked here at the same angles, independently computed),
+// the skipped failures cost fewer iterations, and a minority of the targets solved after restarts are lost: those
+// the restarts solve only within the tolerances (13 of 80 here, 30 cm around the workspace's border; 14 of 257 in
+// stage 2's first sub-goal solve of the pen task).
+TEST(Ik, ClosedFormFailureTestSkipsOnlyTargetsWithoutAnExactSolution) {
+  IkConfig all_restarts;
+  all_restarts.closed_form_failure_test = false;
+  const auto arm = std::make_shared<const PandaModel>();
+  const PandaIk screened(arm), numeric(arm, all_restarts);
+  const PandaClosedForm cf(*arm);
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int skipped = 0, lost = 0, solved_after_restarts = 0;
+  Joints out[PandaClosedForm::kMaxSolutions];
+  for (int k = 0; k < 600; ++k) {
+    math::Pose target = screened.forward(random_joints(*arm, rng));
+    target.position += math::Vec3(u(rng), u(rng), u(rng)) * 0.3;
+    const IkResult a = screened.solve_if_reachable(target, arm->reset_posture());
+    const IkResult b = numeric.solve_if_reachable(target, arm->reset_posture());
+    solved_after_restarts += b.success && b.restarts > 0;
+    if (a.success) {
+      EXPECT_TRUE(b.success) << k;
+      EXPECT_EQ(a.q, b.q) << k;
+      EXPECT_EQ(a.restarts, b.restarts) << k;
+      continue;
+    }
+    if (a.iterations == b.iterations) {  // the same failure (out of reach, or every restart failed)
+      EXPECT_FALSE(b.success) << k;
+      continue;
+    }
+    ++skipped;
+    lost += b.success;
+    EXPECT_LT(a.iterations, b.iterations) << k;
+    const double lo = arm->lower()[6], range = arm->upper()[6] - lo;
+    for (int i = 0; i < 57; ++i) EXPECT_EQ(cf.solve(target, lo + (i + 0.5) * range / 57, out), 0) << k << " at " << i;
+  }
+  std::printf("skipped %d targets' restarts; lost %d of %d solved after restarts\n", skipped, lost,
+              solved_after_restarts);
+  EXPECT_GT(skipped, 20);
+  EXPECT_LE(lost, solved_after_restarts / 4);
 }
 
 }  // namespace
