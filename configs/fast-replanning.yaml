@@ -5,7 +5,11 @@
 # disturbed 30/30, pen_two_arms 30/30, as with the defaults; the median over trials of each trial's planning p95
 # 50 ms against 102 ms with the defaults (two arms 75 against 186 ms). configs/replan-50hz.yaml goes further (the
 # paper's 30 collision points, closed-form IK restarts): demo planning p95 about 20 ms.
+# Without the sub-goal polish after annealing (subgoal_solver.polish, on by default since 2026-12-17): speed over
+# the last fraction of a percent of a first solve's objective; the figures above were measured without it.
 subgoal_solver:
+  polish:
+    max_evaluations: 0
   annealing:
     max_evaluations: 1000
 path_solver:

@@ -12,7 +12,11 @@
 # And the path's first solve gets 500 objective calls (a stage's sub-goal 1000, as the other preset).
 # Measured on the 2-core VM, 2026-12-17 (rekep eval --jobs 2, seeds 0-79 / 0-29): pen 80/80, disturbed 30/30,
 # pen_two_arms 29/30 (one pen left 18.5 deg off vertical; 30/30 with either other configuration).
+# Without the sub-goal polish after annealing (subgoal_solver.polish, on by default since 2026-12-17): speed over
+# the last fraction of a percent of a first solve's objective; the figures above were measured without it.
 subgoal_solver:
+  polish:
+    max_evaluations: 0
   annealing:
     max_evaluations: 1000
   max_collision_points: 30

@@ -56,9 +56,34 @@ struct LocalSearchConfig {
   }
 };
 
+// After a sub-goal solve's dual annealing: one more SLSQP run from its best point in which the reset-posture
+// term has a gradient too, by forward differences of the IK's answers (the other terms' gradients stay
+// analytic). Not in the paper or the reference (whose SciPy finite differences do see the term). Why: the reset
+// term follows the IK's joints smoothly within a branch (differences at steps 1e-4…1e-2 agree to four digits on
+// the pen problems), but the annealing's local searches treat it as constant (a difference at every SLSQP step
+// would double their IK solves), so they stop where the pose terms alone balance, and a long multi-start does
+// better by chance (stage 2: 3.6810 against 3.6766). The polish trades the reset term against the pose terms:
+// 3.67649 from the default seed (and seeds 1-2; 3.67651 from seed 3). Its ftol is tighter than the local
+// searches' SciPy 1e-6 because the optimum sits on kinks of the constraint and collision hinges, where SLSQP's
+// steps are small: at 1e-6 it stops after its first iteration on stage 2. About 6 IK solves per gradient,
+// +0.2-0.8 ms on the pen problems' first solves; warm solves are not polished (their budget).
+struct PolishConfig {
+  int max_evaluations = 100;  // objective calls (with or without gradient); 0: no polish (the reference)
+  double ftol_abs = 1e-7;     // SLSQP absolute objective tolerance (1e-6 stops it early, above)
+  double step = 1e-3;         // forward-difference step of the reset term, in normalised variables
+
+  template <class V>
+  void visit(V& v) {
+    v("max_evaluations", max_evaluations, "objective calls of the polish after annealing (0 = off, the reference)");
+    v("ftol_abs", ftol_abs, "the polish's SLSQP absolute objective tolerance");
+    v("step", step, "forward-difference step of the reset-posture term (normalised variables)");
+  }
+};
+
 struct SubgoalSolverConfig {
   AnnealingConfig annealing;
   LocalSearchConfig local;
+  PolishConfig polish;                 // global solves with reachability only
   int max_collision_points = 60;       // farthest-point sampled down to this many
   double constraint_tolerance = 1e-4;  // a constraint counts as satisfied at ≤ this
   double collision_weight = 0.8;
@@ -88,6 +113,7 @@ struct SubgoalSolverConfig {
   void visit(V& v) {
     v("annealing", annealing, "dual annealing (first solve of a stage)");
     v("local", local, "SLSQP (warm solves and annealing's local searches)");
+    v("polish", polish, "SLSQP after annealing with the reset term's gradient by finite differences");
     v("max_collision_points", max_collision_points, "collision points after farthest-point sampling");
     v("constraint_tolerance", constraint_tolerance, "constraint value counted as satisfied");
     v("collision_weight", collision_weight, "scene collision weight");

@@ -66,6 +66,7 @@ double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* co
   const Mat3& R = em.R;
   const bool g = grad != nullptr;
   Vec3 gt = Vec3::Zero(), gb = Vec3::Zero();  // ∂/∂t and ∂/∂δ (body rotation) of the total
+  Eigen::Matrix<double, 6, 1> reset_grad = Eigen::Matrix<double, 6, 1>::Zero();  // ∂reset/∂x, the polish only
   SubgoalCost c;
   // A weighted term whose unweighted gradient is collected into (wt, wb) by `f`.
   auto weighted = [&](double w, auto&& f) {
@@ -127,11 +128,11 @@ double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* co
   };
   c.subgoal_constraints = constraints(p_.subgoal_constraints);
   c.path_constraints = constraints(p_.path_constraints);
-  // Reachability (reference §4): the IK's descent count and the reset-posture distance. Both are piecewise
-  // constant in the pose for a deterministic IK (the count jumps, the posture follows the IK's branch), so they
-  // contribute no gradient: SLSQP descends on the smooth terms, exactly as the reference's finite differences do
-  // between jumps. The paper's residual proxy would need the IK's Jacobian at every call for a term that is
-  // zero wherever the pose is reachable.
+  // Reachability (reference §4): the IK's descent count and the reset-posture distance. The count is piecewise
+  // constant in the pose for a deterministic IK and contributes no gradient (the paper's residual proxy would
+  // need the IK's Jacobian at every call for a term that is zero wherever the pose is reachable). The posture
+  // follows the IK's joints smoothly between the count's jumps, but its derivative needs more IK solves: only
+  // the polish asks for it (reset_step_, by forward differences); elsewhere SLSQP descends on the other terms.
   const bool reachability = p_.ik && cfg_.reachability == Reachability::descents;
   if (bound < INFINITY && !g && !cost && nonnegative_) {  // lazy rejection: the IK only if it can matter
     const double partial = c.collision + c.init_pose + c.grasp + c.grasp_axis + c.subgoal_constraints +
@@ -147,16 +148,40 @@ double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* co
     c.ik_success = a.success;
     c.reachability = cfg_.reachability_weight * descents(a.success, a.restarts, cfg_.ik_max_descents);
     c.reset = cfg_.reset_weight * std::clamp(a.reset_distance, 0.0, cfg_.reset_clip);
+    if (g && reset_step_ > 0.0 && a.success) {
+      const auto t1 = Clock::now();
+      reset_gradient(x, a.restarts, c.reset, reset_grad.data());
+      ik_seconds += std::chrono::duration<double>(Clock::now() - t1).count();
+    }
   }
   c.total = c.collision + c.init_pose + c.reachability + c.reset + c.grasp + c.grasp_axis + c.subgoal_constraints +
             c.path_constraints + c.consistency;
   if (!std::isfinite(c.total)) c.total = 1e30;  // NaN poses (never from the optimiser's own points)
   if (g) {
-    for (int i = 0; i < 6; ++i) grad[i] = 0.0;
+    for (int i = 0; i < 6; ++i) grad[i] = reset_grad[i];
     add_gradient(em.E, gt, gb, grad);
   }
   if (cost) *cost = c;
   return c.total;
+}
+
+void SubgoalObjective::reset_gradient(const double* x, int restarts, double reset, double* grad) {
+  // The IK at x ± h·e_i from the same seed, not remembered (no later evaluation meets these points). A neighbour
+  // whose answer took another number of descents lies across a jump of the count (and of the branch): the
+  // difference is taken on the other side, or not at all.
+  for (int i = 0; i < 6; ++i)
+    for (const double h : {reset_step_, -reset_step_}) {
+      double xh[6];
+      std::copy(x, x + 6, xh);
+      xh[i] += h;
+      const math::Pose q = pose(xh);
+      bool solved = false;
+      const IkMemo::Answer a = solve::reachability(*p_.ik, q.position, q.rotation(), p_.joints, xh, nullptr, &solved);
+      ++ik_calls;
+      if (!a.success || a.restarts != restarts) continue;
+      grad[i] = (cfg_.reset_weight * std::clamp(a.reset_distance, 0.0, cfg_.reset_clip) - reset) / h;
+      break;
+    }
 }
 
 void SubgoalObjective::add_gradient(const Mat3& E, const Vec3& g_t, const Vec3& g_body, double* grad) const {
@@ -241,8 +266,8 @@ SubgoalResult describe(const SubgoalProblem& p, SubgoalObjective& obj, const Sub
   return r;
 }
 
-// The sub-goal solvers' optimisation over [−1, 1]^n from x0: global (dual annealing with local refinement) on a
-// stage's first solve, SLSQP from the last solution otherwise.
+// The sub-goal solvers' optimisation over [−1, 1]^n from x0: global (dual annealing with local refinement, then
+// the polish: config.hpp, PolishConfig) on a stage's first solve, SLSQP from the last solution otherwise.
 template <class Objective_>
 OptimizeResult minimize(Objective_& obj, const Eigen::VectorXd& x0, bool global, const SubgoalSolverConfig& cfg) {
   const Objective f = [&](const double* x, double* grad) { return obj.evaluate(x, grad); };
@@ -250,8 +275,22 @@ OptimizeResult minimize(Objective_& obj, const Eigen::VectorXd& x0, bool global,
     return obj.evaluate(x, nullptr, nullptr, bound);
   };
   const Eigen::VectorXd lo = -Eigen::VectorXd::Ones(x0.size()), hi = Eigen::VectorXd::Ones(x0.size());
-  return global ? dual_annealing(f, lo, hi, x0, cfg.annealing, &cfg.local, &bounded)
-                : slsqp_minimize(f, x0, lo, hi, cfg.local);
+  if (!global) return slsqp_minimize(f, x0, lo, hi, cfg.local);
+  OptimizeResult o = dual_annealing(f, lo, hi, x0, cfg.annealing, &cfg.local, &bounded);
+  if (cfg.polish.max_evaluations > 0 && obj.has_reset_term()) {
+    obj.set_reset_gradient_step(cfg.polish.step);
+    LocalSearchConfig polish;
+    polish.max_evaluations = cfg.polish.max_evaluations;
+    polish.ftol_abs = cfg.polish.ftol_abs;
+    const OptimizeResult p = slsqp_minimize(f, o.x, lo, hi, polish);
+    obj.set_reset_gradient_step(0.0);
+    o.evaluations += p.evaluations;
+    if (p.value < o.value && p.x.allFinite()) {  // its start is its first evaluation: never worse
+      o.x = p.x;
+      o.value = p.value;
+    }
+  }
+  return o;
 }
 
 }  // namespace

@@ -58,7 +58,7 @@ struct SubgoalResult {
   bool feasible = false;                    // constraints ≤ tolerance, finite, IK success
   std::string reason;                       // why not feasible ("" when feasible)
   bool global = false;                      // dual annealing was run (first solve)
-  int evaluations = 0;                      // objective calls the budget counted (reused local searches included)
+  int evaluations = 0;                      // objective calls (the budget's, reused local searches and polish included)
   double wall_ms = 0;
   double ik_ms = 0;                         // of which in IK
   std::string optimizer_message;
@@ -83,6 +83,13 @@ class SubgoalObjective {
   Eigen::Matrix<double, 6, 1> normalise(const math::Pose& p) const;  // clipped into [−1, 1]
   double ik_seconds = 0;                            // accumulated time in IK
   int ik_calls = 0;                                 // IK solves (a pose met before is answered from memory)
+  // h > 0: evaluate's gradient also carries the reset-posture term's, by a forward difference of step h per
+  // variable (the IK at x + h·e_i; backward where that answer needs another descent count; 0 where neither
+  // matches) — the polish (config.hpp, PolishConfig). 0 (the default): that term has no gradient.
+  void set_reset_gradient_step(double h) { reset_step_ = h; }
+  bool has_reset_term() const {  // an IK, reachability on and a nonzero reset weight
+    return p_.ik && cfg_.reachability == Reachability::descents && cfg_.reset_weight != 0.0;
+  }
   // Adds to grad (6) the gradient w.r.t. x of a term whose gradient at pose(x) is g_t (position, 1/m·unit) and
   // g_body (body-frame rotation R ← R Exp(δ)): how coupled terms (two arms) reach the variables.
   void add_pose_gradient(const double* x, const math::Vec3& g_t, const math::Vec3& g_body, double* grad) const;
@@ -91,6 +98,8 @@ class SubgoalObjective {
 
  private:
   void add_gradient(const math::Mat3& E, const math::Vec3& g_t, const math::Vec3& g_body, double* grad) const;
+  // ∂(reset term)/∂x (6) into grad at x, whose IK answer succeeded after `restarts` with weighted term `reset`.
+  void reset_gradient(const double* x, int restarts, double reset, double* grad);
   const SubgoalProblem& p_;
   const SubgoalSolverConfig& cfg_;
   PoseTerms terms_;
@@ -101,6 +110,7 @@ class SubgoalObjective {
   math::Mat3 R_prev_;
   bool nonnegative_ = true;  // every weight ≥ 0, so partial sums bound the total from below
   IkMemo* memo_;
+  double reset_step_ = 0.0;
 };
 
 class SubgoalSolver {
@@ -148,6 +158,10 @@ class BimanualSubgoalObjective {
   SubgoalObjective& arm(int k) { return arms_[std::size_t(k)]; }
   // Arm k's candidate pose at x (12) as the other arm's constraints see it.
   PoseTerms::Carrier carrier(int k, const double* x) const;
+  void set_reset_gradient_step(double h) {  // both arms' (each arm's reset term reads its own six variables)
+    for (SubgoalObjective& a : arms_) a.set_reset_gradient_step(h);
+  }
+  bool has_reset_term() const { return arms_[0].has_reset_term() || arms_[1].has_reset_term(); }
 
  private:
   const SubgoalSolverConfig& cfg_;

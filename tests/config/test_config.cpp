@@ -55,21 +55,24 @@ TEST(Config, AnOptionalFileGoesOverItsBaseOnlyWhenGiven) {
 }
 
 TEST(Config, ShippedPresetsLoadAndSayWhatTheyChange) {
-  // configs/fast-replanning.yaml (README "Faster re-planning"): smaller annealing budgets.
+  // configs/fast-replanning.yaml (README "Faster re-planning"): smaller annealing budgets, no sub-goal polish.
   const Config fast = cfg::load_file(REKEP_SOURCE_DIR "/configs/fast-replanning.yaml");
   const Config defaults;
   EXPECT_EQ(fast.subgoal_solver.annealing.max_evaluations, 1000);
   EXPECT_EQ(fast.path_solver.annealing.max_evaluations, 1000);
-  // Everything else stays the reference's.
+  EXPECT_EQ(fast.subgoal_solver.polish.max_evaluations, 0);
+  // Everything else stays the defaults.
   auto budgets_back = [&](Config c) {
     c.subgoal_solver.annealing.max_evaluations = defaults.subgoal_solver.annealing.max_evaluations;
     c.path_solver.annealing.max_evaluations = defaults.path_solver.annealing.max_evaluations;
+    c.subgoal_solver.polish.max_evaluations = defaults.subgoal_solver.polish.max_evaluations;
     return c;
   };
   EXPECT_EQ(cfg::dump_yaml(budgets_back(fast)), cfg::dump_yaml(defaults));
-  // configs/replan-50hz.yaml: smaller budgets, the paper's 30 collision points, closed-form IK restarts.
+  // configs/replan-50hz.yaml: smaller budgets, no polish, the paper's 30 collision points, closed-form IK restarts.
   const Config hz = cfg::load_file(REKEP_SOURCE_DIR "/configs/replan-50hz.yaml");
   EXPECT_EQ(hz.subgoal_solver.annealing.max_evaluations, 1000);
+  EXPECT_EQ(hz.subgoal_solver.polish.max_evaluations, 0);
   EXPECT_EQ(hz.path_solver.annealing.max_evaluations, 500);
   EXPECT_EQ(hz.subgoal_solver.max_collision_points, 30);
   EXPECT_EQ(hz.path_solver.max_collision_points, 30);

@@ -115,6 +115,43 @@ TEST(BimanualObjective, IsBothArmsPlusThePairwiseTermAndItsGradientMatches) {
   EXPECT_GT(checked, 150);
 }
 
+TEST(BimanualObjective, ThePolishsResetGradientIsEachArmsOwn) {
+  // With the reset term's finite differences on (the polish), each arm's six entries gain what that arm's own
+  // objective gains: its reset term reads its own pose only.
+  SubgoalProblem a = arm_problem({0.0, 0.0, 1.0}, {0.0, 0.0, 0.85});
+  SubgoalProblem b = arm_problem({0.2, 0.1, 1.0}, {0.2, 0.1, 0.85});
+  const solve::testing::ToyArm arm_a({-0.6, 0.0, 0.7}, 1.2), arm_b({0.6, 0.0, 0.7}, 1.2);
+  a.ik = &arm_a;
+  b.ik = &arm_b;
+  SubgoalSolverConfig cfg;
+  BimanualSubgoalObjective obj(a, b, cfg);
+  SubgoalObjective alone_a(a, cfg), alone_b(b, cfg);
+  std::mt19937 rng(6);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Eigen::Matrix<double, 12, 1> x = near_start(obj, a, b, rng);
+    Eigen::Matrix<double, 12, 1> with, without;
+    Eigen::Matrix<double, 6, 1> a_with, a_without, b_with, b_without;
+    obj.evaluate(x.data(), without.data());
+    alone_a.evaluate(x.data(), a_without.data());
+    alone_b.evaluate(x.data() + 6, b_without.data());
+    obj.set_reset_gradient_step(cfg.polish.step);
+    alone_a.set_reset_gradient_step(cfg.polish.step);
+    alone_b.set_reset_gradient_step(cfg.polish.step);
+    obj.evaluate(x.data(), with.data());
+    alone_a.evaluate(x.data(), a_with.data());
+    alone_b.evaluate(x.data() + 6, b_with.data());
+    obj.set_reset_gradient_step(0.0);
+    alone_a.set_reset_gradient_step(0.0);
+    alone_b.set_reset_gradient_step(0.0);
+    const Eigen::Matrix<double, 12, 1> gained = with - without;
+    EXPECT_GT((a_with - a_without).norm(), 1e-3) << "trial " << trial;
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_NEAR(gained[i], a_with[i] - a_without[i], 1e-12) << "trial " << trial << " var " << i;
+      EXPECT_NEAR(gained[6 + i], b_with[i] - b_without[i], 1e-12) << "trial " << trial << " var " << 6 + i;
+    }
+  }
+}
+
 TEST(BimanualObjective, SkippingFarPairsChangesNoBit) {
   // Without min_distance the term skips pairs the arms' bounding balls put beyond the margin; with it every pair
   // is visited. Both must agree to the bit (value and gradient) and with brute force, from overlapping grippers

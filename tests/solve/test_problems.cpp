@@ -2,6 +2,9 @@
 // ../shared/bench/pen-problems): the reference's inputs solve to feasible sub-goals and paths.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <random>
 #include <utility>
 
 #include "lang/program.hpp"
@@ -128,4 +131,74 @@ TEST(ProblemFiles, LazyRejectionLeavesTheSolutionsUnchanged) {
   EXPECT_EQ(pa.x, pb.x);
   EXPECT_EQ(pa.evaluations, pb.evaluations);
   EXPECT_EQ(pa.cost.total, pb.cost.total);
+}
+
+TEST(ProblemFiles, ResetGradientOfThePolishMatchesCentralDifferences) {
+  // The polish's reset-posture gradient (forward differences of the Panda IK's answers, step 1e-3) against
+  // central differences of the same term at a step a hundred times smaller, around stage 2's sub-goal, where the
+  // IK succeeds from the seed; points whose neighbours need other descent counts are skipped.
+  const PenProblems pen;
+  const SubgoalProblem sp = subgoal_problem(pen.set, pen.set.cases[1], pen.program, &pen.ik);
+  SubgoalSolverConfig cfg;
+  SubgoalObjective obj(sp, cfg);
+  const Eigen::Matrix<double, 6, 1> centre = obj.normalise(pen.set.cases[1].ee_pose);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-0.15, 0.15);
+  int checked = 0, moving = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    Eigen::Matrix<double, 6, 1> x = centre;
+    for (int i = 0; i < 6; ++i) x[i] = std::clamp(x[i] + u(rng), -0.95, 0.95);
+    Eigen::Matrix<double, 6, 1> with, without;
+    SubgoalCost c;
+    obj.evaluate(x.data(), without.data(), &c);
+    if (!c.ik_success) continue;
+    obj.set_reset_gradient_step(cfg.polish.step);
+    obj.evaluate(x.data(), with.data());
+    obj.set_reset_gradient_step(0.0);
+    for (int i = 0; i < 6; ++i) {
+      constexpr double h = 1e-5;
+      Eigen::Matrix<double, 6, 1> a = x, b = x;
+      a[i] += h;
+      b[i] -= h;
+      SubgoalCost ca, cb;
+      obj.evaluate(a.data(), nullptr, &ca);
+      obj.evaluate(b.data(), nullptr, &cb);
+      if (ca.reachability != c.reachability || cb.reachability != c.reachability) continue;  // across a jump
+      const double reference = (ca.reset - cb.reset) / (2 * h);
+      EXPECT_NEAR(with[i] - without[i], reference, 2e-3 + 2e-2 * std::fabs(reference))
+          << "trial " << trial << " var " << i;
+      moving += std::fabs(reference) > 1e-2;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 60);
+  EXPECT_GT(moving, 30);  // the term does move with the pose
+}
+
+TEST(ProblemFiles, PolishedFirstSolveIsAsGoodAsALongMultiStart) {
+  // Issue 5: the default first solve's objective at least as good as a long multi-start (seeds 1–4 at four
+  // times the budget) finds — with or without the polish in the multi-start. Stage 2 is the one where the
+  // unpolished default stops 0.12 % above the multi-start's best. And the polish never makes a solve worse.
+  const PenProblems pen;
+  for (int stage : {0, 1, 2}) {
+    const SubgoalProblem sp = subgoal_problem(pen.set, pen.set.cases[std::size_t(stage)], pen.program, &pen.ik);
+    SubgoalSolverConfig unpolished;
+    unpolished.polish.max_evaluations = 0;
+    const SubgoalResult polished = SubgoalSolver().solve(sp, true), plain = SubgoalSolver(unpolished).solve(sp, true);
+    EXPECT_TRUE(polished.feasible) << polished.reason;
+    EXPECT_LE(polished.cost.total, plain.cost.total) << "stage " << stage + 1;
+    EXPECT_LE(polished.evaluations, plain.evaluations + SubgoalSolverConfig().polish.max_evaluations);
+    if (stage != 1) continue;
+    double best = INFINITY, best_plain = INFINITY;
+    for (int seed = 1; seed <= 4; ++seed) {
+      SubgoalSolverConfig longer, longer_plain = unpolished;
+      longer.annealing.seed = longer_plain.annealing.seed = seed;
+      longer.annealing.max_evaluations = longer_plain.annealing.max_evaluations = 20000;
+      best = std::min(best, SubgoalSolver(longer).solve(sp, true).cost.total);
+      best_plain = std::min(best_plain, SubgoalSolver(longer_plain).solve(sp, true).cost.total);
+    }
+    EXPECT_GT(plain.cost.total, best_plain + 1e-3);  // the gap the polish closes (3.6810 against 3.6766)
+    EXPECT_LE(polished.cost.total, best_plain);
+    EXPECT_LE(polished.cost.total, best + 1e-6);
+  }
 }

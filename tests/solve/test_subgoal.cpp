@@ -167,6 +167,60 @@ TEST(SubgoalObjective, RepeatedPosesReuseTheirIkAnswer) {
   EXPECT_EQ(again.total, first.total);
 }
 
+// The polish's reset-posture gradient (forward differences of the IK's answers) against an analytic one: the toy
+// arm's joints are the target's offset from the base, plus 0.1 rad on the first joint after a restart (another
+// branch: the term jumps where the descent count does, at reach/2), so the term is
+// reset_weight · ‖t − base + 0.1·[restarted]·e_0‖. Near the jump the difference must be taken on the side without
+// it; the rotation variables do not move the term.
+TEST(SubgoalObjective, ResetGradientIsTheAnalyticOneAwayFromTheCountsJumps) {
+  const scene::Esdf esdf = table_scene();
+  SubgoalProblem p = pen_grasp_problem(esdf);
+  const Eigen::Vector3d base(-0.7, 0.0, 0.685);
+  struct BranchingArm final : robot::InverseKinematics {
+    ToyArm toy{Eigen::Vector3d(-0.7, 0.0, 0.685), 0.85};
+    int dof() const override { return 4; }
+    robot::IkResult solve(const math::Pose& target, const Eigen::VectorXd& seed) const override {
+      robot::IkResult r = toy.solve(target, seed);
+      r.q[0] += 0.1 * r.restarts;
+      return r;
+    }
+    const Eigen::VectorXd& reset_posture() const override { return toy.reset_posture(); }
+  } arm;
+  p.ik = &arm;
+  const SubgoalSolverConfig cfg;
+  SubgoalObjective obj(p, cfg);
+  const Eigen::Vector3d dt_dx = (p.bounds_max - p.bounds_min) / 2;  // ∂t_i/∂x_i
+  auto check = [&](const Eigen::Matrix<double, 6, 1>& x, int trial) {
+    Eigen::Matrix<double, 6, 1> with, without;
+    obj.evaluate(x.data(), without.data());
+    obj.set_reset_gradient_step(cfg.polish.step);
+    obj.evaluate(x.data(), with.data());
+    obj.set_reset_gradient_step(0.0);
+    const Eigen::Vector3d t = obj.pose(x.data()).position;
+    const double d = (t - base).norm();
+    const Eigen::Vector3d q = t - base + Eigen::Vector3d(d > 0.425 ? 0.1 : 0.0, 0, 0);
+    const Eigen::Vector3d analytic = cfg.reset_weight * q.normalized().cwiseProduct(dt_dx);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(with[i] - without[i], analytic[i], 2e-3) << "trial " << trial << " var " << i;
+    for (int i = 3; i < 6; ++i) EXPECT_EQ(with[i], without[i]) << "trial " << trial << " var " << i;
+  };
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-0.9, 0.9);
+  int checked = 0;
+  while (checked < 40) {  // random reachable poses
+    Eigen::Matrix<double, 6, 1> x;
+    for (int i = 0; i < 6; ++i) x[i] = u(rng);
+    if ((obj.pose(x.data()).position - base).norm() > 0.85) continue;
+    check(x, checked++);
+  }
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int trial = 0; trial < 10; ++trial) {  // 0.1 mm either side of the jump at reach/2: within a step
+    math::Pose near = p.ee_pose;
+    const Eigen::Vector3d dir = Eigen::Vector3d(std::fabs(n(rng)), n(rng), std::fabs(n(rng))).normalized();
+    near.position = base + (0.425 + (trial % 2 ? 1e-4 : -1e-4)) * dir;
+    check(obj.normalise(near), 100 + trial);
+  }
+}
+
 TEST(SubgoalSolver, SolvesAGraspSubgoalThenWarmStarts) {
   const scene::Esdf esdf = table_scene();
   SubgoalProblem p = pen_grasp_problem(esdf);
