@@ -147,7 +147,7 @@ double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* co
     ik_calls += solved;
     c.ik_success = a.success;
     c.reachability = cfg_.reachability_weight * descents(a.success, a.restarts, cfg_.ik_max_descents);
-    c.reset = cfg_.reset_weight * std::clamp(a.reset_distance, 0.0, cfg_.reset_clip);
+    c.reset = reset_cost(a);
     if (g && reset_step_ > 0.0 && a.success) {
       const auto t1 = Clock::now();
       reset_gradient(x, a.restarts, c.reset, reset_grad.data());
@@ -179,7 +179,7 @@ void SubgoalObjective::reset_gradient(const double* x, int restarts, double rese
       const IkMemo::Answer a = solve::reachability(*p_.ik, q.position, q.rotation(), p_.joints, xh, nullptr, &solved);
       ++ik_calls;
       if (!a.success || a.restarts != restarts) continue;
-      grad[i] = (cfg_.reset_weight * std::clamp(a.reset_distance, 0.0, cfg_.reset_clip) - reset) / h;
+      grad[i] = (reset_cost(a) - reset) / h;
       break;
     }
 }

@@ -5,6 +5,7 @@
 // the last successful solution.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -98,6 +99,9 @@ class SubgoalObjective {
 
  private:
   void add_gradient(const math::Mat3& E, const math::Vec3& g_t, const math::Vec3& g_body, double* grad) const;
+  double reset_cost(const IkMemo::Answer& a) const {  // the weighted reset-posture term of an IK answer
+    return cfg_.reset_weight * std::clamp(a.reset_distance, 0.0, cfg_.reset_clip);
+  }
   // ∂(reset term)/∂x (6) into grad at x, whose IK answer succeeded after `restarts` with weighted term `reset`.
   void reset_gradient(const double* x, int restarts, double reset, double* grad);
   const SubgoalProblem& p_;
