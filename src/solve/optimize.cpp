@@ -93,7 +93,7 @@ class Annealer {
   Annealer(const Objective& f, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi, const AnnealingConfig& cfg,
            const LocalSearchConfig* local, const BoundedObjective* bounded)
       : f_(f), bounded_(cfg.lazy_rejection && cfg.accept < 1.0 ? bounded : nullptr), lo_(lo), hi_(hi),
-        range_(hi - lo), cfg_(cfg), local_(local), rng_(std::uint64_t(cfg.seed)), n_(int(lo.size())) {
+        range_(hi - lo), cfg_(cfg), local_(local), rng_(std::uint64_t(cfg.seed)), n_(int(lo.size())), k_(100 * n_) {
     const double q = cfg.visit_param;
     factor2_ = std::exp((4.0 - q) * std::log(q - 1.0));
     factor3_ = std::exp((2.0 - q) * std::log(2.0) / (q - 1.0));
@@ -127,6 +127,7 @@ class Annealer {
         }
         if (temperature < t_restart) {  // re-annealing from a random location
           reset(nullptr);
+          ++restarts_;
           break;
         }
         if (chain(i, temperature)) {
@@ -148,6 +149,8 @@ class Annealer {
     r.value = ebest_;
     r.evaluations = nfev_;
     r.iterations = iteration;
+    r.local_searches = local_searches_;
+    r.restarts = restarts_;
     r.message = message;
     return r;
   }
@@ -292,6 +295,7 @@ class Annealer {
           known = &run.result;
           break;
         }
+    ++local_searches_;
     const OptimizeResult r = known ? *known : slsqp_minimize(f_, x, lo_, hi_, *local_, local_->bounded);
     if (!known && cfg_.reuse_local_searches) local_runs_.push_back({x, r});
     nfev_ += r.evaluations;
@@ -319,8 +323,10 @@ class Annealer {
       }
       if (budget_spent()) return true;
     }
+    // SciPy's probabilistic local search. With its K = 100 n the guard is never true, so SciPy draws no random
+    // number here and searches only after an improvement or n chains without one; kept as SciPy writes it.
     bool do_ls = false;
-    if (k_ < 90 * n_) {  // never true with SciPy's K = 100 n; kept for fidelity
+    if (k_ < 90 * n_) {
       const double pls = std::exp(k_ * (ebest_ - current_e_) / temperature_step_);
       if (pls >= uniform()) do_ls = true;
     }
@@ -362,7 +368,8 @@ class Annealer {
   double current_e_ = 0.0, ebest_ = 0.0, emin_ = 0.0, temperature_step_ = 1.0;
   bool have_best_ = false, improved_ = false, screened_ = false;
   int nfev_ = 0, not_improved_idx_ = 0, not_improved_max_idx_ = 1000;
-  int k_ = 0;
+  int local_searches_ = 0, restarts_ = 0;
+  int k_;  // SciPy's StrategyChain.K
 };
 
 }  // namespace

@@ -21,6 +21,8 @@ struct OptimizeResult {
   double value = 0.0;       // f(x)
   int evaluations = 0;      // objective calls (with or without gradient: one each)
   int iterations = 0;       // annealing: global iterations; SLSQP: unused
+  int local_searches = 0;   // annealing: SLSQP runs started (reused ones included)
+  int restarts = 0;         // annealing: re-annealings from a random point
   std::string message;      // why it stopped
 };
 
@@ -29,7 +31,8 @@ struct OptimizeResult {
 OptimizeResult slsqp_minimize(const Objective& f, const Eigen::VectorXd& x0, const Eigen::VectorXd& lower,
                               const Eigen::VectorXd& upper, const LocalSearchConfig& cfg, bool bounded = true);
 
-// scipy.optimize.dual_annealing (SciPy 1.13's _dual_annealing.py): generalised simulated annealing with the
+// scipy.optimize.dual_annealing (SciPy 1.10-1.13's _dual_annealing.py, held to SciPy 1.10's statistics by
+// tests/solve/test_annealing_scipy.cpp): generalised simulated annealing with the
 // Tsallis visiting distribution, strategy chains of 2n moves, re-annealing below initial_temp · restart ratio,
 // and (when `local` is non-null) SLSQP local searches after improvements. Stops at the call that reaches
 // cfg.max_evaluations (a local search in progress finishes first). x0 (may be empty) is the first location.

@@ -230,7 +230,7 @@ TEST(BimanualSolver, KeepsTheArmsApartWhereIndependentSolvesCollide) {
   // Both arms start next to each other and want to be within 10 cm of the same point below them: alone, each
   // moves straight down and the two grippers overlap; together, self-collision keeps them apart.
   const SubgoalProblem a = arm_problem({0.0, 0.0, 1.05}, {0.0, 0.0, 0.85});
-  const SubgoalProblem b = arm_problem({0.01, 0.0, 1.06}, {0.0, 0.0, 0.85});
+  const SubgoalProblem b = arm_problem({0.003, 0.0, 1.053}, {0.0, 0.0, 0.85});
   SubgoalSolverConfig cfg;
   SubgoalSolver sa(cfg), sb(cfg);
   const SubgoalResult ra = sa.solve(a, true), rb = sb.solve(b, true);

@@ -1,7 +1,13 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include "solve/optimize.hpp"
 
@@ -140,6 +146,7 @@ TEST(DualAnnealing, ReusedLocalSearchesSearchExactlyTheSame) {
   const LocalSearchConfig local;
   AnnealingConfig cfg;
   cfg.max_evaluations = 4000;
+  cfg.restart_temp_ratio = 0.05;  // frequent re-annealing, each restart searching again from the best point
   const OptimizeResult reused = dual_annealing(f, lo, hi, Eigen::VectorXd(), cfg, &local);
   const int reused_calls = std::exchange(calls, 0);
   cfg.reuse_local_searches = false;
@@ -150,6 +157,70 @@ TEST(DualAnnealing, ReusedLocalSearchesSearchExactlyTheSame) {
   EXPECT_EQ(reused.iterations, every.iterations);
   EXPECT_EQ(calls, every.evaluations);
   EXPECT_LT(reused_calls, calls);  // and some local searches were not run again
+}
+
+namespace {
+
+double mean_of(const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / double(v.size()); }
+
+double fraction_below(const std::vector<double>& v, double threshold) {
+  return double(std::count_if(v.begin(), v.end(), [&](double b) { return b < threshold; })) / double(v.size());
+}
+
+}  // namespace
+
+// The annealer's behaviour against SciPy 1.10's over 100 seeds each (tests/data/solve/make_annealing_fixture.py:
+// the same functions, bounds, x0, budgets, bounded SLSQP local searches with analytic gradients). The random
+// streams differ, so the distributions are compared: mean local searches, re-annealings, iterations and
+// evaluations, and the share of seeds that reach the global minimum. An annealer that searches locally after
+// every chain (SciPy's K read as 0) runs ~60× SciPy's local searches on Rastrigin-6 and fails here.
+TEST(DualAnnealing, MatchesSciPyStatisticsOverSeeds) {
+  std::ifstream in(REKEP_TEST_DATA "/solve/annealing_fixture.json");
+  ASSERT_TRUE(in) << "missing " REKEP_TEST_DATA "/solve/annealing_fixture.json";
+  const nlohmann::json fixture = nlohmann::json::parse(in);
+  const int seeds = fixture["seeds"];
+  for (const nlohmann::json& c : fixture["cases"]) {
+    const std::string name = c["name"], function = c["function"];
+    const int n = c["n"];
+    const bool rastrigin_case = function == "rastrigin";
+    const double half = rastrigin_case ? 5.12 : 5.0;
+    const Objective f = wrap(rastrigin_case ? rastrigin : styblinski_tang, n);
+    const double fmin = rastrigin_case ? 0.0 : -39.16617 * n;
+    const Eigen::VectorXd lo = Eigen::VectorXd::Constant(n, -half), hi = -lo;
+    const Eigen::VectorXd x0 = Eigen::VectorXd::Constant(n, 0.7 * half);
+    AnnealingConfig cfg;
+    cfg.max_evaluations = c["max_evaluations"];
+    cfg.restart_temp_ratio = c["restart_temp_ratio"];
+    const LocalSearchConfig local;
+    std::vector<double> searches, restarts, iterations, evaluations, best;
+    for (int seed = 0; seed < seeds; ++seed) {
+      cfg.seed = seed;
+      const OptimizeResult r = dual_annealing(f, lo, hi, x0, cfg, c["local_search"] ? &local : nullptr);
+      searches.push_back(r.local_searches);
+      restarts.push_back(r.restarts);
+      iterations.push_back(r.iterations);
+      evaluations.push_back(r.evaluations);
+      best.push_back(r.value);
+    }
+    const auto scipy = [&](const char* key) { return mean_of(c[key].get<std::vector<double>>()); };
+    EXPECT_NEAR(mean_of(evaluations), scipy("evaluations"), 0.02 * scipy("evaluations")) << name;
+    if (scipy("restarts") < 1.0) {
+      // Local searches: within a quarter of SciPy's mean, or one search when SciPy's mean is small.
+      EXPECT_NEAR(mean_of(searches), scipy("local_searches"), std::max(1.0, 0.25 * scipy("local_searches"))) << name;
+      EXPECT_NEAR(mean_of(restarts), scipy("restarts"), 0.5) << name;
+      EXPECT_NEAR(mean_of(iterations), scipy("iterations"), 0.1 * scipy("iterations")) << name;
+    } else {
+      // Frequent re-annealing: each restart's first chain ends in a local search from the best point. NLopt's
+      // SLSQP spends 7-25 calls to stop at a point SciPy's SLSQP stops at in one, so the budget holds fewer
+      // restarts here; per restart, the annealer must run SciPy's iterations and local searches.
+      EXPECT_NEAR(mean_of(iterations) / mean_of(restarts), scipy("iterations") / scipy("restarts"),
+                  0.1 * scipy("iterations") / scipy("restarts")) << name;
+      EXPECT_NEAR(mean_of(searches) / mean_of(restarts), scipy("local_searches") / scipy("restarts"), 0.1) << name;
+    }
+    const double tol = 1e-3 * std::max(1.0, std::fabs(fmin));
+    const std::vector<double> scipy_best = c["best"].get<std::vector<double>>();
+    EXPECT_NEAR(fraction_below(best, fmin + tol), fraction_below(scipy_best, fmin + tol), 0.2) << name;
+  }
 }
 
 TEST(Slsqp, ConvergesOnABoundedQuadraticAndStopsAtTheBound) {
