@@ -1,17 +1,16 @@
 // Settings of the inverse kinematics (section `ik` of rekep::Config). Tolerances are the reference's
 // (ik_solver.py: 0.01 m, 0.05 rad; 20 descents = the seed plus 19 restarts). The descent's own settings are the
-// project's (the reference runs Lula's CCD + BFGS). error_damping 0.1 and max_step 1 rad replace the plain ½|e|²
-// and 0.4 rad of earlier versions, under which descents toward far targets crawled: `rekep bench ik` (10,000
-// random reachable poses from the reset posture) 9.84 iterations a solve instead of 14.54 at the same success
-// rate (99.95 % against 99.94 %), and 37 % fewer iterations on the 2709 IK solves of the pen task's stage 2
-// sub-goal solve. (A stronger null-space pull, 0.1, would keep the solutions nearer the reset posture but stops
-// descents short of tight tolerances, Ik.SolvesFromANearbySeedAtTightTolerances.)
-// closed_form_failure_test (the solvers' reachability cost only, not the controller's IK): a third of the
-// iterations of stage 2's first sub-goal solve went to targets that fail all 20 descents; none of them has a
-// closed-form solution at the 57 joint-7 angles of the restart bands, so such a target is answered as failed after
-// its seed descent (~50 µs of closed form against ~250 µs of restarts). The price: a target the restarts would
-// solve only within the tolerances, with no exact solution at those angles, counts as unreachable (14 of the 257
-// solved after restarts in that solve; the loop's success rates in README "Solvers").
+// project's (the reference runs Lula's CCD + BFGS).
+// error_damping and max_step: the Levenberg–Marquardt step is damped by w·½|e|² (w = error_damping) and bounded
+// to max_step rad a joint. Heavier damping or a smaller bound (the earlier 1 and 0.4 rad) make descents toward
+// far targets crawl. A stronger null-space pull than nullspace_gain keeps solutions nearer the reset posture but
+// stops descents short of tight tolerances (Ik.SolvesFromANearbySeedAtTightTolerances).
+// closed_form_failure_test (the solvers' reachability cost only, not the controller's IK): after a target's seed
+// descent fails, the numeric restarts run only if PandaClosedForm solves the target at one of the 57 joint-7
+// angles of the restart bands; otherwise the target counts as failed at once. Where the restarts run, the answer
+// is theirs. The price: a target the restarts would solve only within the tolerances, with no exact solution at
+// those angles, counts as unreachable.
+// Figures for these settings (iterations, time, success in the loop): docs/benchmarks.md.
 #pragma once
 
 #include "config/fields.hpp"

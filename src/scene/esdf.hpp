@@ -65,7 +65,7 @@ class Esdf {
                    Eigen::Vector3d* g_t = nullptr, Eigen::Vector3d* g_body = nullptr) const;
 
   // Whether sum_above runs its AVX2 kernel, four points at a time: the scalar loop's sums and gradients to the bit,
-  // and the pen task's path solves 1.5–1.8× faster (`rekep bench solve` against `--scalar-esdf`). True on a full
+  // faster (`rekep bench solve` against `--scalar-esdf`; figures in docs/benchmarks.md). True on a full
   // grid where the CPU has AVX2. use_avx2(false) forces the scalar loop (tests, benchmarks); true only where the
   // kernel is available.
   bool avx2() const { return avx2_; }

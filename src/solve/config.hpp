@@ -59,14 +59,12 @@ struct LocalSearchConfig {
 // After a sub-goal solve's dual annealing: one more SLSQP run from its best point in which the reset-posture
 // term has a gradient too, by forward differences of the IK's answers (the other terms' gradients stay
 // analytic). Not in the paper or the reference (whose SciPy finite differences do see the term). Why: the reset
-// term follows the IK's joints smoothly within a branch (differences at steps 1e-4…1e-2 agree to four digits on
-// the pen problems), but the annealing's local searches treat it as constant (a difference at every SLSQP step
-// would double their IK solves), so they stop where the pose terms alone balance, and a long multi-start does
-// better by chance (stage 2: 3.6810 against 3.6766). The polish trades the reset term against the pose terms:
-// 3.67649 from the default seed (and seeds 1-2; 3.67651 from seed 3). Its ftol is tighter than the local
-// searches' SciPy 1e-6 because the optimum sits on kinks of the constraint and collision hinges, where SLSQP's
-// steps are small: at 1e-6 it stops after its first iteration on stage 2. About 6 IK solves per gradient,
-// +0.2-0.8 ms on the pen problems' first solves; warm solves are not polished (their budget).
+// term follows the IK's joints smoothly within a branch, but the annealing's local searches treat it as constant
+// (a difference at every SLSQP step would double their IK solves), so they stop where the pose terms alone
+// balance, above what a long multi-start finds. The polish trades the reset term against the pose terms. Its
+// ftol is tighter than the local searches' SciPy 1e-6 because the optimum sits on kinks of the constraint and
+// collision hinges, where SLSQP's steps are small: at 1e-6 it can stop after its first iteration. About 6 IK
+// solves per gradient; warm solves are not polished (their budget). Objectives and cost: docs/benchmarks.md.
 struct PolishConfig {
   int max_evaluations = 100;  // objective calls (with or without gradient); 0: no polish (the reference)
   double ftol_abs = 1e-7;     // SLSQP absolute objective tolerance (1e-6 stops it early, above)
