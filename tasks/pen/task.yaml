@@ -68,4 +68,4 @@ config:                       # this task's settings over the defaults (a user's
                                  # 0.04 keeps one at each end, which the program's constraints need
   path_solver:                # denser control poses than the reference's 0.20 m / 0.78 rad: with those, stage 2's
     opt_pos_step_size: 0.12   # quarter turn of the pen gets a single intermediate pose and the forearm, which no
-    opt_rot_step_size: 0.45   # collision point covers, sweeps the holder over in ~1 trial in 10 (README, closed loop)
+    opt_rot_step_size: 0.45   # collision point covers, sweeps the holder over in ~1 trial in 10 (docs/benchmarks.md)

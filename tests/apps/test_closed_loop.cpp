@@ -65,7 +65,7 @@ TEST(ClosedLoop, PenTaskSucceeds) {
 }
 
 TEST(ClosedLoop, PenTaskSucceedsWithTheFiftyHertzPreset) {
-  // configs/replan-50hz.yaml (README "Faster re-planning"): the demo with the preset a user picks for re-planning
+  // configs/replan-50hz.yaml (README "Command line"): the demo with the preset a user picks for re-planning
   // at 50 Hz still puts the pen in the holder, re-planning after the first iterations with warm solves.
   TrialRequest r = request("pen", "pen_50hz");
   r.config_file = REKEP_SOURCE_DIR "/configs/replan-50hz.yaml";

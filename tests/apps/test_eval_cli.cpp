@@ -28,7 +28,7 @@ TEST_F(EvalCli, ShardsRunTheirSeedsAndMergeIntoOneTable) {
   EXPECT_EQ(rb["trials"][0]["seed"], 1);
   for (const nlohmann::json* r : {&ra, &rb}) {
     const nlohmann::json& t = (*r)["trials"][0];
-    EXPECT_TRUE(t["success"].get<bool>()) << t.dump();  // seeds 0 and 1 succeed (README: 80/80 on 0-79)
+    EXPECT_TRUE(t["success"].get<bool>()) << t.dump();  // seeds 0 and 1 succeed (docs/benchmarks.md: 10/10 on 0-9)
     EXPECT_GT(t["planning_ms_p95"].get<double>(), 0.0);
     EXPECT_TRUE(std::filesystem::exists(t["run"].get<std::string>() + "/summary.json"));
   }

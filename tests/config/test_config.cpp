@@ -55,7 +55,7 @@ TEST(Config, AnOptionalFileGoesOverItsBaseOnlyWhenGiven) {
 }
 
 TEST(Config, ShippedPresetsLoadAndSayWhatTheyChange) {
-  // configs/fast-replanning.yaml (README "Faster re-planning"): smaller annealing budgets, no sub-goal polish.
+  // configs/fast-replanning.yaml (README "Command line"): smaller annealing budgets, no sub-goal polish.
   const Config fast = cfg::load_file(REKEP_SOURCE_DIR "/configs/fast-replanning.yaml");
   const Config defaults;
   EXPECT_EQ(fast.subgoal_solver.annealing.max_evaluations, 1000);
