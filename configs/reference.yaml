@@ -1,0 +1,22 @@
+# The reference's behaviour: every default of the project that departs from the authors' released code turned
+# off (docs/departures.md lists each, why it is on by default, its measured effect and its key).
+#   rekep run --config configs/reference.yaml        rekep eval --task pen --trials 50 --config configs/reference.yaml
+# A user's --config goes over a task's own `config` (tasks/<name>/task.yaml), so this file also puts back the
+# reference's path control-pose spacing that the pen task makes denser.
+# What cannot be turned off: the project's IK (the reference runs Lula's CCD + BFGS), the A.2 controller in
+# MuJoCo (the reference drives OmniGibson), analytic gradients (the reference's SciPy uses finite differences).
+main:
+  subgoal_recheck_tolerance: 0       # no re-check of the sub-goal constraints before a stage ends
+subgoal_solver:
+  grasp_axis_weight: 0               # no preference for fingers across the object's axis
+  polish:
+    max_evaluations: 0               # no SLSQP polish with the reset term's gradient after annealing
+  local:
+    bounded: false                   # annealing's local searches without the [-1, 1] bounds (scipy's quirk)
+path_solver:
+  opt_pos_step_size: 0.20            # m between control poses (the pen task asks for 0.12)
+  opt_rot_step_size: 0.78            # rad (the pen task asks for 0.45)
+ik:
+  closed_form_failure_test: false    # a failed seed descent always gets its numeric restarts
+env:
+  reconfigure_via_reset: false       # an IK branch change goes straight across in joint space
