@@ -42,30 +42,36 @@ struct AgentConfig {
 
   template <class V>
   void visit(V& v) {
-    v("interpolate_pos_step_size", interpolate_pos_step_size, "m, dense path position step");
-    v("interpolate_rot_step_size", interpolate_rot_step_size, "rad, dense path rotation step");
-    v("grasp_depth", grasp_depth, "m, approach motion while closing the gripper");
-    v("constraint_tolerance", constraint_tolerance, "path-constraint value above which the loop backtracks");
-    v("bounds_min", bounds_min, "m, workspace lower corner (world)");
-    v("bounds_max", bounds_max, "m, workspace upper corner (world)");
-    v("sdf_voxel_size", sdf_voxel_size, "m, ESDF voxel edge");
-    v("action_steps_per_iter", action_steps_per_iter, "actions executed between re-plans");
-    v("seed", seed, "random seed of the run");
+    v("interpolate_pos_step_size", interpolate_pos_step_size, "m, dense path position step", config::positive);
+    v("interpolate_rot_step_size", interpolate_rot_step_size, "rad, dense path rotation step", config::positive);
+    v("grasp_depth", grasp_depth, "m, approach motion while closing the gripper", config::non_negative);
+    v("constraint_tolerance", constraint_tolerance, "path-constraint value above which the loop backtracks",
+      config::non_negative);
+    v("bounds_min", bounds_min, "m, workspace lower corner (world)", config::finite);
+    v("bounds_max", bounds_max, "m, workspace upper corner (world)", config::finite);
+    v("sdf_voxel_size", sdf_voxel_size, "m, ESDF voxel edge", config::positive);
+    v("action_steps_per_iter", action_steps_per_iter, "actions executed between re-plans", config::at_least(1));
+    v("seed", seed, "random seed of the run", config::non_negative);
     v("stage_advance", stage_advance, "when a stage ends",
       config::Choices<StageAdvance>{{StageAdvance::path_exhausted, "path_exhausted"},
                                     {StageAdvance::near_subgoal, "near_subgoal"}});
-    v("subgoal_epsilon", subgoal_epsilon, "m, distance to the sub-goal that ends a stage (near_subgoal)");
+    v("subgoal_epsilon", subgoal_epsilon, "m, distance to the sub-goal that ends a stage (near_subgoal)",
+      config::positive);
     v("subgoal_recheck_tolerance", subgoal_recheck_tolerance,
-      "sub-goal constraint value that makes a finished stage re-plan (<= 0: off, as the reference)");
-    v("subgoal_recheck_max", subgoal_recheck_max, "re-plans a stage may take from that check");
-    v("max_iterations", max_iterations, "loop iterations after which a run gives up");
-    v("max_time", max_time, "s of environment time after which a run gives up");
-    v("final_sleep", final_sleep, "s waited after the last stage before the run ends");
+      "sub-goal constraint value that makes a finished stage re-plan (<= 0: off, as the reference)", config::finite);
+    v("subgoal_recheck_max", subgoal_recheck_max, "re-plans a stage may take from that check", config::non_negative);
+    v("max_iterations", max_iterations, "loop iterations after which a run gives up", config::at_least(1));
+    v("max_time", max_time, "s of environment time after which a run gives up", config::positive);
+    v("final_sleep", final_sleep, "s waited after the last stage before the run ends", config::non_negative);
     v("keypoint_source", keypoint_source, "observed keypoints: the environment's, or the vision tracker's (A.7)",
       config::Choices<KeypointSource>{{KeypointSource::ground_truth, "ground_truth"},
                                       {KeypointSource::tracker, "tracker"}});
     v("esdf_source", esdf_source, "collision ESDF: the environment's, or fused from its depth cameras (A.8)",
       config::Choices<EsdfSource>{{EsdfSource::ground_truth, "ground_truth"}, {EsdfSource::fused, "fused"}});
+  }
+  template <class C>
+  void check(C& c) const {
+    c.ordered("bounds_min", bounds_min, "bounds_max", bounds_max);
   }
 };
 

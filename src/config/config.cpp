@@ -21,10 +21,18 @@ Config load_yaml(const std::string& text, const std::string& source, Config base
     YamlReader r(root, "");
     c.visit(r);
     r.reject_unknown();
+    Validator v(root, "");
+    c.visit(v);
   } catch (const ConfigError& e) {
     throw ConfigError(source + ": " + e.what());
   }
   return c;
+}
+
+void validate(const Config& c) {
+  Config copy = c;
+  Validator v(YAML::Node(), "");
+  copy.visit(v);
 }
 
 Config load_file(const std::string& path) { return load_file(path, Config{}); }

@@ -41,7 +41,8 @@ struct Config {
 };
 
 namespace config {
-// Parse YAML text (`source` names it in errors). Absent keys keep their defaults; unknown keys throw ConfigError.
+// Parse YAML text (`source` names it in errors). Absent keys keep their defaults; unknown keys, and values outside
+// their field's allowed range (validate), throw ConfigError.
 Config load_yaml(const std::string& text, const std::string& source);
 // The same over `base` instead of the defaults (layers: defaults < a task's `config:` < the user's file).
 Config load_yaml(const std::string& text, const std::string& source, Config base);
@@ -49,6 +50,10 @@ Config load_file(const std::string& path);  // throws ConfigError naming the pat
 Config load_file(const std::string& path, Config base);
 // The same, for an optional file (a command's --config): `base` itself when path is empty.
 Config load_file_if_given(const std::string& path, Config base = {});
+// Every numeric setting within its allowed range (the `v(...)` calls of the parts' config.hpp) and each part's
+// rules between fields (e.g. main.bounds_min below main.bounds_max); throws ConfigError naming the dotted key, the
+// value and the range.
+void validate(const Config& c);
 std::string dump_yaml(const Config& c);     // loads back to the same Config, and dumps to the same bytes
 }  // namespace config
 

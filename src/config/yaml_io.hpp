@@ -1,5 +1,6 @@
-// Generic YAML reading and writing of config structs that have `visit` (config/fields.hpp).
-// Unknown keys are an error naming the key and where it is; so is a value of the wrong type.
+// Generic YAML reading, writing and checking of config structs that have `visit` (config/fields.hpp).
+// Unknown keys are an error naming the key and where it is; so is a value of the wrong type, and (Validator) a
+// value outside its field's Range or breaking its struct's `check`.
 #pragma once
 
 #include <yaml-cpp/yaml.h>
@@ -31,6 +32,10 @@ inline std::string format_double(double x) {
 }
 
 template <class T>
+concept Numeric = std::is_same_v<T, int> || std::is_same_v<T, double> || std::is_same_v<T, std::vector<double>> ||
+                  std::is_same_v<T, std::vector<int>> || std::is_same_v<T, Eigen::Vector3d>;
+
+template <class T>
 concept HasVisit = std::is_class_v<T> && !std::is_same_v<T, std::string> && !std::is_same_v<T, std::vector<double>> &&
                    !std::is_same_v<T, std::vector<int>> && !std::is_same_v<T, Eigen::Vector3d>;
 
@@ -49,6 +54,12 @@ class YamlWriter {
       write(value);
     }
     if (doc && *doc && !HasVisit<T>) out_ << YAML::Comment(doc);
+  }
+  template <class T>
+  void operator()(const char* key, T& value, const char* doc, Range range) {
+    out_ << YAML::Key << key << YAML::Value;
+    write(value);
+    out_ << YAML::Comment(std::string(doc) + "; allowed " + range.text());
   }
   template <class E>
   void operator()(const char* key, E& value, const char* doc, Choices<E> choices) {
@@ -103,6 +114,10 @@ class YamlReader {
     } else {
       read(child, p, value);
     }
+  }
+  template <class T>
+  void operator()(const char* key, T& value, const char* doc, Range) {  // the range: Validator's
+    (*this)(key, value, doc);
   }
   template <class E>
   void operator()(const char* key, E& value, const char*, Choices<E> choices) {
@@ -174,6 +189,80 @@ class YamlReader {
   YAML::Node node_;
   std::string path_;
   std::set<std::string> known_;
+};
+
+// A value as the errors quote it: "-5", "0.25", "[0.1, 0.6, 1.2]".
+inline std::string value_text(int x) { return std::to_string(x); }
+inline std::string value_text(double x) { return format_double(x); }
+template <class Vec>
+std::string value_text(const Vec& v) {
+  std::string s = "[";
+  for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(v.size()); ++i) s += (i ? ", " : "") + value_text(v[i]);
+  return s + "]";
+}
+
+// Checks a loaded config: every numeric field against its Range (vectors element by element), then each struct's
+// `check`. Throws ConfigError naming the dotted key, the value, the allowed range, and the YAML line when `node`
+// (the text that was read, or a null node) set the key.
+class Validator {
+ public:
+  Validator(const YAML::Node& node, std::string path) : node_(node), path_(std::move(path)) {}
+
+  template <class T>
+  void operator()(const char* key, T& value, const char*) {
+    static_assert(!Numeric<T>, "a numeric config field needs a Range: v(key, field, doc, config::at_least(0))");
+    if constexpr (HasVisit<T>) {
+      Validator sub(child(key), dotted(key));
+      value.visit(sub);
+      if constexpr (requires { value.check(sub); }) value.check(sub);
+    }
+  }
+  template <class T>
+  void operator()(const char* key, T& value, const char*, Range range) {
+    if constexpr (std::is_arithmetic_v<T>) {
+      if (!range.contains(static_cast<double>(value)))
+        fail(key, dotted(key) + " = " + value_text(value) + " is outside its allowed range " + range.text());
+    } else {
+      for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(value.size()); ++i)
+        if (!range.contains(static_cast<double>(value[i])))
+          fail(key, dotted(key) + "[" + std::to_string(i) + "] = " + value_text(value[i]) +
+                        " is outside its allowed range " + range.text());
+    }
+  }
+  template <class E>
+  void operator()(const char*, E&, const char*, Choices<E>) {}  // the reader accepts only the names
+
+  // A rule between fields, stated by the struct's `check`: `key`'s value must be as `what` says when !ok.
+  template <class T>
+  void require(bool ok, const char* key, const T& value, const std::string& what) {
+    if (!ok) fail(key, dotted(key) + " = " + value_text(value) + " " + what);
+  }
+  // `lo` below `hi` (every coordinate of a vector); `or_equal`: at most `hi`.
+  template <class T>
+  void ordered(const char* lo_key, const T& lo, const char* hi_key, const T& hi, bool or_equal = false) {
+    bool ok = true;
+    if constexpr (std::is_arithmetic_v<T>) {
+      ok = or_equal ? lo <= hi : lo < hi;
+    } else {
+      for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(lo.size()); ++i)
+        ok &= or_equal ? lo[i] <= hi[i] : lo[i] < hi[i];
+    }
+    require(ok, lo_key, lo,
+            std::string("must be ") + (or_equal ? "at most " : "below ") + dotted(hi_key) + " = " + value_text(hi) +
+                (std::is_arithmetic_v<T> ? "" : " in every coordinate"));
+  }
+
+ private:
+  YAML::Node child(const char* key) const { return node_ && node_.IsMap() ? node_[key] : YAML::Node(); }
+  std::string dotted(const char* key) const { return path_.empty() ? key : path_ + "." + key; }
+  [[noreturn]] void fail(const char* key, std::string msg) const {
+    const YAML::Node n = child(key);
+    if (n) msg += " (line " + std::to_string(n.Mark().line + 1) + ")";
+    throw ConfigError(msg);
+  }
+
+  const YAML::Node node_;
+  std::string path_;
 };
 
 }  // namespace rekep::config

@@ -34,11 +34,17 @@ struct FeatureConfig {
     v("normalization", normalization, "DINOv2 input normalisation",
       config::Choices<ImageNormalization>{{ImageNormalization::imagenet, "imagenet"},
                                           {ImageNormalization::unit, "unit"}});
-    v("input_width", input_width, "px model input width (multiple of 14); 0 = from the image");
-    v("input_height", input_height, "px model input height (multiple of 14); 0 = from the image");
-    v("colour_weight", colour_weight, "built-in features: weight of RGB");
-    v("normal_weight", normal_weight, "built-in features: weight of the surface normal");
-    v("position_scale", position_scale, "m, built-in features: position divisor (0 = no position)");
+    v("input_width", input_width, "px model input width (multiple of 14); 0 = from the image", config::non_negative);
+    v("input_height", input_height, "px model input height (multiple of 14); 0 = from the image", config::non_negative);
+    v("colour_weight", colour_weight, "built-in features: weight of RGB", config::non_negative);
+    v("normal_weight", normal_weight, "built-in features: weight of the surface normal", config::non_negative);
+    v("position_scale", position_scale, "m, built-in features: position divisor (0 = no position)",
+      config::non_negative);
+  }
+  template <class C>
+  void check(C& c) const {  // DINOv2's 14-pixel patches
+    c.require(input_width % 14 == 0, "input_width", input_width, "must be 0 or a multiple of 14");
+    c.require(input_height % 14 == 0, "input_height", input_height, "must be 0 or a multiple of 14");
   }
 };
 
@@ -58,16 +64,18 @@ struct ProposerConfig {
 
   template <class V>
   void visit(V& v) {
-    v("num_candidates_per_mask", num_candidates_per_mask, "k of the per-mask k-means");
-    v("min_dist_bt_keypoints", min_dist_bt_keypoints, "m, Mean Shift bandwidth merging candidates (paper 0.08)");
-    v("max_mask_ratio", max_mask_ratio, "masks covering more of the image than this fraction are skipped");
+    v("num_candidates_per_mask", num_candidates_per_mask, "k of the per-mask k-means", config::at_least(1));
+    v("min_dist_bt_keypoints", min_dist_bt_keypoints, "m, Mean Shift bandwidth merging candidates (paper 0.08)",
+      config::positive);
+    v("max_mask_ratio", max_mask_ratio, "masks covering more of the image than this fraction are skipped",
+      config::above(0).up_to(1));
     v("metric", metric, "k-means metric",
       config::Choices<ClusterMetric>{{ClusterMetric::euclidean_pca_xyz, "euclidean_pca_xyz"},
                                      {ClusterMetric::cosine_pca, "cosine_pca"}});
     v("pca_center", pca_center, "centre features before PCA (paper); reference does not");
     v("mask_center_in_bounds", mask_center_in_bounds, "skip masks whose 3-D centre is outside the workspace (paper)");
-    v("kmeans_iterations", kmeans_iterations, "k-means iterations at most");
-    v("seed", seed, "random seed of k-means++ and the PCA start");
+    v("kmeans_iterations", kmeans_iterations, "k-means iterations at most", config::at_least(1));
+    v("seed", seed, "random seed of k-means++ and the PCA start", config::non_negative);
   }
 };
 
@@ -80,11 +88,11 @@ struct TrackerConfig {
 
   template <class V>
   void visit(V& v) {
-    v("reference_radius", reference_radius, "m, radius of the reference-feature neighbourhood");
-    v("top_k", top_k, "best matches per keypoint");
-    v("min_similarity", min_similarity, "cosine similarity cutoff of a match");
-    v("outlier_m", outlier_m, "median-deviation factor of the outlier rejection");
-    v("filter_window", filter_window, "frames of the uniform filter");
+    v("reference_radius", reference_radius, "m, radius of the reference-feature neighbourhood", config::positive);
+    v("top_k", top_k, "best matches per keypoint", config::at_least(1));
+    v("min_similarity", min_similarity, "cosine similarity cutoff of a match", config::between(-1, 1));
+    v("outlier_m", outlier_m, "median-deviation factor of the outlier rejection", config::positive);
+    v("filter_window", filter_window, "frames of the uniform filter", config::at_least(1));
   }
 };
 
@@ -98,10 +106,12 @@ struct FusionConfig {
 
   template <class V>
   void visit(V& v) {
-    v("surface_band", surface_band, "m, tolerance in front of a measured surface before space counts as free");
-    v("max_depth", max_depth, "m, ignore depth beyond this (0 = no limit)");
+    v("surface_band", surface_band, "m, tolerance in front of a measured surface before space counts as free",
+      config::non_negative);
+    v("max_depth", max_depth, "m, ignore depth beyond this (0 = no limit)", config::non_negative);
     v("carve", carve, "fill space behind surfaces that no camera sees free (else surfaces only)");
-    v("grid_padding", grid_padding, "m, fused grid margin beyond the workspace (surfaces just outside count)");
+    v("grid_padding", grid_padding, "m, fused grid margin beyond the workspace (surfaces just outside count)",
+      config::non_negative);
   }
 };
 

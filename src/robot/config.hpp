@@ -38,16 +38,19 @@ struct IkConfig {
 
   template <class V>
   void visit(V& v) {
-    v("position_tolerance", position_tolerance, "m, position error accepted as success");
-    v("orientation_tolerance", orientation_tolerance, "rad, rotation error accepted as success");
-    v("max_iterations", max_iterations, "iterations per descent");
-    v("num_restarts", num_restarts, "descents after the seed's (fixed pseudo-random starts)");
-    v("orientation_weight", orientation_weight, "m/rad, rotation error weight in the least squares");
-    v("damping", damping, "damping floor of the least squares");
-    v("error_damping", error_damping, "weight of the error-based damping (1/2)|e|^2 of the least squares");
-    v("nullspace_gain", nullspace_gain, "pull toward the reset posture in the null space, per iteration");
-    v("max_step", max_step, "rad, largest joint change of one iteration");
-    v("sampling_seed", sampling_seed, "seed of the restart joints");
+    v("position_tolerance", position_tolerance, "m, position error accepted as success", config::positive);
+    v("orientation_tolerance", orientation_tolerance, "rad, rotation error accepted as success", config::positive);
+    v("max_iterations", max_iterations, "iterations per descent", config::at_least(1));
+    v("num_restarts", num_restarts, "descents after the seed's (fixed pseudo-random starts)", config::non_negative);
+    v("orientation_weight", orientation_weight, "m/rad, rotation error weight in the least squares",
+      config::non_negative);
+    v("damping", damping, "damping floor of the least squares", config::positive);
+    v("error_damping", error_damping, "weight of the error-based damping (1/2)|e|^2 of the least squares",
+      config::non_negative);
+    v("nullspace_gain", nullspace_gain, "pull toward the reset posture in the null space, per iteration",
+      config::non_negative);
+    v("max_step", max_step, "rad, largest joint change of one iteration", config::positive);
+    v("sampling_seed", sampling_seed, "seed of the restart joints", config::non_negative);
     v("closed_form_reachability", closed_form_reachability,
       "reachability restarts by the closed-form IK over bands of joint 7 (false: numeric descents)");
     v("closed_form_failure_test", closed_form_failure_test,

@@ -33,27 +33,32 @@ struct SimConfig {
 
   template <class V>
   void visit(V& v) {
-    v("command_rate", command_rate, "Hz, joint-target command rate");
-    v("interpolate_pos_step", interpolate_pos_step, "m, end-effector interpolation step");
-    v("interpolate_rot_step", interpolate_rot_step, "rad, end-effector interpolation step");
-    v("settle_time", settle_time, "s, longest wait for the arm after the last interpolated pose");
-    v("position_tolerance", position_tolerance, "m, target reached (ordinary action)");
-    v("rotation_tolerance", rotation_tolerance, "rad, target reached (ordinary action)");
-    v("precise_position_tolerance", precise_position_tolerance, "m, target reached (precise action)");
-    v("precise_rotation_tolerance", precise_rotation_tolerance, "rad, target reached (precise action)");
-    v("ik_position_tolerance", ik_position_tolerance, "m, IK tolerance of the controller");
-    v("ik_orientation_tolerance", ik_orientation_tolerance, "rad, IK tolerance of the controller");
-    v("max_joint_jump", max_joint_jump, "rad, largest joint change of one IK step; beyond it, re-configure");
-    v("reconfigure_speed", reconfigure_speed, "rad/s, fastest joint while re-configuring to another IK branch");
+    v("command_rate", command_rate, "Hz, joint-target command rate", config::positive);
+    v("interpolate_pos_step", interpolate_pos_step, "m, end-effector interpolation step", config::positive);
+    v("interpolate_rot_step", interpolate_rot_step, "rad, end-effector interpolation step", config::positive);
+    v("settle_time", settle_time, "s, longest wait for the arm after the last interpolated pose", config::non_negative);
+    v("position_tolerance", position_tolerance, "m, target reached (ordinary action)", config::positive);
+    v("rotation_tolerance", rotation_tolerance, "rad, target reached (ordinary action)", config::positive);
+    v("precise_position_tolerance", precise_position_tolerance, "m, target reached (precise action)", config::positive);
+    v("precise_rotation_tolerance", precise_rotation_tolerance, "rad, target reached (precise action)",
+      config::positive);
+    v("ik_position_tolerance", ik_position_tolerance, "m, IK tolerance of the controller", config::positive);
+    v("ik_orientation_tolerance", ik_orientation_tolerance, "rad, IK tolerance of the controller", config::positive);
+    v("max_joint_jump", max_joint_jump, "rad, largest joint change of one IK step; beyond it, re-configure",
+      config::positive);
+    v("reconfigure_speed", reconfigure_speed, "rad/s, fastest joint while re-configuring to another IK branch",
+      config::positive);
     v("reconfigure_via_reset", reconfigure_via_reset, "re-configure through the reset posture (else straight)");
-    v("gripper_time", gripper_time, "s, duration of open/close");
-    v("grasp_margin", grasp_margin, "m, distance at which an object counts as between the fingers");
-    v("esdf_voxel_size", esdf_voxel_size, "m, ESDF voxel edge");
-    v("esdf_move_tolerance", esdf_move_tolerance, "m, object motion that triggers an ESDF recompute");
-    v("held_object_points", held_object_points, "collision points on a held object");
-    v("video_fps", video_fps, "frames per simulated second");
-    v("video_width", video_width, "pixels");
-    v("video_height", video_height, "pixels");
+    v("gripper_time", gripper_time, "s, duration of open/close", config::non_negative);
+    v("grasp_margin", grasp_margin, "m, distance at which an object counts as between the fingers",
+      config::non_negative);
+    v("esdf_voxel_size", esdf_voxel_size, "m, ESDF voxel edge", config::positive);
+    v("esdf_move_tolerance", esdf_move_tolerance, "m, object motion that triggers an ESDF recompute",
+      config::non_negative);
+    v("held_object_points", held_object_points, "collision points on a held object", config::at_least(1));
+    v("video_fps", video_fps, "frames per simulated second", config::positive);
+    v("video_width", video_width, "pixels", config::at_least(1));
+    v("video_height", video_height, "pixels", config::at_least(1));
   }
 };
 

@@ -29,13 +29,13 @@ struct AnnealingConfig {
 
   template <class V>
   void visit(V& v) {
-    v("max_evaluations", max_evaluations, "objective calls in a global solve (scipy maxfun)");
-    v("max_iterations", max_iterations, "global iterations (scipy maxiter)");
-    v("initial_temp", initial_temp, "initial temperature");
-    v("restart_temp_ratio", restart_temp_ratio, "re-annealing temperature ratio");
-    v("visit", visit_param, "visiting distribution parameter");
-    v("accept", accept, "acceptance distribution parameter");
-    v("seed", seed, "random seed of the annealer");
+    v("max_evaluations", max_evaluations, "objective calls in a global solve (scipy maxfun)", config::at_least(1));
+    v("max_iterations", max_iterations, "global iterations (scipy maxiter)", config::at_least(1));
+    v("initial_temp", initial_temp, "initial temperature", config::above(0.01).up_to(5e4));
+    v("restart_temp_ratio", restart_temp_ratio, "re-annealing temperature ratio", config::above(0).below(1));
+    v("visit", visit_param, "visiting distribution parameter", config::above(1).up_to(3));
+    v("accept", accept, "acceptance distribution parameter", config::above(-1e4).up_to(-5));
+    v("seed", seed, "random seed of the annealer", config::non_negative);
     v("lazy_rejection", lazy_rejection, "stop evaluating candidates once rejection is certain (same result)");
     v("reuse_local_searches", reuse_local_searches, "reuse a local search started from the same point (same result)");
   }
@@ -50,8 +50,8 @@ struct LocalSearchConfig {
 
   template <class V>
   void visit(V& v) {
-    v("max_evaluations", max_evaluations, "SLSQP objective+gradient calls");
-    v("ftol_abs", ftol_abs, "SLSQP absolute objective tolerance");
+    v("max_evaluations", max_evaluations, "SLSQP objective+gradient calls", config::at_least(1));
+    v("ftol_abs", ftol_abs, "SLSQP absolute objective tolerance", config::positive);
     v("bounded", bounded, "bounds passed to the local search inside annealing (reference: no)");
   }
 };
@@ -74,9 +74,11 @@ struct PolishConfig {
 
   template <class V>
   void visit(V& v) {
-    v("max_evaluations", max_evaluations, "objective calls of the polish after annealing (0 = off, the reference)");
-    v("ftol_abs", ftol_abs, "the polish's SLSQP absolute objective tolerance");
-    v("step", step, "forward-difference step of the reset-posture term (normalised variables)");
+    v("max_evaluations", max_evaluations, "objective calls of the polish after annealing (0 = off, the reference)",
+      config::non_negative);
+    v("ftol_abs", ftol_abs, "the polish's SLSQP absolute objective tolerance", config::positive);
+    v("step", step, "forward-difference step of the reset-posture term (normalised variables)",
+      config::above(0).up_to(1));
   }
 };
 
@@ -114,25 +116,30 @@ struct SubgoalSolverConfig {
     v("annealing", annealing, "dual annealing (first solve of a stage)");
     v("local", local, "SLSQP (warm solves and annealing's local searches)");
     v("polish", polish, "SLSQP after annealing with the reset term's gradient by finite differences");
-    v("max_collision_points", max_collision_points, "collision points after farthest-point sampling");
-    v("constraint_tolerance", constraint_tolerance, "constraint value counted as satisfied");
-    v("collision_weight", collision_weight, "scene collision weight");
-    v("collision_margin", collision_margin, "m, margin added to the ESDF");
-    v("init_pose_weight", init_pose_weight, "weight of the distance to the current pose");
-    v("init_pose_rot_weight", init_pose_rot_weight, "m/rad, rotation part of that distance");
-    v("reachability_weight", reachability_weight, "weight of the IK descent count");
-    v("ik_max_descents", ik_max_descents, "IK descent count charged on failure");
-    v("reset_weight", reset_weight, "weight of the reset-posture regulariser");
-    v("reset_clip", reset_clip, "rad, clip of the reset-posture distance");
-    v("grasp_weight", grasp_weight, "top-down approach preference in grasp stages");
-    v("grasp_axis_weight", grasp_axis_weight, "grasp stages: fingers closing across the object's axis (0 = reference)");
-    v("constraint_weight", constraint_weight, "weight of constraint violations");
-    v("consistency_weight", consistency_weight, "paper: distance to the previous solution");
-    v("consistency_rot_weight", consistency_rot_weight, "m/rad, rotation part of that distance");
-    v("self_collision_weight", self_collision_weight, "two arms: pairwise point-distance penalty");
-    v("self_collision_margin", self_collision_margin, "m, distance below which arm points collide");
-    v("self_collision_tolerance", self_collision_tolerance, "m, closest arm points a feasible solution allows");
-    v("nonfinite_penalty", nonfinite_penalty, "violation charged for a NaN/inf constraint value");
+    v("max_collision_points", max_collision_points, "collision points after farthest-point sampling",
+      config::at_least(1));
+    v("constraint_tolerance", constraint_tolerance, "constraint value counted as satisfied", config::non_negative);
+    v("collision_weight", collision_weight, "scene collision weight", config::non_negative);
+    v("collision_margin", collision_margin, "m, margin added to the ESDF", config::non_negative);
+    v("init_pose_weight", init_pose_weight, "weight of the distance to the current pose", config::non_negative);
+    v("init_pose_rot_weight", init_pose_rot_weight, "m/rad, rotation part of that distance", config::non_negative);
+    v("reachability_weight", reachability_weight, "weight of the IK descent count", config::non_negative);
+    v("ik_max_descents", ik_max_descents, "IK descent count charged on failure", config::at_least(1));
+    v("reset_weight", reset_weight, "weight of the reset-posture regulariser", config::non_negative);
+    v("reset_clip", reset_clip, "rad, clip of the reset-posture distance", config::positive);
+    v("grasp_weight", grasp_weight, "top-down approach preference in grasp stages", config::non_negative);
+    v("grasp_axis_weight", grasp_axis_weight, "grasp stages: fingers closing across the object's axis (0 = reference)",
+      config::non_negative);
+    v("constraint_weight", constraint_weight, "weight of constraint violations", config::non_negative);
+    v("consistency_weight", consistency_weight, "paper: distance to the previous solution", config::non_negative);
+    v("consistency_rot_weight", consistency_rot_weight, "m/rad, rotation part of that distance", config::non_negative);
+    v("self_collision_weight", self_collision_weight, "two arms: pairwise point-distance penalty",
+      config::non_negative);
+    v("self_collision_margin", self_collision_margin, "m, distance below which arm points collide",
+      config::non_negative);
+    v("self_collision_tolerance", self_collision_tolerance, "m, closest arm points a feasible solution allows",
+      config::non_negative);
+    v("nonfinite_penalty", nonfinite_penalty, "violation charged for a NaN/inf constraint value", config::positive);
     v("reachability", reachability, "reachability cost",
       config::Choices<Reachability>{{Reachability::descents, "descents"}, {Reachability::none, "none"}});
     v("paper_initial_guess", paper_initial_guess, "x0 = centre of the bounds (paper) instead of the current pose");
@@ -177,32 +184,43 @@ struct PathSolverConfig {
     v("annealing", annealing, "dual annealing (first solve of a stage)");
     v("local", local, "SLSQP (warm solves)");
     v("global_local_search", global_local_search, "local searches inside the first (annealing) solve");
-    v("max_collision_points", max_collision_points, "collision points after farthest-point sampling");
-    v("constraint_tolerance", constraint_tolerance, "constraint value counted as satisfied");
-    v("opt_pos_step_size", opt_pos_step_size, "m, control-point spacing");
-    v("opt_rot_step_size", opt_rot_step_size, "rad, control-point spacing");
-    v("min_control_points", min_control_points, "control points, start and goal included (lower clip)");
-    v("max_control_points", max_control_points, "control points, start and goal included (upper clip)");
-    v("opt_interpolate_pos_step_size", opt_interpolate_pos_step_size, "m, dense sample step");
-    v("opt_interpolate_rot_step_size", opt_interpolate_rot_step_size, "rad, dense sample step");
-    v("collision_weight", collision_weight, "scene collision weight");
-    v("collision_margin", collision_margin, "m, margin added to the ESDF");
-    v("collision_ignore_radius", collision_ignore_radius, "m, samples this close to start/goal skip collision");
-    v("length_weight", length_weight, "path length weight");
-    v("length_rot_weight", length_rot_weight, "m/rad, rotation part of the length");
-    v("reachability_weight", reachability_weight, "weight of the IK descent count per control point");
-    v("ik_max_descents", ik_max_descents, "IK descent count charged on failure");
-    v("constraint_weight", constraint_weight, "weight of path-constraint violations");
-    v("consistency_weight", consistency_weight, "paper: distance to the previous dense path");
-    v("table_clearance_weight", table_clearance_weight, "paper: table clearance weight");
-    v("table_clearance", table_clearance, "m, wanted height above the table");
-    v("table_z", table_z, "m, table top height (world)");
-    v("self_collision_weight", self_collision_weight, "two arms: weight of the path-vs-other-arm's-path term");
-    v("self_collision_margin", self_collision_margin, "m, end-effector distance below which the paths collide");
-    v("warm_noise", warm_noise, "normalised std of noise on poses appended to a warm start");
-    v("nonfinite_penalty", nonfinite_penalty, "violation charged for a NaN/inf constraint value");
+    v("max_collision_points", max_collision_points, "collision points after farthest-point sampling",
+      config::at_least(1));
+    v("constraint_tolerance", constraint_tolerance, "constraint value counted as satisfied", config::non_negative);
+    v("opt_pos_step_size", opt_pos_step_size, "m, control-point spacing", config::positive);
+    v("opt_rot_step_size", opt_rot_step_size, "rad, control-point spacing", config::positive);
+    v("min_control_points", min_control_points, "control points, start and goal included (lower clip)",
+      config::at_least(2));
+    v("max_control_points", max_control_points, "control points, start and goal included (upper clip)",
+      config::at_least(2));
+    v("opt_interpolate_pos_step_size", opt_interpolate_pos_step_size, "m, dense sample step", config::positive);
+    v("opt_interpolate_rot_step_size", opt_interpolate_rot_step_size, "rad, dense sample step", config::positive);
+    v("collision_weight", collision_weight, "scene collision weight", config::non_negative);
+    v("collision_margin", collision_margin, "m, margin added to the ESDF", config::non_negative);
+    v("collision_ignore_radius", collision_ignore_radius, "m, samples this close to start/goal skip collision",
+      config::non_negative);
+    v("length_weight", length_weight, "path length weight", config::non_negative);
+    v("length_rot_weight", length_rot_weight, "m/rad, rotation part of the length", config::non_negative);
+    v("reachability_weight", reachability_weight, "weight of the IK descent count per control point",
+      config::non_negative);
+    v("ik_max_descents", ik_max_descents, "IK descent count charged on failure", config::at_least(1));
+    v("constraint_weight", constraint_weight, "weight of path-constraint violations", config::non_negative);
+    v("consistency_weight", consistency_weight, "paper: distance to the previous dense path", config::non_negative);
+    v("table_clearance_weight", table_clearance_weight, "paper: table clearance weight", config::non_negative);
+    v("table_clearance", table_clearance, "m, wanted height above the table", config::non_negative);
+    v("table_z", table_z, "m, table top height (world)", config::finite);
+    v("self_collision_weight", self_collision_weight, "two arms: weight of the path-vs-other-arm's-path term",
+      config::non_negative);
+    v("self_collision_margin", self_collision_margin, "m, end-effector distance below which the paths collide",
+      config::non_negative);
+    v("warm_noise", warm_noise, "normalised std of noise on poses appended to a warm start", config::non_negative);
+    v("nonfinite_penalty", nonfinite_penalty, "violation charged for a NaN/inf constraint value", config::positive);
     v("reachability", reachability, "reachability cost",
       config::Choices<Reachability>{{Reachability::descents, "descents"}, {Reachability::none, "none"}});
+  }
+  template <class C>
+  void check(C& c) const {
+    c.ordered("min_control_points", min_control_points, "max_control_points", max_control_points, true);
   }
 };
 

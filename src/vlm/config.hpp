@@ -32,18 +32,18 @@ struct GeneratorConfig {
   void visit(V& v) {
     v("base_url", base_url, "chat-completions root URL (OPENAI_BASE_URL overrides)");
     v("model", model, "model name sent to the server");
-    v("temperature", temperature, "sampling temperature");
-    v("max_tokens", max_tokens, "longest answer, tokens");
+    v("temperature", temperature, "sampling temperature", config::between(0, 2));
+    v("max_tokens", max_tokens, "longest answer, tokens", config::at_least(1));
     v("stream", stream, "stream the answer (server-sent events)");
-    v("repair_rounds", repair_rounds, "follow-up rounds quoting the errors of an invalid answer");
+    v("repair_rounds", repair_rounds, "follow-up rounds quoting the errors of an invalid answer", config::non_negative);
     v("prompt_style", prompt_style, "built-in prompt family",
       config::Choices<PromptStyle>{{PromptStyle::reference, "reference"}, {PromptStyle::paper, "paper"}});
     v("prompt_template", prompt_template, "path of a prompt template with {instruction}; empty = built-in");
-    v("connect_timeout", connect_timeout, "s, connect timeout of one attempt");
-    v("deadline", deadline, "s, overall deadline of one query, retries included");
-    v("max_retries", max_retries, "extra attempts on 429/5xx/dropped connections");
-    v("backoff_initial", backoff_initial, "s, first retry wait (doubles each retry)");
-    v("backoff_max", backoff_max, "s, longest computed retry wait");
+    v("connect_timeout", connect_timeout, "s, connect timeout of one attempt", config::positive);
+    v("deadline", deadline, "s, overall deadline of one query, retries included", config::positive);
+    v("max_retries", max_retries, "extra attempts on 429/5xx/dropped connections", config::non_negative);
+    v("backoff_initial", backoff_initial, "s, first retry wait (doubles each retry)", config::non_negative);
+    v("backoff_max", backoff_max, "s, longest computed retry wait", config::non_negative);
   }
 };
 

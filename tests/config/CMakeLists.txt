@@ -1,1 +1,1 @@
-rekep_add_test(test_config SOURCES test_config.cpp DEPS rekep::config)
+rekep_add_test(test_config SOURCES test_config.cpp DEPS rekep::config yaml-cpp)
