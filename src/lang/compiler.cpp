@@ -35,6 +35,17 @@ struct Loc {
 
 [[noreturn]] void fail(const Loc& at, std::string msg) { throw CompileError{at.line, at.column, std::move(msg)}; }
 
+std::string number_text(double x) {
+  std::ostringstream o;
+  o << x;
+  return o.str();
+}
+
+// "3 keypoints (indices 0..2)": what a keypoint index or slice is checked against.
+std::string keypoint_range(int k) {
+  return std::to_string(k) + " keypoints (indices 0.." + std::to_string(k - 1) + ")";
+}
+
 struct BNode {
   std::uint8_t op;
   int a, b, c;
@@ -61,8 +72,15 @@ class Graph {
   double val(int id) const { return nodes[static_cast<std::size_t>(id)].val; }
   int op(ops::Op o, int a, int b = -1, int c = -1) {
     const bool ca = is_const(a), cb = b < 0 || is_const(b), cc = c < 0 || is_const(c);
-    if (o != ops::Grasp && ca && cb && cc)
-      return constant(ops::apply(o, val(a), b < 0 ? 0 : val(b), c < 0 ? 0 : val(c)));
+    if (o != ops::Grasp && ca && cb && cc) {
+      const double x = val(a), y = b < 0 ? 0 : val(b), z = c < 0 ? 0 : val(c);
+      const double r = ops::apply(o, x, y, z);
+      // an operation on constants that makes a NaN out of numbers: NaN whatever the inputs
+      if (std::isnan(r) && !std::isnan(x) && !std::isnan(y) && !std::isnan(z))
+        fail(*loc_, std::string("this expression is NaN for every input (") + ops::name(o) + " of constants " +
+                        number_text(x) + (b < 0 ? "" : ", " + number_text(y)) + ")");
+      return constant(r);
+    }
     // exact identities only (results equal to NumPy's up to the sign of a zero)
     if ((o == ops::Mul && cb && val(b) == 1.0) || (o == ops::Div && cb && val(b) == 1.0) ||
         ((o == ops::Add || o == ops::Sub) && cb && val(b) == 0.0))
@@ -677,12 +695,22 @@ class Interp {
   std::int64_t normalize(std::int64_t i, int dim, std::size_t axis, bool kp) {
     if (i < -dim || i >= dim) {
       if (kp && axis == 0)
-        fail(loc, "keypoint index " + std::to_string(i) + " is out of range: " + std::to_string(dim) +
-                      " keypoints (indices 0.." + std::to_string(dim - 1) + ")");
+        fail(loc, "keypoint index " + std::to_string(i) + " is out of range: " + keypoint_range(dim));
       fail(loc, "index " + std::to_string(i) + " is out of bounds for axis " + std::to_string(axis) + " with size " +
                     std::to_string(dim));
     }
     return i < 0 ? i + dim : i;
+  }
+
+  // A slice of the keypoint axis (`dim` keypoints) must name existing rows and select at least one (NumPy would
+  // clip its bounds and give an empty array, whose mean is NaN).
+  void check_keypoint_slice(const IndexItem& it, int dim, int len) {
+    auto bound = [](const std::optional<std::int64_t>& b) { return b ? std::to_string(*b) : std::string(); };
+    const std::string text =
+        "keypoints[" + bound(it.start) + ":" + bound(it.stop) + (it.step ? ":" + bound(it.step) : "") + "]";
+    for (const auto& b : {it.start, it.stop})
+      if (b && (*b < -dim || *b > dim)) fail(loc, "slice " + text + " is out of range: " + keypoint_range(dim));
+    if (len == 0) fail(loc, "slice " + text + " selects no keypoints: " + keypoint_range(dim));
   }
 
   // NumPy indexing on a static shape: the result's shape and, per result element, the flat source position.
@@ -750,6 +778,7 @@ class Interp {
         ax[k].start = start;
         ax[k].step = step;
         ax[k].len = static_cast<int>(std::max<std::int64_t>(0, len));
+        if (kp && src == 0) check_keypoint_slice(it, dim, ax[k].len);
       } else if (it.k == IndexItem::Int) {
         it.i = normalize(it.i, dim, static_cast<std::size_t>(src), kp);
         if (any_array) {
@@ -764,6 +793,7 @@ class Interp {
           fail(loc, "boolean index did not match indexed array along axis " + std::to_string(src) + "; size of axis is " +
                         std::to_string(dim) + " but size of boolean index is " + std::to_string(*it.start));
         for (std::int64_t& v : it.vals) v = normalize(v, dim, static_cast<std::size_t>(src), kp);
+        if (kp && src == 0 && it.vals.empty()) fail(loc, "this index selects no keypoints: " + keypoint_range(dim));
         ax[k].adv = true;
         adv_shapes.push_back(it.shape);
       }
@@ -894,6 +924,9 @@ class Interp {
     for (std::size_t d = ax + 1; d < shape.size(); ++d) inner *= static_cast<std::size_t>(shape[d]);
     std::size_t outer = 1;
     for (std::size_t d = 0; d < ax; ++d) outer *= static_cast<std::size_t>(shape[d]);
+    if (len == 0 && r == Red::Mean && outer * inner > 0)
+      fail(loc, "mean of an empty array (axis " + std::to_string(ax) + " of shape " + shape_str(shape) +
+                    "): NaN for every input");
     std::vector<int> out_shape = shape;
     out_shape.erase(out_shape.begin() + static_cast<std::ptrdiff_t>(ax));
     const bool intsum = (r == Red::Sum) && x.dt != DT::Float;

@@ -37,8 +37,8 @@ TEST(Semantics, BuiltinMaxKeepsTheFirstExtremeAndIgnoresNaN) {
 
 TEST(Semantics, NaNPropagatesWithoutThrowing) {
   EXPECT_TRUE(std::isnan(run("    return np.arccos(1.0000001 + 0 * end_effector[0])")));
-  EXPECT_TRUE(std::isnan(run("    return np.arccos(1.0000001)")));  // folded at compile time, still NaN
   EXPECT_TRUE(std::isinf(run("    return end_effector[0] / 0.0")));
+  // np.arccos(1.0000001) alone is NaN for every input: a compile error (Checks.ExpressionsNaNForEveryInput...)
 }
 
 TEST(Semantics, IndexingForms) {
@@ -188,6 +188,82 @@ TEST(Checks, RejectionsNameTheFunctionLineAndColumn) {
   EXPECT_NE(error_of("    return [x for x in keypoints[:, 0] if x > 0][0]").message.find("unknown at compile time"), std::string::npos);
   EXPECT_NE(error_of("    return (lambda x: x)(1)").message.find("lambda"), std::string::npos);
   EXPECT_NE(error_of("    x = 1.5\n    return keypoints[x]").message.find("valid indices"), std::string::npos);
+}
+
+// The first diagnostic of compiling `body` for k keypoints (an empty one when it compiles).
+Diagnostic first_error(const std::string& body, int k) {
+  try {
+    one_function(body, k);
+  } catch (const LangError& e) {
+    return e.diagnostics().at(0);
+  }
+  return Diagnostic{};
+}
+
+TEST(Checks, KeypointSlicesMustSelectExistingKeypoints) {
+  // The example: with 3 keypoints, keypoints[3:7] is out of range (NumPy: empty, and its mean NaN).
+  Diagnostic d = first_error("    return np.mean(keypoints[3:7], axis=0)[0]", 3);
+  EXPECT_EQ(d.function, "stage1_subgoal_constraint1");
+  EXPECT_EQ(d.line, 3);
+  EXPECT_EQ(d.column, 30);  // the slice
+  EXPECT_EQ(d.source_line, "    return np.mean(keypoints[3:7], axis=0)[0]");
+  EXPECT_EQ(d.message, "slice keypoints[3:7] is out of range: 3 keypoints (indices 0..2)");
+  // Empty slices within the bounds.
+  EXPECT_EQ(first_error("    return np.sum(keypoints[3:])", 3).message,
+            "slice keypoints[3:] selects no keypoints: 3 keypoints (indices 0..2)");
+  EXPECT_EQ(first_error("    return np.sum(keypoints[1:1, 0])", 4).message,
+            "slice keypoints[1:1] selects no keypoints: 4 keypoints (indices 0..3)");
+  EXPECT_EQ(first_error("    return np.sum(keypoints[2:0])", 4).message,
+            "slice keypoints[2:0] selects no keypoints: 4 keypoints (indices 0..3)");
+  // Bounds past either end.
+  EXPECT_EQ(first_error("    return np.sum(keypoints[-5:])", 4).message,
+            "slice keypoints[-5:] is out of range: 4 keypoints (indices 0..3)");
+  EXPECT_EQ(first_error("    return np.sum(keypoints[:5:2])", 4).message,
+            "slice keypoints[:5:2] is out of range: 4 keypoints (indices 0..3)");
+  // Slices that select existing keypoints compile as before (the stop may be K, negative bounds count from K).
+  EXPECT_EQ(run("    return np.sum(keypoints[1:4, 0])"), 1.25 + 2.25 + 3.25);
+  EXPECT_EQ(run("    return np.sum(keypoints[-4:-3, 0])"), 0.25);
+  EXPECT_EQ(run("    return keypoints[::-1, 0][0]"), 3.25);
+  // Other axes and other arrays keep NumPy's clipping: only the keypoint count is checked.
+  EXPECT_EQ(run("    return len(end_effector[1:10]) + np.sum(end_effector[3:])"), 2.0);
+  EXPECT_EQ(run("    return np.sum(keypoints[0, 1:10])"), -0.5 + 0.125);
+}
+
+TEST(Checks, KeypointIndexSetsMustSelectExistingKeypoints) {
+  Diagnostic d = first_error("    return np.sum(keypoints[[0, 4]])", 4);
+  EXPECT_EQ(d.line, 3);
+  EXPECT_EQ(d.column, 29);  // the index list
+  EXPECT_EQ(d.message, "keypoint index 4 is out of range: 4 keypoints (indices 0..3)");
+  EXPECT_EQ(first_error("    return np.sum(keypoints[np.array([False, False, False])])", 3).message,
+            "this index selects no keypoints: 3 keypoints (indices 0..2)");
+  EXPECT_EQ(first_error("    return keypoints[-4, 0]", 3).message,
+            "keypoint index -4 is out of range: 3 keypoints (indices 0..2)");
+}
+
+TEST(Checks, ExpressionsNaNForEveryInputAreErrors) {
+  Diagnostic d = first_error("    x = end_effector[0]\n    return x + np.mean(end_effector[3:])", 4);
+  EXPECT_EQ(d.line, 4);
+  EXPECT_EQ(d.column, 16);  // the call of np.mean
+  EXPECT_EQ(d.message, "mean of an empty array (axis 0 of shape (0,)): NaN for every input");
+  EXPECT_EQ(first_error("    return np.mean(np.zeros((0, 3)), axis=0)[1]", 4).message,
+            "mean of an empty array (axis 0 of shape (0, 3)): NaN for every input");
+  EXPECT_EQ(first_error("    return np.arccos(1.0000001)", 4).message,
+            "this expression is NaN for every input (arccos of constants 1)");
+  EXPECT_NE(first_error("    return end_effector[0] + (np.inf - np.inf)", 4).message.find("NaN for every input"),
+            std::string::npos);
+  EXPECT_NE(first_error("    return 0 * np.inf", 4).message.find("NaN for every input"), std::string::npos);
+  // NaN for some inputs only is the program's business (the solvers charge it as nonfinite_penalty).
+  EXPECT_TRUE(std::isnan(run("    return np.arccos(end_effector[2])")));
+  // A mean with no output elements (over axis 0 of a (3, 0) array) is empty, not NaN.
+  EXPECT_EQ(run("    return len(np.mean(np.zeros((3, 0)), axis=0))"), 0.0);
+}
+
+TEST(Checks, KeypointCountInferredWithoutKCoversTheSlices) {
+  // No K given: it is inferred from the indices used (as `rekep check` without -k), so keypoints[3:7] means 7.
+  const Program p = parse_answer(
+      "num_stages = 1\ndef stage1_subgoal_constraint1(end_effector, keypoints):\n"
+      "    return np.linalg.norm(np.mean(keypoints[3:7], axis=0))\ngrasp_keypoints = [-1]\nrelease_keypoints = [-1]\n");
+  EXPECT_EQ(p.num_keypoints, 7);
 }
 
 }  // namespace
