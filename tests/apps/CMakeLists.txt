@@ -15,3 +15,5 @@ rekep_add_cli_test(test_config_cli SOURCES test_config_cli.cpp DEPS yaml-cpp)
 rekep_add_cli_test(test_bench_cli SOURCES test_bench_cli.cpp DEPS nlohmann_json::nlohmann_json)
 # `rekep eval --shard` and `--merge`: two closed-loop trials in their own processes (seconds).
 rekep_add_cli_test(test_eval_cli SOURCES test_eval_cli.cpp DEPS nlohmann_json::nlohmann_json LABELS integration)
+# `rekep run --config` / `rekep config` with a setting out of range, `rekep check -k` with an empty keypoint slice.
+rekep_add_cli_test(test_range_checks_cli SOURCES test_range_checks_cli.cpp)
