@@ -900,14 +900,23 @@ long MujocoEnv::physics_steps() const { return impl_->steps; }
 const mjModel* MujocoEnv::model() const { return impl_->m(); }
 const mjData* MujocoEnv::data() const { return impl_->d; }
 
-std::unique_ptr<MujocoEnv> make_panda_env(Task task, SimConfig config) {
-  std::vector<std::shared_ptr<const robot::InverseKinematics>> ik;
-  robot::IkConfig ik_config;
-  ik_config.position_tolerance = config.ik_position_tolerance;
-  ik_config.orientation_tolerance = config.ik_orientation_tolerance;
+std::vector<std::shared_ptr<const robot::InverseKinematics>> make_panda_iks(const Task& task,
+                                                                             const robot::IkConfig& ik) {
+  std::vector<std::shared_ptr<const robot::InverseKinematics>> iks;
   for (const TaskArm& a : task.arms)
-    ik.push_back(std::make_shared<const robot::PandaIk>(std::make_shared<const robot::PandaModel>(placement(a)), ik_config));
-  return std::make_unique<MujocoEnv>(std::move(task), std::move(ik), config);
+    iks.push_back(std::make_shared<const robot::PandaIk>(std::make_shared<const robot::PandaModel>(placement(a)), ik));
+  return iks;
+}
+
+robot::IkConfig controller_ik_config(const SimConfig& config, robot::IkConfig base) {
+  base.position_tolerance = config.ik_position_tolerance;
+  base.orientation_tolerance = config.ik_orientation_tolerance;
+  return base;
+}
+
+std::unique_ptr<MujocoEnv> make_panda_env(Task task, SimConfig config, const robot::IkConfig& ik) {
+  auto iks = make_panda_iks(task, controller_ik_config(config, ik));
+  return std::make_unique<MujocoEnv>(std::move(task), std::move(iks), config);
 }
 
 }  // namespace rekep::sim

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "agent/environment.hpp"
+#include "robot/config.hpp"
 #include "robot/ik.hpp"
 #include "sim/config.hpp"
 #include "sim/task.hpp"
@@ -92,7 +93,13 @@ class MujocoEnv : public agent::Environment {
   std::unique_ptr<Impl> impl_;
 };
 
-// The task's world with Panda arms: one robot::PandaIk per arm, built at the task's base placements.
-std::unique_ptr<MujocoEnv> make_panda_env(Task task, SimConfig config = {});
+// One robot::PandaIk per arm of the task (size task.arms), each at its arm's base placement, with `ik`.
+std::vector<std::shared_ptr<const robot::InverseKinematics>> make_panda_iks(const Task& task,
+                                                                             const robot::IkConfig& ik);
+// The controller's IK settings: `base` (the planner's, config section `ik`) with the tolerances of `config`
+// (env.ik_position_tolerance, m; env.ik_orientation_tolerance, rad).
+robot::IkConfig controller_ik_config(const SimConfig& config, robot::IkConfig base = {});
+// The task's world with Panda arms whose controller solves with make_panda_iks(task, controller_ik_config(config, ik)).
+std::unique_ptr<MujocoEnv> make_panda_env(Task task, SimConfig config = {}, const robot::IkConfig& ik = {});
 
 }  // namespace rekep::sim
