@@ -8,11 +8,11 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "trial.hpp"
+#include "runner/trial.hpp"
 
 namespace fs = std::filesystem;
-using rekep::app::TrialRequest;
-using rekep::app::run_trial;
+using rekep::runner::TrialRequest;
+using rekep::runner::run_trial;
 
 namespace {
 

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include "cli.hpp"
@@ -40,6 +41,32 @@ TEST_F(ConfigCli, UnknownTaskNamesItAndFails) {
   EXPECT_NE(rekep("config --task no_such_task --dump"), 0);
   EXPECT_NE(read(dir / "stderr").find("no_such_task"), std::string::npos) << read(dir / "stderr");
   EXPECT_EQ(read(dir / "stdout"), "");
+}
+
+TEST_F(ConfigCli, AnInstalledRekepFindsTasksInItsShareFolder) {
+  // <prefix>/bin/rekep reads <prefix>/share/rekep/tasks/<name> (runner/data_path.hpp); REKEP_DATA_DIR comes first.
+  namespace fs = std::filesystem;
+  const fs::path prefix = dir / "prefix";
+  fs::create_directories(prefix / "bin");
+  fs::copy_file(REKEP_EXE, prefix / "bin" / "rekep");
+  fs::create_directories(prefix / "share" / "rekep" / "tasks");
+  fs::copy(fs::path(REKEP_SOURCE_DIR) / "tasks" / "pen", prefix / "share" / "rekep" / "tasks" / "installed_pen",
+           fs::copy_options::recursive);
+  const auto run = [&](const std::string& env, const std::string& task) {
+    const std::string cmd = env + " " + (prefix / "bin" / "rekep").string() + " config --task " + task + " >" +
+                            (dir / "stdout").string() + " 2>" + (dir / "stderr").string();
+    const int rc = std::system(cmd.c_str());
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  };
+  ASSERT_EQ(run("env -u REKEP_DATA_DIR", "installed_pen"), 0) << read(dir / "stderr");
+  EXPECT_EQ(read(dir / "stdout"), "task installed_pen: valid configuration (--dump prints it)\n");
+  // The build's own tasks stay reachable through the source tree, the last fallback.
+  EXPECT_EQ(run("env -u REKEP_DATA_DIR", "pen"), 0) << read(dir / "stderr");
+  // A name in none of them: the error lists the share folder among the places searched.
+  EXPECT_NE(run("env REKEP_DATA_DIR=" + (dir / "data").string(), "no_such_task"), 0);
+  const std::string err = read(dir / "stderr");
+  EXPECT_NE(err.find((dir / "data" / "tasks" / "no_such_task").string()), std::string::npos) << err;
+  EXPECT_NE(err.find((prefix / "share" / "rekep" / "tasks" / "no_such_task").string()), std::string::npos) << err;
 }
 
 }  // namespace

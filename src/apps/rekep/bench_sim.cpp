@@ -7,6 +7,7 @@
 
 #include "bench.hpp"
 #include "commands.hpp"
+#include "runner/data_path.hpp"
 #include "sim/mujoco_env.hpp"
 
 namespace rekep::app {
@@ -20,10 +21,10 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 void add_sim_bench(BenchRegistry& r) {
-  auto task = std::make_shared<std::string>(std::string(REKEP_SOURCE_DIR) + "/tasks/pen");
+  auto task = std::make_shared<std::string>("pen");
   auto frames = std::make_shared<int>(20);
   CLI::App* sub = r.add("sim", "pen scene: physics steps/s, render ms per frame (RGB+depth+seg), ESDF ms", [task, frames] {
-    auto env = sim::make_panda_env(sim::load_task(*task));
+    auto env = sim::make_panda_env(sim::load_task(runner::resolve_task_dir(*task)));
     const std::string camera = env->task().vlm_camera;
     // Physics: 4 simulated seconds with the arm holding still.
     const long s0 = env->physics_steps();
@@ -64,7 +65,7 @@ void add_sim_bench(BenchRegistry& r) {
     rep.table = t.str();
     return rep;
   });
-  sub->add_option("--task", *task, "task folder");
+  sub->add_option("--task", *task, "task name under tasks/ or a task folder");
   sub->add_option("--frames", *frames, "frames timed per resolution");
 }
 

@@ -20,7 +20,8 @@
 #include "commands.hpp"
 #include "math/statistics.hpp"
 #include "sim/task.hpp"
-#include "trial.hpp"
+#include "runner/data_path.hpp"
+#include "runner/trial.hpp"
 
 extern char** environ;
 
@@ -162,8 +163,8 @@ void add_eval_command(CLI::App& app) {
       return;
     }
     const auto [shard_i, shard_n] = parse_shard(o->shard);
-    const sim::Task task = sim::load_task(resolve_task_dir(o->task));  // fail early on an unknown task
-    if (o->disturb) check_disturbances(task);
+    const sim::Task task = sim::load_task(runner::resolve_task_dir(o->task));  // fail early on an unknown task
+    if (o->disturb) runner::check_disturbances(task);
     if (o->out.empty()) o->out = default_run_folder(o->task) + "-eval";
     fs::create_directories(o->out);
     std::vector<int> seeds;

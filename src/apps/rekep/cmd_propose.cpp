@@ -18,7 +18,8 @@
 #include "config/config.hpp"
 #include "perception/features.hpp"
 #include "perception/proposal.hpp"
-#include "trial.hpp"
+#include "runner/data_path.hpp"
+#include "runner/trial.hpp"
 
 namespace fs = std::filesystem;
 
@@ -31,10 +32,10 @@ struct ProposeOptions {
 };
 
 void run_propose(const ProposeOptions& o) {
-  const sim::Task task = sim::load_task(resolve_task_dir(o.task));
-  Config cfg = task_config(task, o.config_file);
+  const sim::Task task = sim::load_task(runner::resolve_task_dir(o.task));
+  Config cfg = runner::task_config(task, o.config_file);
   if (!o.features.empty()) cfg.features = perception::parse_feature_spec(o.features, cfg.features);
-  const TaskProposal t = propose_on_task(task, o.seed, cfg);
+  const runner::TaskProposal t = runner::propose_on_task(task, o.seed, cfg);
   const perception::Proposal& p = t.proposal;
   const perception::CameraFrame& frame = t.frame;
   const std::string& task_name = task.name;

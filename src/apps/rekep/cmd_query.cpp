@@ -20,7 +20,8 @@
 #include "commands.hpp"
 #include "config/config.hpp"
 #include "perception/proposal.hpp"
-#include "trial.hpp"
+#include "runner/data_path.hpp"
+#include "runner/trial.hpp"
 #include "vlm/cache.hpp"
 #include "vlm/generator.hpp"
 
@@ -90,12 +91,12 @@ vlm::Query query_from_image(const QueryOptions& o) {
 void run_query(const QueryOptions& o) {
   if (o.task.empty() == o.image.empty()) throw std::invalid_argument("give either --task NAME or --image PNG");
   const std::optional<sim::Task> task =
-      o.task.empty() ? std::nullopt : std::optional<sim::Task>(sim::load_task(resolve_task_dir(o.task)));
-  const Config cfg = task ? task_config(*task, o.config_file) : config::load_file_if_given(o.config_file);
+      o.task.empty() ? std::nullopt : std::optional<sim::Task>(sim::load_task(runner::resolve_task_dir(o.task)));
+  const Config cfg = task ? runner::task_config(*task, o.config_file) : config::load_file_if_given(o.config_file);
   vlm::client_options(cfg.constraint_generator);  // fails early (no key) before rendering anything
-  const vlm::Query q = task ? task_query(*task, o.seed, cfg, o.instruction) : query_from_image(o);
+  const vlm::Query q = task ? runner::task_query(*task, o.seed, cfg, o.instruction) : query_from_image(o);
   const fs::path out = o.out.empty() ? fs::path("vlm_query") / vlm::cache_folder_name(q.instruction) : fs::path(o.out);
-  const std::string answer = generate_program(q, cfg, out, o.quiet);
+  const std::string answer = runner::generate_program(q, cfg, out, o.quiet);
   std::cout << answer << (answer.empty() || answer.back() == '\n' ? "" : "\n");
   std::cerr << "rekep: valid program written to " << out.string() << "; run it with: rekep run --program "
             << out.string() << "\n";

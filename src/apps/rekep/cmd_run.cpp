@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "commands.hpp"
-#include "trial.hpp"
+#include "runner/trial.hpp"
 
 namespace rekep::app {
 
@@ -22,7 +22,7 @@ std::string default_run_folder(const std::string& task) {
 
 void add_run_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("run", "run a task in simulation, closed loop (default: the pen-in-holder demo)");
-  auto r = std::make_shared<TrialRequest>();
+  auto r = std::make_shared<runner::TrialRequest>();
   auto seed = std::make_shared<long long>(-1);
   cmd->add_option("--task", r->task, "task name under tasks/ or a task folder")->capture_default_str();
   cmd->add_option("--program", r->program, "constraint program: a VLM answer (.md/.txt) or a cached folder "
@@ -42,7 +42,7 @@ void add_run_command(CLI::App& app) {
   cmd->callback([r, seed] {
     if (*seed >= 0) r->seed = static_cast<std::uint64_t>(*seed);
     if (r->out.empty()) r->out = default_run_folder(r->task);
-    const agent::Summary s = run_trial(*r);
+    const agent::Summary s = runner::run_trial(*r);
     std::cout << (s.success ? "success" : "failure") << ": " << s.stages_visited.size() << " stage entries, "
               << s.backtracks << " backtracks, " << s.iterations << " iterations, " << s.sim_s << " s simulated, "
               << s.wall_s << " s wall, planning p50 " << s.planning_ms_p50 << " ms / p95 " << s.planning_ms_p95

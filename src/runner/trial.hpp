@@ -1,20 +1,25 @@
-// One closed-loop run of a task in simulation: what `rekep run` does, and what `rekep eval` runs per trial.
+// One closed-loop run of a task in simulation (task -> environment -> IK -> agent -> run folder): what
+// `rekep run` does, what `rekep eval` runs per trial, and what the tests and the Python module call.
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "agent/run_log.hpp"
 #include "config/config.hpp"
 #include "perception/proposal.hpp"
+#include "robot/ik.hpp"
+#include "sim/mujoco_env.hpp"
 #include "sim/task.hpp"
 #include "vlm/generator.hpp"
 
-namespace rekep::app {
+namespace rekep::runner {
 
 struct TrialRequest {
-  std::string task = "pen";          // a name under the project's tasks/ folder, or a path to a task folder
+  std::string task = "pen";          // a name under tasks/ of a data root (data_path.hpp), or a task folder
   std::string program;               // answer .md/.txt or a cached folder; empty = the task's cached program
   // The paper's "auto" mode: keypoints proposed on the VLM camera and the program from a live VLM query
   // (generate_program into out/program), instead of the annotated keypoints and the cached program.
@@ -30,6 +35,15 @@ struct TrialRequest {
 
 // Runs it, writes the run folder, returns the summary (success from the task's criterion).
 agent::Summary run_trial(const TrialRequest& r);
+
+// The simulated world of a run and its arms' IK, all built here from one configuration: the controller of
+// `env` solves with config `ik` under env.ik_position_tolerance (m) / env.ik_orientation_tolerance (rad);
+// `planner_ik` (one per arm, what the agent's solvers use) with config `ik` as it is.
+struct World {
+  std::unique_ptr<sim::MujocoEnv> env;
+  std::vector<std::shared_ptr<const robot::InverseKinematics>> planner_ik;
+};
+World make_world(const sim::Task& task, const Config& config);
 
 // Throws std::invalid_argument naming the task file when `task` has no disturbance to apply (in `stage` if > 0).
 void check_disturbances(const sim::Task& task, int stage = 0);
@@ -59,7 +73,4 @@ vlm::Query task_query(const sim::Task& task, std::optional<std::uint64_t> seed, 
 // or std::runtime_error when the answer is still invalid after the repair rounds (everything kept in `out`).
 std::string generate_program(const vlm::Query& query, const Config& config, const std::string& out, bool quiet);
 
-// The task folder for a name or path; throws std::invalid_argument listing where it looked.
-std::string resolve_task_dir(const std::string& task);
-
-}  // namespace rekep::app
+}  // namespace rekep::runner

@@ -1,4 +1,4 @@
-#include "trial.hpp"
+#include "runner/trial.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -16,34 +16,14 @@
 #include "config/config.hpp"
 #include "lang/program.hpp"
 #include "perception/proposal.hpp"
-#include "robot/panda_ik.hpp"
+#include "runner/data_path.hpp"
 #include "sim/mujoco_env.hpp"
 #include "vlm/generator.hpp"
 #include "vlm/validate.hpp"
 
-#ifndef REKEP_SOURCE_DIR
-#define REKEP_SOURCE_DIR "."
-#endif
-
 namespace fs = std::filesystem;
 
-namespace rekep::app {
-
-std::string resolve_task_dir(const std::string& task) {
-  if (fs::is_directory(task) && fs::exists(fs::path(task) / "task.yaml")) return task;
-  std::vector<fs::path> roots;
-  if (const char* env = std::getenv("REKEP_TASKS")) roots.emplace_back(env);
-  roots.emplace_back(fs::path(REKEP_SOURCE_DIR) / "tasks");
-  std::ostringstream msg;
-  msg << "task '" << task << "' not found: no task.yaml in";
-  for (const auto& r : roots) {
-    const fs::path d = r / task;
-    if (fs::exists(d / "task.yaml")) return d.string();
-    msg << " " << d.string();
-  }
-  msg << " (give a task name, or the path of a folder holding task.yaml)";
-  throw std::invalid_argument(msg.str());
-}
+namespace rekep::runner {
 
 namespace {
 
@@ -70,9 +50,16 @@ Config task_config(const sim::Task& task, const std::string& user_file) {
   return config::load_file_if_given(user_file, std::move(cfg));
 }
 
+World make_world(const sim::Task& task, const Config& cfg) {
+  World w;
+  w.planner_ik = sim::make_panda_iks(task, cfg.ik);
+  w.env = sim::make_panda_env(task, cfg.env, cfg.ik);
+  return w;
+}
+
 TaskProposal propose_on_task(const sim::Task& task, std::optional<std::uint64_t> seed, const Config& cfg) {
   const auto extractor = perception::make_feature_extractor(cfg.features);  // fails early on a bad model
-  auto env = sim::make_panda_env(task, cfg.env);
+  auto env = make_world(task, cfg).env;
   env->reset(seed);
   auto frames = env->capture({task.vlm_camera});
   if (frames.empty()) throw std::runtime_error("task '" + task.name + "': the VLM camera rendered no frame");
@@ -161,15 +148,8 @@ agent::Summary run_trial(const TrialRequest& request) {
   const int k = world_keypoints ? static_cast<int>(world_keypoints->rows()) : static_cast<int>(task.keypoints.size());
   const lang::Program program = lang::load_program(program_path, k);
 
-  std::vector<std::shared_ptr<const robot::InverseKinematics>> ik;
-  for (const sim::TaskArm& arm : task.arms) {
-    robot::ArmPlacement place;
-    place.prefix = arm.prefix;
-    place.base.position = arm.base_position;
-    place.base.orientation = math::Quat(Eigen::AngleAxisd(arm.base_yaw, Eigen::Vector3d::UnitZ()));
-    ik.push_back(std::make_shared<robot::PandaIk>(std::make_shared<const robot::PandaModel>(place), cfg.ik));
-  }
-  sim::MujocoEnv env(task, ik, cfg.env);
+  World world = make_world(task, cfg);
+  sim::MujocoEnv& env = *world.env;
   env.reset(r.seed);
   // The loop sees the world through the tracker / depth fusion when the config asks (main.keypoint_source,
   // main.esdf_source); by default through the simulator's ground truth.
@@ -201,7 +181,7 @@ agent::Summary run_trial(const TrialRequest& request) {
   }
   if (r.video) env.start_video(fs::path(r.out) / "video.mp4");
 
-  agent::Agent agent(perceived, program, ik, cfg);
+  agent::Agent agent(perceived, program, world.planner_ik, cfg);
   agent.on_stage = [&env](int s) { env.set_stage(s); };
   if (!r.quiet) agent.on_progress = [](const std::string& line) { std::cerr << "rekep: " << line << "\n"; };
   agent::Summary s = agent.run(log);
@@ -213,4 +193,4 @@ agent::Summary run_trial(const TrialRequest& request) {
   return s;
 }
 
-}  // namespace rekep::app
+}  // namespace rekep::runner
