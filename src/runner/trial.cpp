@@ -6,7 +6,6 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -17,6 +16,7 @@
 #include "lang/program.hpp"
 #include "perception/proposal.hpp"
 #include "runner/data_path.hpp"
+#include "runner/keypoints.hpp"
 #include "sim/mujoco_env.hpp"
 #include "vlm/generator.hpp"
 #include "vlm/validate.hpp"
@@ -24,24 +24,6 @@
 namespace fs = std::filesystem;
 
 namespace rekep::runner {
-
-namespace {
-
-// A reference program folder carries its keypoints in world coordinates (metadata.json init_keypoint_positions).
-std::optional<math::Points3> folder_keypoints(const std::string& program) {
-  const fs::path meta = fs::path(program) / "metadata.json";
-  if (!fs::is_directory(program) || !fs::exists(meta)) return std::nullopt;
-  std::ifstream in(meta);
-  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_discarded() || !j.contains("init_keypoint_positions")) return std::nullopt;
-  const auto& rows = j["init_keypoint_positions"];
-  math::Points3 p(rows.size(), 3);
-  for (std::size_t i = 0; i < rows.size(); ++i)
-    for (int k = 0; k < 3; ++k) p(i, k) = rows[i].at(k).get<double>();
-  return p;
-}
-
-}  // namespace
 
 Config task_config(const sim::Task& task, const std::string& user_file) {
   Config cfg = task.config_yaml.empty() ? Config{}
@@ -153,10 +135,15 @@ agent::Summary run_trial(const TrialRequest& request) {
   env.reset(r.seed);
   // The loop sees the world through the tracker / depth fusion when the config asks (main.keypoint_source,
   // main.esdf_source); by default through the simulator's ground truth.
+  const KeypointChoice choice = choose_keypoints(env, world_keypoints);
+  if (!choice.notice.empty()) std::cerr << "rekep: " << program_path << ": " << choice.notice << "\n";
   agent::PerceivedEnvironment perceived(env, cfg);
-  const math::Points3 kp = perceived.register_keypoints(world_keypoints ? *world_keypoints : env.annotated_keypoints());
+  const math::Points3 kp = perceived.register_keypoints(choice.positions);
 
   agent::RunLog log(r.out);
+  if (world_keypoints)
+    log.append({{"event", "keypoints"}, {"source", KeypointChoice::name(choice.source)},
+                {"folder_distance", choice.folder_distance}, {"notice", choice.notice}});
   {
     std::ofstream c(fs::path(r.out) / "config.yaml");
     c << config::dump_yaml(cfg);

@@ -100,6 +100,23 @@ TEST(ClosedLoop, RecoversWhenThePenIsPulledFromTheGripper) {
   fs::remove_all(r.out);
 }
 
+TEST(ClosedLoop, TheReferencesPenFolderRunsOnTheTasksKeypoints) {
+  // The reference's own cached pen query (tests/data/pen-reference-folder): its metadata.json keypoints are
+  // world points of the reference's scene, so the run uses the task's annotated keypoints and says so.
+  TrialRequest r = request("pen", "pen_reference_folder");
+  r.program = REKEP_TEST_DATA "/pen-reference-folder";
+  r.seed = 1;
+  const auto s = run_trial(r);
+  EXPECT_TRUE(s.success) << s.failure;
+  const auto log = read_log(r.out);
+  ASSERT_FALSE(log.empty());
+  EXPECT_EQ(log.front()["event"], "keypoints");
+  EXPECT_EQ(log.front()["source"], "task");
+  EXPECT_EQ(log.front()["folder_distance"].size(), 7u);
+  EXPECT_NE(log.front()["notice"].get<std::string>().find("annotated keypoints"), std::string::npos);
+  fs::remove_all(r.out);
+}
+
 TEST(ClosedLoop, MissingProgramIsAClearError) {
   TrialRequest r;
   r.task = REKEP_SOURCE_DIR "/tasks/pen";
