@@ -69,6 +69,14 @@ Outcome run(FakeEnvironment& env, const rekep::lang::Program& p, const Config& c
 // carry_block.md in `env`.
 Outcome carry_block(FakeEnvironment& env, const Config& cfg = {}) { return run(env, program("carry_block.md", 2), cfg); }
 
+// The default configuration with one change.
+template <class F>
+Config with(F change) {
+  Config c;
+  change(c);
+  return c;
+}
+
 int count_events(const Outcome& r, const std::string& event) {
   int n = 0;
   for (const auto& l : r.log) n += l.value("event", "") == event;
@@ -174,9 +182,7 @@ TEST(Agent, WithoutTheRecheckTheGraspMissesAndTheLoopBacktracks) {
   FakeEnvironment env = one_arm_world();
   bool pushed = false;
   push_block_before_the_grasp(env, pushed);
-  Config cfg;
-  cfg.main.subgoal_recheck_tolerance = 0;
-  const Outcome r = carry_block(env, cfg);
+  const Outcome r = carry_block(env, with([](Config& c) { c.main.subgoal_recheck_tolerance = 0; }));
   EXPECT_TRUE(pushed);
   EXPECT_EQ(count_events(r, "recheck"), 0);
   const auto closes = env.events_of(Event::close);
@@ -189,9 +195,7 @@ TEST(Agent, WithoutTheRecheckTheGraspMissesAndTheLoopBacktracks) {
 
 TEST(Agent, IterationBudgetEndsTheRunWithItsReason) {
   FakeEnvironment env = one_arm_world();
-  Config cfg;
-  cfg.main.max_iterations = 2;
-  const Outcome r = carry_block(env, cfg);
+  const Outcome r = carry_block(env, with([](Config& c) { c.main.max_iterations = 2; }));
   EXPECT_FALSE(r.summary.completed);
   EXPECT_EQ(r.summary.failure, "gave up after 2 iterations (main.max_iterations)");
   EXPECT_EQ(r.summary.iterations, 2);
@@ -203,9 +207,7 @@ TEST(Agent, TimeBudgetEndsTheRunWithItsReason) {
   // Each action takes 0.1 s of environment time; the budget of 0.3 s runs out within the first iteration's
   // actions (action_steps_per_iter = 5), and the run stops at the next iteration's check.
   FakeEnvironment env = one_arm_world();
-  Config cfg;
-  cfg.main.max_time = 0.3;
-  const Outcome r = carry_block(env, cfg);
+  const Outcome r = carry_block(env, with([](Config& c) { c.main.max_time = 0.3; }));
   EXPECT_FALSE(r.summary.completed);
   EXPECT_EQ(r.summary.failure.rfind("gave up after ", 0), 0u) << r.summary.failure;
   EXPECT_NE(r.summary.failure.find(" s (main.max_time)"), std::string::npos) << r.summary.failure;
