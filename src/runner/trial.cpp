@@ -1,4 +1,4 @@
-#include "trial.hpp"
+#include "runner/trial.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -6,7 +6,6 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -16,52 +15,15 @@
 #include "config/config.hpp"
 #include "lang/program.hpp"
 #include "perception/proposal.hpp"
-#include "robot/panda_ik.hpp"
+#include "runner/data_path.hpp"
+#include "runner/keypoints.hpp"
 #include "sim/mujoco_env.hpp"
 #include "vlm/generator.hpp"
 #include "vlm/validate.hpp"
 
-#ifndef REKEP_SOURCE_DIR
-#define REKEP_SOURCE_DIR "."
-#endif
-
 namespace fs = std::filesystem;
 
-namespace rekep::app {
-
-std::string resolve_task_dir(const std::string& task) {
-  if (fs::is_directory(task) && fs::exists(fs::path(task) / "task.yaml")) return task;
-  std::vector<fs::path> roots;
-  if (const char* env = std::getenv("REKEP_TASKS")) roots.emplace_back(env);
-  roots.emplace_back(fs::path(REKEP_SOURCE_DIR) / "tasks");
-  std::ostringstream msg;
-  msg << "task '" << task << "' not found: no task.yaml in";
-  for (const auto& r : roots) {
-    const fs::path d = r / task;
-    if (fs::exists(d / "task.yaml")) return d.string();
-    msg << " " << d.string();
-  }
-  msg << " (give a task name, or the path of a folder holding task.yaml)";
-  throw std::invalid_argument(msg.str());
-}
-
-namespace {
-
-// A reference program folder carries its keypoints in world coordinates (metadata.json init_keypoint_positions).
-std::optional<math::Points3> folder_keypoints(const std::string& program) {
-  const fs::path meta = fs::path(program) / "metadata.json";
-  if (!fs::is_directory(program) || !fs::exists(meta)) return std::nullopt;
-  std::ifstream in(meta);
-  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_discarded() || !j.contains("init_keypoint_positions")) return std::nullopt;
-  const auto& rows = j["init_keypoint_positions"];
-  math::Points3 p(rows.size(), 3);
-  for (std::size_t i = 0; i < rows.size(); ++i)
-    for (int k = 0; k < 3; ++k) p(i, k) = rows[i].at(k).get<double>();
-  return p;
-}
-
-}  // namespace
+namespace rekep::runner {
 
 Config task_config(const sim::Task& task, const std::string& user_file) {
   Config cfg = task.config_yaml.empty() ? Config{}
@@ -70,9 +32,16 @@ Config task_config(const sim::Task& task, const std::string& user_file) {
   return config::load_file_if_given(user_file, std::move(cfg));
 }
 
+World make_world(const sim::Task& task, const Config& cfg) {
+  World w;
+  w.planner_ik = sim::make_panda_iks(task, cfg.ik);
+  w.env = sim::make_panda_env(task, cfg.env, cfg.ik);
+  return w;
+}
+
 TaskProposal propose_on_task(const sim::Task& task, std::optional<std::uint64_t> seed, const Config& cfg) {
   const auto extractor = perception::make_feature_extractor(cfg.features);  // fails early on a bad model
-  auto env = sim::make_panda_env(task, cfg.env);
+  auto env = make_world(task, cfg).env;
   env->reset(seed);
   auto frames = env->capture({task.vlm_camera});
   if (frames.empty()) throw std::runtime_error("task '" + task.name + "': the VLM camera rendered no frame");
@@ -161,22 +130,20 @@ agent::Summary run_trial(const TrialRequest& request) {
   const int k = world_keypoints ? static_cast<int>(world_keypoints->rows()) : static_cast<int>(task.keypoints.size());
   const lang::Program program = lang::load_program(program_path, k);
 
-  std::vector<std::shared_ptr<const robot::InverseKinematics>> ik;
-  for (const sim::TaskArm& arm : task.arms) {
-    robot::ArmPlacement place;
-    place.prefix = arm.prefix;
-    place.base.position = arm.base_position;
-    place.base.orientation = math::Quat(Eigen::AngleAxisd(arm.base_yaw, Eigen::Vector3d::UnitZ()));
-    ik.push_back(std::make_shared<robot::PandaIk>(std::make_shared<const robot::PandaModel>(place), cfg.ik));
-  }
-  sim::MujocoEnv env(task, ik, cfg.env);
+  World world = make_world(task, cfg);
+  sim::MujocoEnv& env = *world.env;
   env.reset(r.seed);
   // The loop sees the world through the tracker / depth fusion when the config asks (main.keypoint_source,
   // main.esdf_source); by default through the simulator's ground truth.
+  const KeypointChoice choice = choose_keypoints(env, world_keypoints);
+  if (!choice.notice.empty()) std::cerr << "rekep: " << program_path << ": " << choice.notice << "\n";
   agent::PerceivedEnvironment perceived(env, cfg);
-  const math::Points3 kp = perceived.register_keypoints(world_keypoints ? *world_keypoints : env.annotated_keypoints());
+  const math::Points3 kp = perceived.register_keypoints(choice.positions);
 
   agent::RunLog log(r.out);
+  if (world_keypoints)
+    log.append({{"event", "keypoints"}, {"source", KeypointChoice::name(choice.source)},
+                {"folder_distance", choice.folder_distance}, {"notice", choice.notice}});
   {
     std::ofstream c(fs::path(r.out) / "config.yaml");
     c << config::dump_yaml(cfg);
@@ -201,7 +168,7 @@ agent::Summary run_trial(const TrialRequest& request) {
   }
   if (r.video) env.start_video(fs::path(r.out) / "video.mp4");
 
-  agent::Agent agent(perceived, program, ik, cfg);
+  agent::Agent agent(perceived, program, world.planner_ik, cfg);
   agent.on_stage = [&env](int s) { env.set_stage(s); };
   if (!r.quiet) agent.on_progress = [](const std::string& line) { std::cerr << "rekep: " << line << "\n"; };
   agent::Summary s = agent.run(log);
@@ -213,4 +180,4 @@ agent::Summary run_trial(const TrialRequest& request) {
   return s;
 }
 
-}  // namespace rekep::app
+}  // namespace rekep::runner
