@@ -10,6 +10,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "robot/data_path.hpp"
+
 namespace rekep::robot {
 
 namespace {
@@ -106,7 +108,7 @@ void set_compiler(XMLDocument& doc, XMLElement* root, const std::string& source)
 
 }  // namespace
 
-std::string panda_arm_file() { return REKEP_MODEL_DIR "/panda/arm.xml"; }
+std::string panda_arm_file() { return find_data("models/panda/arm.xml", "the Panda arm model").string(); }
 
 std::vector<ArmPlacement> dual_arm_placements(double separation, double base_height) {
   ArmPlacement left{"left_", {}};

@@ -26,7 +26,8 @@ struct ArmPlacement {
   math::Pose base = math::Pose::identity();   // world pose of the arm's base (link0), metres
 };
 
-// Absolute path of models/panda/arm.xml in this source tree (compiled in).
+// Path of models/panda/arm.xml in the first data root holding it (robot/data_path.hpp: $REKEP_DATA_DIR, …,
+// <prefix>/share/rekep, the source tree). Throws std::invalid_argument listing the places searched.
 std::string panda_arm_file();
 
 // The paper's stationary dual-arm platform: two Pandas on the x axis facing each other across a table centred at

@@ -1,22 +1,21 @@
 // Where a run finds the project's data (tasks/<name>/task.yaml, configs/*.yaml) at run time: one lookup for
 // the command line, the tests and the Python module, in this order (the first root holding the file wins):
-//   1. $REKEP_DATA_DIR, when set (a folder laid out as the source tree: tasks/, configs/);
-//   2. <prefix>/share/rekep, when the running executable is <prefix>/bin/... (an installed build);
-//   3. the source tree this build was configured from (a build tree; the last fallback).
+//   $REKEP_DATA_DIR, roots added by the embedding program, <prefix>/share/rekep beside the executable's
+//   <prefix>/bin, then the source tree (robot/data_path.hpp lists them).
 #pragma once
 
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "robot/data_path.hpp"
+
 namespace rekep::runner {
 
-// The data roots in search order (those of 1–3 that apply; a root may not exist).
-std::vector<std::filesystem::path> data_roots();
-
-// root / relative for the first data root where that file or folder exists. Throws std::invalid_argument
-// naming `what` and every path tried.
-std::filesystem::path find_data(const std::filesystem::path& relative, const std::string& what);
+// The data roots and the lookup: robot/data_path.hpp (the robot part reads models/ through it too).
+using robot::add_data_root;
+using robot::data_roots;
+using robot::find_data;
 
 // The folder of a task: `task` itself when it is a folder holding task.yaml, else tasks/<task> of the first data
 // root holding tasks/<task>/task.yaml. Throws std::invalid_argument listing the places searched.
