@@ -13,7 +13,9 @@ option(REKEP_WERROR "Treat compiler warnings as errors (CI)" OFF)
 option(REKEP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(REKEP_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(REKEP_BUILD_APPS "Build the rekep command-line program" ON)
+option(REKEP_BUILD_PYTHON "Build the Python module rekep (skipped with a message when pybind11 is missing)" ON)
 
+include(GNUInstallDirs)
 include(cmake/RekepDeps.cmake)
 include(cmake/RekepPart.cmake)
 include(CTest)
@@ -29,6 +31,14 @@ endforeach()
 if(REKEP_BUILD_APPS)
   add_subdirectory(src/apps/rekep)
 endif()
+
+if(REKEP_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+
+# The installed package (docs/cmake.md): headers, libraries, rekepTargets.cmake + rekepConfig.cmake, the
+# executable, the data under share/rekep, the Python module; and the Debian packages cpack -G DEB makes of it.
+include(cmake/RekepInstall.cmake)
 
 if(BUILD_TESTING)
   add_subdirectory(tests)

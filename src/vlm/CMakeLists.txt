@@ -27,3 +27,6 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto GLOBAL)
 rekep_add_part(vlm
   SOURCES client.cpp prompt.cpp cache.cpp generator.cpp validate.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_prompts.cpp
   DEPS rekep::lang Eigen3::Eigen nlohmann_json::nlohmann_json CURL::libcurl OpenSSL::Crypto ${OpenCV_LIBS})
+# The templates are compiled in; the files are installed beside the other data as a starting point for users'
+# own (constraint_generator.prompt_template).
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/prompts DESTINATION ${CMAKE_INSTALL_DATADIR}/rekep COMPONENT runtime)
