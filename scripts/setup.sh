@@ -39,5 +39,5 @@ fi
 cmake -S "$root" -B "$build_dir" -G Ninja \
   -DCMAKE_BUILD_TYPE="${REKEP_BUILD_TYPE:-Release}" \
   -DREKEP_WERROR="${REKEP_WERROR:-OFF}" \
-  -DPython3_EXECUTABLE=/usr/bin/python3 >/dev/null
+  -DPython3_EXECUTABLE=/usr/bin/python3 -DPython_EXECUTABLE=/usr/bin/python3 >/dev/null
 cmake --build "$build_dir" -j "$(nproc)"
