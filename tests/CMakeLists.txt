@@ -8,3 +8,7 @@ endforeach()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/CMakeLists.txt AND REKEP_BUILD_APPS)
   add_subdirectory(apps)
 endif()
+# The Python module (python/) and the installed package's examples (examples/).
+if(TARGET rekep_python AND REKEP_BUILD_APPS)
+  add_subdirectory(python)
+endif()
