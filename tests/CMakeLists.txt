@@ -12,3 +12,9 @@ endif()
 if(TARGET rekep_python AND REKEP_BUILD_APPS)
   add_subdirectory(python)
 endif()
+# Install into a temporary prefix, build examples/ against it with find_package(rekep), run the C++ and Python
+# examples (scripts/check_install.sh). Needs everything built: it installs the build tree.
+if(TARGET rekep_python AND REKEP_BUILD_APPS)
+  add_test(NAME install_examples COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_install.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(install_examples PROPERTIES LABELS integration TIMEOUT 900 RUN_SERIAL ON)
+endif()
