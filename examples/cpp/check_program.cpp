@@ -1,5 +1,5 @@
 // Check a constraint program and evaluate each constraint: `check_program [ANSWER_OR_FOLDER]` (default: the
-// pen task's cached program from the installed data, share/rekep/tasks/pen/program).
+// pen task's cached program from the installed data, share/rekep/tasks/pen/program.md).
 #include <iostream>
 
 #include "lang/program.hpp"
@@ -9,7 +9,7 @@
 int main(int argc, char** argv) {
   using namespace rekep;
   const std::string path =
-      argc > 1 ? argv[1] : robot::find_data("tasks/pen/program", "the pen task's program").string();
+      argc > 1 ? argv[1] : robot::find_data("tasks/pen/program.md", "the pen task's program").string();
   try {
     const lang::Program program = lang::load_program(path);
     std::cout << path << ": " << program.num_stages << " stages, " << program.num_keypoints << " keypoints\n";

@@ -17,7 +17,7 @@ grasp_keypoints = [-1]
 release_keypoints = [-1]
 
 def stage1_subgoal_constraint1(end_effector, keypoints):
-    return np.linalg.norm(end_effector - (keypoints[0] + np.array([0, 0, 0.05]))) - 0.005
+    return np.linalg.norm(end_effector - (keypoints[0] + np.array([0, 0, 0.05]))) - 0.01
 
 def stage1_path_constraint1(end_effector, keypoints):
     return keypoints[1][2] - end_effector[2]
@@ -27,7 +27,7 @@ def stage1_path_constraint1(end_effector, keypoints):
   p.ee_pose = math::Pose::from_pose7((math::Pose7() << 0.4, 0.0, 0.4, 1, 0, 0, 0).finished());
   p.joints = ik.reset_posture();
   p.keypoints = math::Points3(2, 3);
-  p.keypoints << 0.5, 0.1, 0.2,   // the target point
+  p.keypoints << 0.45, 0.05, 0.3,  // the target point
                  0.4, 0.0, 0.35;  // the tool tip under the gripper, moving with it
   p.movable = {false, true};
   const std::vector<char> held{0, 1};

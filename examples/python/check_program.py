@@ -8,8 +8,8 @@ import numpy as np
 import rekep
 
 path = sys.argv[1] if len(sys.argv) > 1 else next(
-    os.path.join(r, "tasks", "pen", "program") for r in rekep.data_roots()
-    if os.path.isdir(os.path.join(r, "tasks", "pen", "program")))
+    os.path.join(r, "tasks", "pen", "program.md") for r in rekep.data_roots()
+    if os.path.isfile(os.path.join(r, "tasks", "pen", "program.md")))
 try:
     program = rekep.load_program(path)
 except rekep.LangError as e:  # str(e): every diagnostic as file:line:col: error: ...

@@ -13,7 +13,7 @@ out = sys.argv[1] if len(sys.argv) > 1 else tempfile.mkdtemp(prefix="rekep_drive
 env = rekep.Env("pen")
 env.reset(seed=1)
 obs = env.observe()
-print("keypoints (world, m):\n", np.round(obs["keypoints"], 3))
+print("annotated keypoints (world, m):\n", np.round(env.annotated_keypoints(), 3))
 target = obs["arms"][0]["ee_pose"].copy()
 target[:3] += [0.0, 0.0, 0.05]
 report = env.step(target, precise=True)

@@ -10,7 +10,7 @@ grasp_keypoints = [-1]
 release_keypoints = [-1]
 
 def stage1_subgoal_constraint1(end_effector, keypoints):
-    return np.linalg.norm(end_effector - (keypoints[0] + np.array([0, 0, 0.05]))) - 0.005
+    return np.linalg.norm(end_effector - (keypoints[0] + np.array([0, 0, 0.05]))) - 0.01
 
 def stage1_path_constraint1(end_effector, keypoints):
     return keypoints[1][2] - end_effector[2]
@@ -18,7 +18,7 @@ def stage1_path_constraint1(end_effector, keypoints):
 
 bounds_min, bounds_max = np.array([0.1, -0.4, 0.05]), np.array([0.8, 0.4, 0.8])
 ee_pose = np.array([0.4, 0.0, 0.4, 1.0, 0.0, 0.0, 0.0])                  # pose7: x y z qx qy qz qw
-keypoints = np.array([ee_pose[:3], [0.5, 0.1, 0.2], [0.4, 0.0, 0.35]])    # row 0: the end-effector
+keypoints = np.array([ee_pose[:3], [0.45, 0.05, 0.3], [0.4, 0.0, 0.35]])    # row 0: the end-effector
 movable = np.array([True, False, True])                                   # the tool tip moves with the gripper
 sdf = np.full((20, 20, 20), -1.0)                                         # free space on linspace(bounds)
 collision_points = ee_pose[None, :3]
