@@ -11,7 +11,7 @@ label_args=(-LE long)
 ctest --test-dir "$build" --output-on-failure -j "$(nproc)" "${label_args[@]}"
 if [[ "${REKEP_SANITIZE:-0}" == 1 ]]; then
   asan=$root/build-asan
-  cmake -S "$root" -B "$asan" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DREKEP_SANITIZE=ON -DREKEP_BUILD_APPS=OFF \
+  cmake -S "$root" -B "$asan" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DREKEP_SANITIZE=ON -DREKEP_BUILD_APPS=OFF -DREKEP_BUILD_PYTHON=OFF \
     -DREKEP_WERROR="${REKEP_WERROR:-OFF}" -DPython3_EXECUTABLE=/usr/bin/python3 >/dev/null
   cmake --build "$asan" -j "$(nproc)"
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
