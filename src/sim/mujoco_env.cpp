@@ -43,6 +43,24 @@ math::Pose body_pose(const mjData* d, int body) {
   return p;
 }
 
+// The pose in a free joint's qpos (at address qpos) / set it there with zero velocity (dof: its dof address).
+math::Pose read_free(const mjData* d, int qpos) {
+  math::Pose p;
+  p.position = Eigen::Vector3d(d->qpos[qpos], d->qpos[qpos + 1], d->qpos[qpos + 2]);
+  p.orientation = math::Quat(d->qpos[qpos + 3], d->qpos[qpos + 4], d->qpos[qpos + 5], d->qpos[qpos + 6]);
+  return p;
+}
+
+void write_free(mjData* d, int qpos, int dof, const math::Pose& p) {
+  for (int i = 0; i < 3; ++i) d->qpos[qpos + i] = p.position[i];
+  const math::Quat q = p.orientation.normalized();
+  d->qpos[qpos + 3] = q.w();
+  d->qpos[qpos + 4] = q.x();
+  d->qpos[qpos + 5] = q.y();
+  d->qpos[qpos + 6] = q.z();
+  for (int i = 0; i < 6; ++i) d->qvel[dof + i] = 0;
+}
+
 math::Pose site_pose(const mjData* d, int site) {
   Eigen::Matrix3d R;
   for (int i = 0; i < 9; ++i) R(i / 3, i % 3) = d->site_xmat[9 * site + i];
@@ -143,6 +161,23 @@ struct MujocoEnv::Impl {
   double stage_start = 0;
   std::vector<DisturbanceState> disturbances;
   std::vector<bool> grasp_blocked;       // per object: a release disturbance is moving it
+  std::vector<bool> scripted;            // per object: a disturbance is moving it now
+  // Per success condition, what is measured over the run (since reset): not_disturbed's bodies and maxima,
+  // upright's largest tilt away from its frame object, particles_in's bodies.
+  struct Monitor {
+    std::vector<int> bodies;              // body ids (not_disturbed, particles_in)
+    std::vector<int> body_object;         // per body: its object index or -1 (not_disturbed)
+    std::vector<char> watched_geom;       // per geom: in a watched body's subtree (not_disturbed)
+    std::vector<math::Pose> reference;    // per body: pose at reset or after a scripted disturbance of it
+    double displacement = 0, rotation = 0, force = 0;  // maxima since reset: m, rad, N
+    double tilt = 0;                      // upright: largest tilt since reset while away from the frame object, rad
+  };
+  std::vector<Monitor> monitors;          // per task.success entry
+  struct Carried {
+    int object = -1, qpos = -1, dof = -1;  // the carrying object; the carried body's free joint addresses
+  };
+  std::vector<Carried> carried;           // bodies that follow their object's drawn pose at reset
+  std::vector<char> arm_geom;             // per geom: part of an arm (its bodies below the arm's base)
   std::vector<Keypoint> keypoints;
   std::shared_ptr<const scene::Esdf> esdf;
   std::vector<math::Pose> esdf_poses;    // object poses the cached ESDF was built for
@@ -243,11 +278,16 @@ struct MujocoEnv::Impl {
       if (o.geoms.empty()) throw TaskError(task.scene.string() + ": object '" + task.objects[i].name + "' has no collision geoms");
       objects.push_back(std::move(o));
     }
+    arm_geom.assign(mm->ngeom, 0);
     for (int g = 0; g < mm->ngeom; ++g) {
       const int b = mm->geom_bodyid[g];
       bool robot = false;
       for (const Arm& arm : arms) robot = robot || in_subtree(mm, b, arm.base_body);
-      if (robot || geom_object[g] >= 0 || !collides(mm, g) || mm->geom_type[g] == mjGEOM_PLANE) continue;
+      arm_geom[g] = robot;
+      // Free bodies that are not task objects (a pour's particles) move with what holds them: not in the ESDF.
+      const int root = mm->body_rootid[b];
+      const bool loose = root > 0 && mm->body_jntnum[root] > 0 && mm->jnt_type[mm->body_jntadr[root]] == mjJNT_FREE;
+      if (robot || loose || geom_object[g] >= 0 || !collides(mm, g) || mm->geom_type[g] == mjGEOM_PLANE) continue;
       if (!is_primitive(mm->geom_type[g]))
         throw TaskError(task.scene.string() + ": geom '" + geom_name(mm, g) +
                         "': only plane, sphere, capsule, cylinder and box geoms are supported in the scene");
@@ -255,6 +295,103 @@ struct MujocoEnv::Impl {
     }
     for (const TaskCamera& c : task.cameras) camera_ids.push_back(id(mjOBJ_CAMERA, c.name, "camera"));
     grasp_blocked.assign(objects.size(), false);
+    scripted.assign(objects.size(), false);
+    build_carried();
+    build_monitors();
+  }
+  // Free bodies of the worldbody that are not task objects and whose names start with `prefix`.
+  std::vector<int> loose_bodies(const std::string& prefix) const {
+    const mjModel* mm = m();
+    std::vector<int> out;
+    for (int b = 1; b < mm->nbody; ++b) {
+      const char* n = mj_id2name(mm, mjOBJ_BODY, b);
+      const bool free = mm->body_parentid[b] == 0 && mm->body_jntnum[b] > 0 && mm->jnt_type[mm->body_jntadr[b]] == mjJNT_FREE;
+      if (free && n && std::string(n).rfind(prefix, 0) == 0 && task.object_index(n) < 0) out.push_back(b);
+    }
+    return out;
+  }
+  void build_carried() {
+    for (std::size_t i = 0; i < task.objects.size(); ++i) {
+      if (task.objects[i].carries.empty()) continue;
+      for (int b : loose_bodies(task.objects[i].carries)) {
+        const int j = m()->body_jntadr[b];
+        carried.push_back({int(i), m()->jnt_qposadr[j], m()->jnt_dofadr[j]});
+      }
+      if (carried.empty() || carried.back().object != int(i))
+        throw TaskError((task.dir / "task.yaml").string() + ": objects[" + std::to_string(i) + "].carries: no free body of the scene is named '" +
+                        task.objects[i].carries + "…'");
+    }
+  }
+  void build_monitors() {
+    const mjModel* mm = m();
+    const std::string file = (task.dir / "task.yaml").string();
+    for (std::size_t i = 0; i < task.success.size(); ++i) {
+      const SuccessCondition& c = task.success[i];
+      const std::string where = file + ": success[" + std::to_string(i) + "] (" + c.name + ")";
+      Monitor mon;
+      if (c.kind == ConditionKind::not_disturbed) {
+        mon.watched_geom.assign(mm->ngeom, 0);
+        for (const std::string& name : c.bodies) {
+          const int b = mj_name2id(mm, mjOBJ_BODY, name.c_str());
+          if (b <= 0) throw TaskError(where + ".bodies: the scene has no body '" + name + "'");
+          mon.bodies.push_back(b);
+          mon.body_object.push_back(task.object_index(name));
+          for (int g = 0; g < mm->ngeom; ++g) mon.watched_geom[g] |= in_subtree(mm, mm->geom_bodyid[g], b);
+        }
+      } else if (c.kind == ConditionKind::particles_in) {
+        mon.bodies = loose_bodies(c.particles);
+        if (mon.bodies.empty())
+          throw TaskError(where + ".particles: no free body of the scene is named '" + c.particles + "…'");
+      }
+      monitors.push_back(std::move(mon));
+    }
+  }
+  // Starts the run's measurements: reference poses now, maxima zero.
+  void reset_monitors() {
+    for (Monitor& mon : monitors) {
+      mon.reference.clear();
+      for (int b : mon.bodies) mon.reference.push_back(body_pose(d, b));
+      mon.displacement = mon.rotation = mon.force = mon.tilt = 0;
+    }
+  }
+  // A geom of an arm or of an object an arm holds (what "the robot pushed it" counts).
+  bool robot_side(int g) const {
+    if (arm_geom[g]) return true;
+    const int o = geom_object[g];
+    return o >= 0 && std::any_of(arms.begin(), arms.end(), [&](const Arm& a) { return a.held == o; });
+  }
+  // After each physics step: the maxima of not_disturbed and upright.
+  void update_monitors() {
+    for (std::size_t i = 0; i < monitors.size(); ++i) {
+      Monitor& mon = monitors[i];
+      const SuccessCondition& c = task.success[i];
+      if (c.kind == ConditionKind::not_disturbed) {
+        for (std::size_t k = 0; k < mon.bodies.size(); ++k) {
+          const int o = mon.body_object[k];
+          if (o >= 0 && scripted[o]) continue;  // a scripted disturbance is moving it: not the arm's doing
+          const math::Pose p = body_pose(d, mon.bodies[k]);
+          mon.displacement = std::max(mon.displacement, (p.position - mon.reference[k].position).norm());
+          mon.rotation = std::max(mon.rotation, math::rotation_distance(p.orientation, mon.reference[k].orientation));
+        }
+        for (int k = 0; k < d->ncon; ++k) {
+          const int g1 = d->contact[k].geom1, g2 = d->contact[k].geom2;
+          if (!((robot_side(g1) && mon.watched_geom[g2]) || (robot_side(g2) && mon.watched_geom[g1]))) continue;
+          mjtNum f[6];
+          mj_contactForce(m(), d, k, f);
+          mon.force = std::max(mon.force, std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]));
+        }
+      } else if (c.kind == ConditionKind::upright) {
+        const math::Pose p = free_pose(c.object);
+        if (c.frame >= 0 && (p.position - free_pose(c.frame).position).head<2>().norm() <= c.near_radius) continue;
+        mon.tilt = std::max(mon.tilt, std::acos(std::clamp((p.orientation * c.axis).z(), -1.0, 1.0)));
+      }
+    }
+  }
+  // A scripted disturbance of `object` ended: where it left it is the new reference of not_disturbed.
+  void rebase_monitors(int object) {
+    for (Monitor& mon : monitors)
+      for (std::size_t k = 0; k < mon.body_object.size(); ++k)
+        if (mon.body_object[k] == object) mon.reference[k] = body_pose(d, mon.bodies[k]);
   }
 
   // ---- state ----
@@ -271,23 +408,8 @@ struct MujocoEnv::Impl {
       d->ctrl[arm.gripper_act] = arm.grip_cmd;
     }
   }
-  void set_free_pose(int object, const math::Pose& p) {
-    const Object& o = objects[object];
-    for (int i = 0; i < 3; ++i) d->qpos[o.qpos + i] = p.position[i];
-    const math::Quat q = p.orientation.normalized();
-    d->qpos[o.qpos + 3] = q.w();
-    d->qpos[o.qpos + 4] = q.x();
-    d->qpos[o.qpos + 5] = q.y();
-    d->qpos[o.qpos + 6] = q.z();
-    for (int i = 0; i < 6; ++i) d->qvel[o.dof + i] = 0;
-  }
-  math::Pose free_pose(int object) const {
-    const Object& o = objects[object];
-    math::Pose p;
-    p.position = Eigen::Vector3d(d->qpos[o.qpos], d->qpos[o.qpos + 1], d->qpos[o.qpos + 2]);
-    p.orientation = math::Quat(d->qpos[o.qpos + 3], d->qpos[o.qpos + 4], d->qpos[o.qpos + 5], d->qpos[o.qpos + 6]);
-    return p;
-  }
+  void set_free_pose(int object, const math::Pose& p) { write_free(d, objects[object].qpos, objects[object].dof, p); }
+  math::Pose free_pose(int object) const { return read_free(d, objects[object].qpos); }
 
   // ---- grasping ----
   // Releasing an object: the weld goes off, and for gripper_time the object does not collide with the arm
@@ -404,6 +526,7 @@ struct MujocoEnv::Impl {
           s.poses.push_back(p);
         }
         if (dd.release) grasp_blocked[dd.object] = true;
+        scripted[dd.object] = true;
       }
       if (dd.release)
         for (std::size_t a = 0; a < arms.size(); ++a)
@@ -416,6 +539,8 @@ struct MujocoEnv::Impl {
         s.active = false;
         s.done = true;
         grasp_blocked[dd.object] = false;
+        scripted[dd.object] = false;
+        rebase_monitors(dd.object);
       }
     }
   }
@@ -426,6 +551,7 @@ struct MujocoEnv::Impl {
       for (int j = 0; j < kArmDof; ++j) d->qfrc_applied[arm.dof[j]] = d->qfrc_bias[arm.dof[j]];
     mj_step(m(), d);
     ++steps;
+    update_monitors();
     if (video.isOpened() && d->time + 1e-9 >= next_frame) {
       write_video_frame();
       next_frame += 1.0 / cfg.video_fps;
@@ -586,18 +712,29 @@ void MujocoEnv::reset(std::optional<std::uint64_t> seed) {
           ok = ok && (poses[a].position - poses[b].position).head<2>().norm() >= s.task.min_object_separation;
       if (!ok) continue;
       for (std::size_t o = 0; o < poses.size(); ++o) s.set_free_pose(int(o), poses[o]);
+      // Carried bodies keep their scene pose relative to their object.
+      for (const Impl::Carried& c : s.carried)
+        write_free(s.d, c.qpos, c.dof, poses[c.object] * defaults[c.object].inverse() * read_free(s.d, c.qpos));
       break;
     }
   }
   s.apply_ctrl();
   mj_forward(m, s.d);
+  s.reset_monitors();  // measured from here while the objects settle, then afresh once they rest
   s.stage = 0;
   s.stage_start = 0;
   s.disturbances.assign(s.task.disturbances.size(), {});
+  if (s.task.one_disturbance_per_trial && s.disturbances.size() > 1) {
+    // One disturbance a trial, drawn from the seed (its own stream: the pose draws stay as they were).
+    const std::size_t keep = seed ? std::mt19937_64(*seed ^ 0x9e3779b97f4a7c15ULL)() % s.disturbances.size() : 0;
+    for (std::size_t i = 0; i < s.disturbances.size(); ++i) s.disturbances[i].done = i != keep;
+  }
   s.grasp_blocked.assign(s.objects.size(), false);
+  s.scripted.assign(s.objects.size(), false);
   s.keypoints.clear();
   s.esdf.reset();
   s.run_for(0.2);  // let the objects settle on the table
+  s.reset_monitors();
 }
 
 void MujocoEnv::set_stage(int stage) {
@@ -826,28 +963,118 @@ std::vector<perception::CameraFrame> MujocoEnv::capture(const std::vector<std::s
   return frames;
 }
 
+double ConditionReport::value(const std::string& key) const {
+  for (const auto& [k, v] : measured)
+    if (k == key) return v;
+  throw std::out_of_range("condition '" + name + "' measured no '" + key + "'");
+}
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+// Distance (m) of p outside the box [lo, hi]; 0 inside.
+double outside_box(const Eigen::Vector3d& p, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  return (lo - p).cwiseMax(p - hi).cwiseMax(0.0).norm();
+}
+
+std::string vec_text(const Eigen::Vector3d& v) {
+  std::ostringstream o;
+  o << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
+  return o.str();
+}
+
+}  // namespace
+
 SuccessReport MujocoEnv::check_success() const {
   const Impl& s = *impl_;
-  if (!s.task.success) throw TaskError(s.task.dir.string() + "/task.yaml: the task has no 'success' criterion");
-  const SuccessCriterion& c = *s.task.success;
-  const math::Pose obj = object_pose(c.object), box = object_pose(c.container);
-  SuccessReport r;
-  const Eigen::Vector3d axis = obj.orientation * c.axis;
-  r.tilt = std::acos(std::clamp(std::abs(axis.z()), 0.0, 1.0));
-  const Eigen::Vector3d a = obj * c.end_a, b = obj * c.end_b;
-  const Eigen::Vector3d lower = box.inverse() * (a.z() < b.z() ? a : b);
-  r.lower_end_radius = lower.head<2>().norm();
-  r.lower_end_height = lower.z();
-  r.released = !is_grasping(c.object);
-  std::ostringstream m;
-  if (r.tilt > c.max_tilt) m << "tilted " << r.tilt * 180 / M_PI << " deg from vertical; ";
-  if (r.lower_end_radius > c.opening_radius) m << "lower end " << r.lower_end_radius << " m from the container axis; ";
-  if (r.lower_end_height < c.bottom_height - 0.005 || r.lower_end_height > c.rim_height)
-    m << "lower end at height " << r.lower_end_height << " m (opening spans " << c.bottom_height << ".." << c.rim_height << "); ";
-  if (c.released && !r.released) m << "still held; ";
-  r.message = m.str();
-  r.success = r.message.empty();
-  return r;
+  if (s.task.success.empty()) throw TaskError(s.task.dir.string() + "/task.yaml: the task has no 'success' criterion");
+  SuccessReport report;
+  for (std::size_t i = 0; i < s.task.success.size(); ++i) {
+    const SuccessCondition& c = s.task.success[i];
+    const Impl::Monitor& mon = s.monitors[i];
+    ConditionReport r;
+    r.name = c.name;
+    r.kind = kind_name(c.kind);
+    std::ostringstream m;  // what failed, "; "-separated
+    const math::Pose obj = c.object >= 0 ? object_pose(c.object) : math::Pose{};
+    const math::Pose frame = c.frame >= 0 ? object_pose(c.frame) : math::Pose{};
+    switch (c.kind) {
+      case ConditionKind::upright_in_container: {
+        const double tilt = std::acos(std::clamp(std::abs((obj.orientation * c.axis).z()), 0.0, 1.0));
+        const Eigen::Vector3d a = obj * c.end_a, b = obj * c.end_b;
+        const Eigen::Vector3d lower = frame.inverse() * (a.z() < b.z() ? a : b);
+        r.measured = {{"tilt_deg", tilt * kRadToDeg}, {"lower_end_radius", lower.head<2>().norm()}, {"lower_end_height", lower.z()}};
+        if (tilt > c.max_tilt) m << "tilted " << tilt * kRadToDeg << " deg from vertical (max " << c.max_tilt * kRadToDeg << "); ";
+        if (lower.head<2>().norm() > c.opening_radius)
+          m << "lower end " << lower.head<2>().norm() << " m from the container axis (opening radius " << c.opening_radius << "); ";
+        if (lower.z() < c.bottom_height - 0.005 || lower.z() > c.rim_height)
+          m << "lower end at height " << lower.z() << " m (opening spans " << c.bottom_height << ".." << c.rim_height << "); ";
+        break;
+      }
+      case ConditionKind::inside_region: {
+        double worst = -1;
+        Eigen::Vector3d worst_local = Eigen::Vector3d::Zero();
+        for (const Eigen::Vector3d& p : c.points) {
+          const Eigen::Vector3d local = frame.inverse() * (obj * p);
+          const double out = outside_box(local, c.box_min, c.box_max);
+          if (out > worst) worst = out, worst_local = local;
+        }
+        r.measured = {{"outside", worst}, {"worst_x", worst_local.x()}, {"worst_y", worst_local.y()}, {"worst_z", worst_local.z()}};
+        if (worst > 0)
+          m << "a point is " << worst << " m outside the region (at " << vec_text(worst_local) << " in "
+            << s.task.objects[c.frame].name << "'s frame; region " << vec_text(c.box_min) << ".." << vec_text(c.box_max) << "); ";
+        break;
+      }
+      case ConditionKind::not_disturbed:
+        r.measured = {{"displacement", mon.displacement}, {"rotation_deg", mon.rotation * kRadToDeg}, {"contact_force", mon.force}};
+        if (mon.displacement > c.max_displacement) m << "moved " << mon.displacement << " m (max " << c.max_displacement << "); ";
+        if (mon.rotation > c.max_rotation)
+          m << "turned " << mon.rotation * kRadToDeg << " deg (max " << c.max_rotation * kRadToDeg << "); ";
+        if (mon.force > c.max_contact_force) m << "the arm pushed them with " << mon.force << " N (max " << c.max_contact_force << "); ";
+        break;
+      case ConditionKind::particles_in: {
+        int in = 0;
+        for (int b : mon.bodies) in += outside_box(frame.inverse() * body_pose(s.d, b).position, c.box_min, c.box_max) == 0;
+        const double fraction = double(in) / double(mon.bodies.size());
+        r.measured = {{"fraction", fraction}, {"inside", in}, {"particles", double(mon.bodies.size())}};
+        if (fraction < c.min_fraction)
+          m << in << " of " << mon.bodies.size() << " particles inside (" << fraction << ", min " << c.min_fraction << "); ";
+        break;
+      }
+      case ConditionKind::aligned: {
+        const Eigen::Vector3d& u = c.line_direction;
+        double worst = 0;
+        for (const Eigen::Vector3d& p : c.points) {
+          const Eigen::Vector3d v = frame.inverse() * (obj * p) - c.line_point;
+          worst = std::max(worst, (v - v.dot(u) * u).norm());
+        }
+        const Eigen::Vector3d dir = (frame.inverse().orientation * (obj.orientation * (c.points.back() - c.points.front()))).normalized();
+        const double angle = std::acos(std::clamp(std::abs(dir.dot(u)), 0.0, 1.0));
+        r.measured = {{"distance", worst}, {"angle_deg", angle * kRadToDeg}};
+        if (worst > c.max_distance) m << "a point lies " << worst << " m from the line (max " << c.max_distance << "); ";
+        if (angle > c.max_angle) m << "at " << angle * kRadToDeg << " deg to the line (max " << c.max_angle * kRadToDeg << "); ";
+        break;
+      }
+      case ConditionKind::upright:
+        r.measured = {{"max_tilt_deg", mon.tilt * kRadToDeg}};
+        if (mon.tilt > c.max_tilt)
+          m << "tilted up to " << mon.tilt * kRadToDeg << " deg (max " << c.max_tilt * kRadToDeg << ")"
+            << (c.frame >= 0 ? " away from " + s.task.objects[c.frame].name : std::string()) << "; ";
+        break;
+    }
+    if (c.released && c.object >= 0 && is_grasping(c.object)) m << "still held; ";
+    std::string failed = m.str();
+    r.passed = failed.empty();
+    if (!r.passed) {
+      failed.resize(failed.size() - 2);
+      r.message = c.name + " (" + r.kind + "): " + failed;
+      report.message += (report.message.empty() ? "" : "; ") + r.message;
+    }
+    report.conditions.push_back(std::move(r));
+  }
+  report.success = report.message.empty();
+  return report;
 }
 
 math::Pose MujocoEnv::object_pose(int object) const {

@@ -12,7 +12,8 @@
 // it is recomputed only when an object moved by more than esdf_move_tolerance or the grasp state changed.
 //
 // Stages and disturbances: the agent calls set_stage(s) (1-based, the program's stage) whenever it enters a
-// stage; the task's disturbances fire from it (simulated time since that call), once per run.
+// stage; the task's disturbances fire from it (simulated time since that call), once per run (with the task's
+// disturbance_choice one_per_trial, only the one a seeded reset drew).
 #pragma once
 
 #include <cstdint>
@@ -32,13 +33,19 @@ struct mjData_;
 
 namespace rekep::sim {
 
+// One condition of the task's criterion as measured: its values by name (m, deg, N, fractions), and why it failed.
+struct ConditionReport {
+  std::string name, kind;
+  bool passed = false;
+  std::vector<std::pair<std::string, double>> measured;
+  std::string message;  // "<name> (<kind>): what failed, with the measured values"; empty when it passed
+  double value(const std::string& key) const;  // a measured value; throws std::out_of_range if not measured
+};
+
 struct SuccessReport {
-  bool success = false;
-  double tilt = 0;                  // rad, object axis from vertical
-  double lower_end_radius = 0;      // m, lower end from the container's axis
-  double lower_end_height = 0;      // m, lower end above the container's origin
-  bool released = false;
-  std::string message;              // which condition failed; empty on success
+  bool success = false;                   // every condition passed
+  std::vector<ConditionReport> conditions;  // in task.yaml's order
+  std::string message;                    // the failed conditions' messages joined by "; "; empty on success
 };
 
 class MujocoEnv : public agent::Environment {
@@ -66,7 +73,9 @@ class MujocoEnv : public agent::Environment {
   void set_stage(int stage);  // 1-based stage the agent is in; 0 = none
   // The task's annotated keypoints (object frames) in world now, K × 3.
   math::Points3 annotated_keypoints() const;
-  SuccessReport check_success() const;  // the task's criterion; throws TaskError if it has none
+  // The task's criterion now (conditions measured over the run read what was recorded since reset); throws
+  // TaskError if it has none.
+  SuccessReport check_success() const;
 
   math::Pose object_pose(int object) const;                  // world pose of an object's body
   void set_object_pose(int object, const math::Pose& pose);  // teleport (velocity zeroed)

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <map>
 #include <set>
 
 namespace rekep::sim {
@@ -77,7 +78,147 @@ class Reader {
   fs::path file_;
 };
 
+
+const std::map<std::string, ConditionKind> kKinds = {
+    {"upright_in_container", ConditionKind::upright_in_container}, {"inside_region", ConditionKind::inside_region},
+    {"not_disturbed", ConditionKind::not_disturbed},               {"particles_in", ConditionKind::particles_in},
+    {"aligned", ConditionKind::aligned},                           {"upright", ConditionKind::upright}};
+
+// The keys each kind reads, besides kind and name.
+std::set<std::string> condition_keys(ConditionKind k) {
+  switch (k) {
+    case ConditionKind::upright_in_container:
+      return {"object", "axis", "ends", "max_tilt_deg", "container", "opening_radius", "bottom_height", "rim_height",
+              "released"};
+    case ConditionKind::inside_region: return {"object", "points", "frame", "min", "max", "released"};
+    case ConditionKind::not_disturbed: return {"bodies", "max_displacement", "max_rotation_deg", "max_contact_force"};
+    case ConditionKind::particles_in: return {"particles", "frame", "min", "max", "min_fraction"};
+    case ConditionKind::aligned:
+      return {"object", "points", "frame", "line_point", "line_direction", "max_distance", "max_angle_deg", "released"};
+    case ConditionKind::upright: return {"object", "axis", "max_tilt_deg", "frame", "near_radius"};
+  }
+  return {};
+}
+
+// One entry of `success` (src/sim/task.hpp SuccessCondition); `where` is its key path.
+SuccessCondition read_condition(const Reader& r, const Task& t, const YAML::Node& n, const std::string& where) {
+  if (!n.IsMap()) r.fail(n, where, "expected a mapping");
+  SuccessCondition c;
+  // `kind` may be left out only in the pen task's original single-condition form.
+  if (n["kind"]) {
+    const std::string k = r.str(n["kind"], where + ".kind");
+    const auto it = kKinds.find(k);
+    if (it == kKinds.end()) {
+      std::string known;
+      for (const auto& [name, kind] : kKinds) known += (known.empty() ? "" : ", ") + name;
+      r.fail(n["kind"], where + ".kind", "unknown kind '" + k + "' (known: " + known + ")");
+    }
+    c.kind = it->second;
+  }
+  std::set<std::string> keys = condition_keys(c.kind);
+  keys.insert({"kind", "name"});
+  r.only(n, keys, where);
+  c.name = n["name"] ? r.str(n["name"], where + ".name") : kind_name(c.kind);
+  const auto key = [&](const char* k) { return where + "." + k; };
+  const auto number = [&](const char* k) { return r.num(r.need(n, k, where), key(k)); };
+  const auto positive = [&](const char* k) {
+    const double x = number(k);
+    if (!(x > 0)) r.fail(n[k], key(k), "must be > 0");
+    return x;
+  };
+  const auto unit = [&](const char* k) {
+    const Eigen::Vector3d v = r.vec<3>(r.need(n, k, where), key(k));
+    if (v.norm() < 1e-9) r.fail(n[k], key(k), "zero vector");
+    return Eigen::Vector3d(v.normalized());
+  };
+  const auto points = [&](std::size_t min_count) {
+    std::vector<Eigen::Vector3d> pts;
+    const YAML::Node ps = n["points"];
+    if (!ps) return pts;
+    if (!ps.IsSequence() || ps.size() < min_count)
+      r.fail(ps, key("points"), "expected a list of at least " + std::to_string(min_count) + " points");
+    for (std::size_t i = 0; i < ps.size(); ++i) pts.push_back(r.vec<3>(ps[i], key("points") + "[" + std::to_string(i) + "]"));
+    return pts;
+  };
+  const auto box = [&] {
+    c.box_min = r.vec<3>(r.need(n, "min", where), key("min"));
+    c.box_max = r.vec<3>(r.need(n, "max", where), key("max"));
+    for (int i = 0; i < 3; ++i)
+      if (c.box_min[i] >= c.box_max[i]) r.fail(n["max"], where, "min[" + std::to_string(i) + "] >= max");
+  };
+  if (keys.count("object")) c.object = r.object(t, r.need(n, "object", where), key("object"));
+  if (n["released"]) c.released = r.boolean(n["released"], key("released"));
+  switch (c.kind) {
+    case ConditionKind::upright_in_container: {
+      c.frame = r.object(t, r.need(n, "container", where), key("container"));
+      c.axis = unit("axis");
+      const YAML::Node ends = r.need(n, "ends", where);
+      if (!ends.IsSequence() || ends.size() != 2) r.fail(ends, key("ends"), "expected two points");
+      c.end_a = r.vec<3>(ends[0], key("ends") + "[0]");
+      c.end_b = r.vec<3>(ends[1], key("ends") + "[1]");
+      c.max_tilt = number("max_tilt_deg") * kDeg;
+      c.opening_radius = positive("opening_radius");
+      if (n["bottom_height"]) c.bottom_height = r.num(n["bottom_height"], key("bottom_height"));
+      c.rim_height = number("rim_height");
+      c.released = n["released"] ? c.released : true;
+      break;
+    }
+    case ConditionKind::inside_region:
+      c.frame = r.object(t, r.need(n, "frame", where), key("frame"));
+      c.points = points(1);
+      if (c.points.empty()) c.points.push_back(Eigen::Vector3d::Zero());
+      box();
+      break;
+    case ConditionKind::not_disturbed: {
+      const YAML::Node bs = r.need(n, "bodies", where);
+      if (!bs.IsSequence() || bs.size() == 0) r.fail(bs, key("bodies"), "expected a non-empty list of body names");
+      for (std::size_t i = 0; i < bs.size(); ++i) c.bodies.push_back(r.str(bs[i], key("bodies") + "[" + std::to_string(i) + "]"));
+      if (n["max_displacement"]) c.max_displacement = positive("max_displacement");
+      if (n["max_rotation_deg"]) c.max_rotation = positive("max_rotation_deg") * kDeg;
+      if (n["max_contact_force"]) c.max_contact_force = positive("max_contact_force");
+      if (!n["max_displacement"] && !n["max_rotation_deg"] && !n["max_contact_force"])
+        r.fail(n, where, "give at least one of max_displacement, max_rotation_deg, max_contact_force");
+      break;
+    }
+    case ConditionKind::particles_in:
+      c.particles = r.str(r.need(n, "particles", where), key("particles"));
+      if (c.particles.empty()) r.fail(n["particles"], key("particles"), "empty name prefix");
+      c.frame = r.object(t, r.need(n, "frame", where), key("frame"));
+      box();
+      c.min_fraction = number("min_fraction");
+      if (!(c.min_fraction > 0 && c.min_fraction <= 1)) r.fail(n["min_fraction"], key("min_fraction"), "must lie in (0, 1]");
+      break;
+    case ConditionKind::aligned:
+      c.frame = r.object(t, r.need(n, "frame", where), key("frame"));
+      c.points = points(2);
+      if (c.points.empty()) r.fail(n, where, "missing key 'points'");
+      if ((c.points.back() - c.points.front()).norm() < 1e-6) r.fail(n["points"], key("points"), "first and last point coincide");
+      c.line_point = r.vec<3>(r.need(n, "line_point", where), key("line_point"));
+      c.line_direction = unit("line_direction");
+      c.max_distance = positive("max_distance");
+      c.max_angle = positive("max_angle_deg") * kDeg;
+      break;
+    case ConditionKind::upright:
+      c.axis = unit("axis");
+      c.max_tilt = positive("max_tilt_deg") * kDeg;
+      if (n["frame"]) {
+        c.frame = r.object(t, n["frame"], key("frame"));
+        c.near_radius = positive("near_radius");
+      } else if (n["near_radius"]) {
+        r.fail(n["near_radius"], key("near_radius"), "needs 'frame' (the object it is measured from)");
+      }
+      break;
+  }
+  return c;
+}
+
 }  // namespace
+
+const char* kind_name(ConditionKind k) {
+  for (const auto& [name, kind] : kKinds)
+    if (kind == k) return name.c_str();
+  return "?";
+}
 
 int Task::object_index(const std::string& n) const {
   for (std::size_t i = 0; i < objects.size(); ++i)
@@ -97,7 +238,7 @@ Task load_task(const fs::path& dir) {
   const Reader r(file);
   r.only(root, {"name", "instruction", "scene", "program", "workspace", "arms", "cameras", "vlm_camera",
                 "record_camera", "objects", "min_object_separation", "keypoints", "success", "disturbances",
-                "config"},
+                "disturbance_choice", "config"},
          "task");
   Task t;
   t.dir = fs::absolute(dir);
@@ -158,7 +299,7 @@ Task load_task(const fs::path& dir) {
   if (!objs.IsSequence() || objs.size() == 0) r.fail(objs, "objects", "expected a non-empty list");
   for (std::size_t i = 0; i < objs.size(); ++i) {
     const std::string w = "objects[" + std::to_string(i) + "]";
-    r.only(objs[i], {"name", "pose_range"}, w);
+    r.only(objs[i], {"name", "pose_range", "carries"}, w);
     TaskObject o;
     o.name = r.str(r.need(objs[i], "name", w), w + ".name");
     if (t.object_index(o.name) >= 0) r.fail(objs[i], w, "duplicate object '" + o.name + "'");
@@ -170,6 +311,7 @@ Task load_task(const fs::path& dir) {
       if (pr["yaw_deg"]) p.yaw = r.range(pr["yaw_deg"], w + ".pose_range.yaw_deg", kDeg);
       o.pose_range = p;
     }
+    if (objs[i]["carries"]) o.carries = r.str(objs[i]["carries"], w + ".carries");
     t.objects.push_back(o);
   }
   if (root["min_object_separation"])
@@ -188,25 +330,18 @@ Task load_task(const fs::path& dir) {
   }
 
   if (const YAML::Node s = root["success"]) {
-    r.only(s, {"object", "axis", "ends", "max_tilt_deg", "container", "opening_radius", "bottom_height",
-               "rim_height", "released"},
-           "success");
-    SuccessCriterion c;
-    c.object = r.object(t, r.need(s, "object", "success"), "success.object");
-    c.container = r.object(t, r.need(s, "container", "success"), "success.container");
-    c.axis = r.vec<3>(r.need(s, "axis", "success"), "success.axis");
-    if (c.axis.norm() < 1e-9) r.fail(s["axis"], "success.axis", "zero vector");
-    c.axis.normalize();
-    const YAML::Node ends = r.need(s, "ends", "success");
-    if (!ends.IsSequence() || ends.size() != 2) r.fail(ends, "success.ends", "expected two points");
-    c.end_a = r.vec<3>(ends[0], "success.ends[0]");
-    c.end_b = r.vec<3>(ends[1], "success.ends[1]");
-    c.max_tilt = r.num(r.need(s, "max_tilt_deg", "success"), "success.max_tilt_deg") * kDeg;
-    c.opening_radius = r.num(r.need(s, "opening_radius", "success"), "success.opening_radius");
-    if (s["bottom_height"]) c.bottom_height = r.num(s["bottom_height"], "success.bottom_height");
-    c.rim_height = r.num(r.need(s, "rim_height", "success"), "success.rim_height");
-    if (s["released"]) c.released = r.boolean(s["released"], "success.released");
-    t.success = c;
+    if (s.IsMap()) {
+      t.success.push_back(read_condition(r, t, s, "success"));
+    } else if (s.IsSequence() && s.size() > 0) {
+      for (std::size_t i = 0; i < s.size(); ++i)
+        t.success.push_back(read_condition(r, t, s[i], "success[" + std::to_string(i) + "]"));
+    } else {
+      r.fail(s, "success", "expected a condition (mapping) or a non-empty list of conditions");
+    }
+    for (std::size_t i = 0; i < t.success.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j)
+        if (t.success[i].name == t.success[j].name)
+          r.fail(s, "success", "two conditions named '" + t.success[i].name + "' (give each a distinct 'name')");
   }
 
   if (const YAML::Node ds = root["disturbances"]) {
@@ -239,6 +374,11 @@ Task load_task(const fs::path& dir) {
       }
       t.disturbances.push_back(d);
     }
+  }
+  if (const YAML::Node c = root["disturbance_choice"]) {
+    const std::string v = r.str(c, "disturbance_choice");
+    if (v != "all" && v != "one_per_trial") r.fail(c, "disturbance_choice", "expected 'all' or 'one_per_trial', got '" + v + "'");
+    t.one_disturbance_per_trial = v == "one_per_trial";
   }
   return t;
 }

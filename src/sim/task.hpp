@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
@@ -36,6 +37,7 @@ struct PoseRange {                    // uniform draws for `eval`, applied to th
 struct TaskObject {
   std::string name;  // object name (also the MJCF body name, a free body)
   std::optional<PoseRange> pose_range;
+  std::string carries;  // name prefix of free bodies (not objects) that a drawn pose moves along (tea in a pot)
 };
 
 struct TaskKeypoint {
@@ -43,16 +45,45 @@ struct TaskKeypoint {
   Eigen::Vector3d local = Eigen::Vector3d::Zero();  // m, in the object's body frame
 };
 
-// The pen-in-holder criterion as data: `object`'s axis within max_tilt of vertical, its lower end inside the
-// container's opening (radius about the container's z axis, between bottom and rim heights), and released.
-struct SuccessCriterion {
-  int object = -1, container = -1;          // indices into Task::objects
-  Eigen::Vector3d axis{0, 0, 1};            // unit, object frame
-  Eigen::Vector3d end_a{0, 0, 0}, end_b{0, 0, 0};  // m, the object's two ends, object frame
-  double max_tilt = 0.0;                    // rad
-  double opening_radius = 0.0;              // m, container frame
-  double bottom_height = 0.0, rim_height = 0.0;  // m, container frame z
-  bool released = true;                     // the object must not be held
+// One named condition of a task's success criterion, measured from physics (MujocoEnv::check_success). The kinds:
+//  upright_in_container: `object`'s axis within max_tilt of vertical and its lower end inside the container's
+//    opening (radius about the container's z axis, between bottom and rim heights); the pen-in-holder test.
+//  inside_region: every one of `points` (object frame) inside the box [box_min, box_max] of `frame`'s frame.
+//  not_disturbed: over the whole run, each of `bodies` (MJCF body names) moved less than max_displacement /
+//    max_rotation from where it was at reset (a scripted disturbance of it starts a new reference pose), and
+//    the contact force between the robot (its arms and what they hold) and them stayed below max_contact_force.
+//  particles_in: at least min_fraction of the free bodies named `particles`* lie inside the box of `frame`.
+//  aligned: each of `points` (object frame) within max_distance of the line (line_point, line_direction) of
+//    `frame`'s frame, and the direction from the first to the last point within max_angle of that line.
+//  upright: over the whole run, `object`'s axis stays within max_tilt of vertical whenever its origin is farther
+//    than near_radius (horizontal) from `frame`'s origin (it may tilt only near it: the teapot over the cup).
+enum class ConditionKind { upright_in_container, inside_region, not_disturbed, particles_in, aligned, upright };
+
+const char* kind_name(ConditionKind k);
+
+struct SuccessCondition {
+  std::string name;                         // as task.yaml names it (default: the kind's name)
+  ConditionKind kind = ConditionKind::upright_in_container;
+  int object = -1;                          // index into Task::objects: the measured object (-1: none)
+  int frame = -1;                           // index into Task::objects: the reference frame (container, …)
+  bool released = false;                    // the object must not be held at the end
+  Eigen::Vector3d axis{0, 0, 1};            // unit, object frame (upright_in_container, upright)
+  Eigen::Vector3d end_a{0, 0, 0}, end_b{0, 0, 0};  // m, object frame: the two ends (upright_in_container)
+  double max_tilt = 0.0;                    // rad (upright_in_container, upright)
+  double opening_radius = 0.0;              // m, frame's frame (upright_in_container)
+  double bottom_height = 0.0, rim_height = 0.0;  // m, frame's z (upright_in_container)
+  std::vector<Eigen::Vector3d> points;      // m, object frame (inside_region, aligned)
+  Eigen::Vector3d box_min{0, 0, 0}, box_max{0, 0, 0};  // m, frame's frame (inside_region, particles_in)
+  std::vector<std::string> bodies;          // MJCF body names (not_disturbed)
+  double max_displacement = INFINITY;       // m (not_disturbed)
+  double max_rotation = INFINITY;           // rad (not_disturbed)
+  double max_contact_force = INFINITY;      // N, robot (arms, held objects) against the bodies (not_disturbed)
+  std::string particles;                    // name prefix of the particle bodies (particles_in)
+  double min_fraction = 0.0;                // (particles_in)
+  Eigen::Vector3d line_point{0, 0, 0}, line_direction{1, 0, 0};  // m / unit, frame's frame (aligned)
+  double max_distance = 0.0;                // m (aligned)
+  double max_angle = 0.0;                   // rad (aligned)
+  double near_radius = 0.0;                 // m, horizontal (upright)
 };
 
 struct Waypoint {
@@ -85,8 +116,11 @@ struct Task {
   std::vector<TaskObject> objects;
   double min_object_separation = 0.0;  // m, between drawn object positions (xy)
   std::vector<TaskKeypoint> keypoints;
-  std::optional<SuccessCriterion> success;
+  std::vector<SuccessCondition> success;  // all must hold; empty: the task has no criterion
   std::vector<Disturbance> disturbances;
+  // false (the pen task's default): a disturbed run applies every disturbance; true (`disturbance_choice:
+  // one_per_trial`, as the paper's A.4.1 trials): a seeded reset arms one of them, drawn from the seed.
+  bool one_disturbance_per_trial = false;
   // The task's `config:` section, YAML text in the format of `rekep config --dump` (empty if none): settings this
   // task needs over the defaults; a user's --config file goes over it (app::task_config).
   std::string config_yaml;

@@ -297,7 +297,8 @@ TEST(Env, SuccessCriterion) {
   env->sleep(0.5);
   r = env->check_success();
   EXPECT_TRUE(r.success) << r.message;
-  EXPECT_LT(r.tilt, 0.05);
+  ASSERT_EQ(r.conditions.size(), 1u);
+  EXPECT_LT(r.conditions[0].value("tilt_deg"), 3.0);
   // Upright but beside the holder.
   p.position = h.position + Eigen::Vector3d(0.15, 0, 0.071);
   env->set_object_pose(kPenId, p);

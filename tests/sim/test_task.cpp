@@ -53,8 +53,13 @@ TEST(Task, PenTaskLoads) {
   for (int i = 3; i < 7; ++i) mean += t.keypoints[i].local / 4;
   EXPECT_NEAR(mean.head<2>().norm(), 0.0, 1e-12);
   EXPECT_NEAR(mean.z(), 0.11, 1e-12);
-  ASSERT_TRUE(t.success);
-  EXPECT_NEAR(t.success->max_tilt, 15 * M_PI / 180, 1e-12);
+  // Its criterion in the original single-condition form: one upright_in_container condition.
+  ASSERT_EQ(t.success.size(), 1u);
+  EXPECT_EQ(t.success[0].kind, ConditionKind::upright_in_container);
+  EXPECT_EQ(t.success[0].name, "upright_in_container");
+  EXPECT_EQ(t.success[0].frame, 1);
+  EXPECT_TRUE(t.success[0].released);
+  EXPECT_NEAR(t.success[0].max_tilt, 15 * M_PI / 180, 1e-12);
   EXPECT_EQ(t.disturbances.size(), 3u);
   EXPECT_TRUE(t.disturbances[1].release && t.disturbances[1].require_grasped);
   EXPECT_LT(t.workspace_min.z(), t.workspace_max.z());
