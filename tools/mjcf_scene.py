@@ -1,0 +1,72 @@
+"""Shared pieces of the task scenes' generators (tasks/<task>/gen_scene.py): number formatting, camera look-at,
+the common world (floor, table with its top at TABLE_TOP, lights, the three cameras) and open boxes built from
+box geoms (MuJoCo 2.2.2 has no mesh-free hollow shapes). Lengths in metres."""
+import numpy as np
+
+TABLE_TOP = 0.685  # m, world z of the table top (the Panda's base stands on it at x = -0.70)
+
+
+def f(v):
+    """Space-separated numbers for MJCF attributes."""
+    return " ".join(f"{x:.6g}" for x in v)
+
+
+def look_at(pos, target):
+    """MJCF camera pos and xyaxes looking from pos at target, image up towards world +z."""
+    fwd = np.subtract(target, pos, dtype=float)
+    fwd /= np.linalg.norm(fwd)
+    x = np.cross(fwd, [0, 0, 1.0])
+    x /= np.linalg.norm(x)
+    y = np.cross(x, fwd)
+    return f'pos="{f(pos)}" xyaxes="{f(list(x) + list(y))}"'
+
+
+def open_box(prefix, inner_x, inner_y, height, wall, cls, z0=0.0):
+    """Geoms of a box open at the top: a bottom plate (thickness `wall`) and four walls around an inner
+    inner_x × inner_y area (full sizes), `height` tall from z0 in the body frame."""
+    hx, hy, hw = inner_x / 2, inner_y / 2, wall / 2
+    g = [f'<geom name="{prefix}_bottom" class="{cls}" type="box" size="{f([hx + wall, hy + wall, hw])}" pos="{f([0, 0, z0 + hw])}"/>']
+    # The walls stand on the plate: only the plate touches what the box stands on (MuJoCo 2.2.2's box-box
+    # contact between coplanar faces of a yawed box now and then makes a deep spurious contact that launches it).
+    hz, zc = (height - wall) / 2, z0 + wall + (height - wall) / 2
+    for name, size, pos in [("px", [hw, hy + wall, hz], [hx + hw, 0, zc]), ("nx", [hw, hy + wall, hz], [-hx - hw, 0, zc]),
+                            ("py", [hx, hw, hz], [0, hy + hw, zc]), ("ny", [hx, hw, hz], [0, -hy - hw, zc])]:
+        g.append(f'<geom name="{prefix}_wall_{name}" class="{cls}" type="box" size="{f(size)}" pos="{f(pos)}"/>')
+    return g
+
+
+def world(model, comment, materials, defaults, bodies, cameras, option=""):
+    """The whole MJCF document: `materials` (name -> rgba), `defaults` (class -> geom attributes), `bodies`
+    (MJCF text of the task's bodies), `cameras` ({name: (pos, target, fovy)}). `option` adds <option> attributes."""
+    mats = "\n".join(f'    <material name="{n}" rgba="{f(c)}"/>' for n, c in materials.items())
+    defs = "\n".join(f'    <default class="{n}"><geom {a}/></default>' for n, a in defaults.items())
+    cams = "\n".join(f'    <camera name="{n}" {look_at(p, t)} fovy="{fov}"/>' for n, (p, t, fov) in cameras.items())
+    return f"""<!-- {comment} -->
+<mujoco model="{model}">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="0.002" integrator="implicit" cone="elliptic" impratio="5" {option}/>
+  <visual>
+    <global offwidth="1280" offheight="960"/>
+    <quality shadowsize="2048" offsamples="0"/>
+    <map znear="0.01" zfar="20"/>
+  </visual>
+  <asset>
+    <texture name="grid" type="2d" builtin="checker" rgb1=".25 .28 .32" rgb2=".2 .22 .25" width="256" height="256"/>
+    <material name="floor" texture="grid" texrepeat="8 8"/>
+    <material name="table" rgba=".62 .5 .38 1"/>
+{mats}
+  </asset>
+  <default>
+{defs}
+  </default>
+  <worldbody>
+    <light name="key" pos="0.4 -0.4 2.4" dir="-0.3 0.3 -1" diffuse=".8 .8 .8" castshadow="true"/>
+    <light name="fill" pos="-0.8 0.8 2.0" dir="0.3 -0.3 -1" diffuse=".4 .4 .4" castshadow="false"/>
+    <geom name="floor" type="plane" size="3 3 0.1" material="floor"/>
+    <body name="table" pos="-0.25 0 {TABLE_TOP / 2}">
+      <geom name="table_top" type="box" size="0.6 0.6 {TABLE_TOP / 2}" material="table" friction="0.8 0.01 0.001"/>
+    </body>
+{bodies}
+{cams}
+  </worldbody>
+</mujoco>"""
