@@ -1,5 +1,7 @@
 # End-to-end: the closed loop on the pen task in simulation (each test a whole run: tens of seconds).
 rekep_add_test(test_closed_loop SOURCES test_closed_loop.cpp DEPS rekep_trial LABELS integration)
+# End-to-end: one seeded trial of each A.4.1 task under tasks/ (each tens of seconds).
+rekep_add_test(test_tasks SOURCES test_tasks.cpp DEPS rekep_trial LABELS integration)
 
 # Tests that run the built `rekep` (tests/vlm/cli.hpp's fixture): its path as REKEP_EXE, built first.
 function(rekep_add_cli_test name)

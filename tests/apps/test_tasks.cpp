@@ -1,0 +1,34 @@
+// The paper's A.4.1 tasks under tasks/ (task.yaml, scene, annotated keypoints, the program written for the
+// project): one seeded trial each, judged by the task's own criterion measured from physics.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "trial.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// One quiet trial of tasks/<task> at `seed` (poses drawn from the task's ranges), in a fresh folder.
+rekep::agent::Summary trial(const std::string& task, std::uint64_t seed) {
+  rekep::app::TrialRequest r;
+  r.task = std::string(REKEP_SOURCE_DIR "/tasks/") + task;
+  r.out = (fs::temp_directory_path() / ("rekep_test_task_" + task + "_" + std::to_string(::getpid()))).string();
+  fs::remove_all(r.out);
+  r.seed = seed;
+  r.quiet = true;
+  auto s = rekep::app::run_trial(r);
+  fs::remove_all(r.out);
+  return s;
+}
+
+}  // namespace
+
+TEST(Tasks, RecycleCanGoesThroughTheNarrowOpening) {
+  // The can is grasped lying, turned upright above the recycle bin and dropped through its 10 cm hole.
+  const auto s = trial("recycle_can", 1);
+  EXPECT_TRUE(s.completed) << s.failure;
+  EXPECT_TRUE(s.success) << s.failure;
+  EXPECT_EQ(s.stages_visited, (std::vector<int>{1, 2}));
+}
