@@ -156,8 +156,8 @@ std::string docstring(const Stmt& def) {
 // An integer literal (possibly negated).
 std::optional<std::int64_t> int_literal(const Expr& e) {
   if (e.kind == Ex::Int) return e.ival;
-  if (e.kind == Ex::Unary && e.op == '-' && e.kids[0].kind == Ex::Int) return -e.kids[0].ival;
-  if (e.kind == Ex::Unary && e.op == '+' && e.kids[0].kind == Ex::Int) return e.kids[0].ival;
+  if (e.kind == Ex::Unary && e.op == syntax::Operator::Neg && e.kids[0].kind == Ex::Int) return -e.kids[0].ival;
+  if (e.kind == Ex::Unary && e.op == syntax::Operator::Pos && e.kids[0].kind == Ex::Int) return e.kids[0].ival;
   return std::nullopt;
 }
 

@@ -499,7 +499,7 @@ class Parser {
     if (cur().kind == Tk::Op && aug.count(cur().text)) {
       s.kind = St::AugAssign;
       const std::string o = cur().text.substr(0, cur().text.size() - 1);
-      s.op = bin_code(o);
+      s.op = binary(o);
       ++i_;
       s.targets.push_back(std::move(first));
       s.value = testlist();
@@ -526,12 +526,13 @@ class Parser {
     return n;
   }
 
-  static char bin_code(const std::string& o) {
-    if (o == "//") return 'f';
-    if (o == "**") return 'p';
-    if (o == "<<") return 'l';
-    if (o == ">>") return 'r';
-    return o[0];
+  // The binary operator written `o` ("+", "//", "**", ...).
+  static Operator binary(std::string_view o) {
+    for (Operator b : {Operator::Add, Operator::Sub, Operator::Mul, Operator::Div, Operator::FloorDiv, Operator::Mod,
+                       Operator::Pow, Operator::MatMul, Operator::BitAnd, Operator::BitOr, Operator::BitXor,
+                       Operator::LShift, Operator::RShift})
+      if (o == text(b)) return b;
+    return Operator::None;
   }
 
   Expr node(Ex k, const Token& at_tok) {
@@ -598,10 +599,10 @@ class Parser {
     e.kids.push_back(test());
     return e;
   }
-  Expr or_test() { return bool_chain("or", '|', [this] { return and_test(); }); }
-  Expr and_test() { return bool_chain("and", '&', [this] { return not_test(); }); }
+  Expr or_test() { return bool_chain("or", Operator::Or, [this] { return and_test(); }); }
+  Expr and_test() { return bool_chain("and", Operator::And, [this] { return not_test(); }); }
   template <class F>
-  Expr bool_chain(const char* kw, char code, F next) {
+  Expr bool_chain(const char* kw, Operator code, F next) {
     const Token start = cur();
     Expr first = next();
     if (!at_kw(kw)) return first;
@@ -618,11 +619,17 @@ class Parser {
     if (at_kw("not")) {
       Expr e = node(Ex::Unary, cur());
       ++i_;
-      e.op = '!';
+      e.op = Operator::Not;
       e.kids.push_back(not_test());
       return e;
     }
     return comparison();
+  }
+  // The comparison operator token `t` ("<", "==", ...), if it is one.
+  static bool comparison_op(std::string_view t, Comparison* o) {
+    for (Comparison c : {Comparison::Lt, Comparison::Le, Comparison::Gt, Comparison::Ge, Comparison::Eq, Comparison::Ne})
+      if (t == text(c)) return (*o = c, true);
+    return false;
   }
   Expr comparison() {
     const Token start = cur();
@@ -630,31 +637,29 @@ class Parser {
     Expr e = node(Ex::Compare, start);
     e.kids.push_back(std::move(first));
     while (true) {
-      std::string o;
-      if (cur().kind == Tk::Op && (cur().text == "<" || cur().text == ">" || cur().text == "==" || cur().text == "!=" ||
-                                   cur().text == "<=" || cur().text == ">=")) {
-        o = cur().text;
+      Comparison o;
+      if (cur().kind == Tk::Op && comparison_op(cur().text, &o)) {
         ++i_;
       } else if (at_kw("in")) {
-        o = "in";
+        o = Comparison::In;
         ++i_;
       } else if (at_kw("not") && t_[i_ + 1].kind == Tk::Name && t_[i_ + 1].text == "in") {
-        o = "not in";
+        o = Comparison::NotIn;
         i_ += 2;
       } else if (at_kw("is")) {
         ++i_;
-        o = "is";
+        o = Comparison::Is;
         if (at_kw("not")) {
           ++i_;
-          o = "is not";
+          o = Comparison::IsNot;
         }
       } else {
         break;
       }
-      e.ops.push_back(o);
+      e.cmp.push_back(o);
       e.kids.push_back(bitor_());
     }
-    if (e.ops.empty()) return std::move(e.kids[0]);
+    if (e.cmp.empty()) return std::move(e.kids[0]);
     return e;
   }
   template <class F>
@@ -669,7 +674,7 @@ class Parser {
       Expr e = node(Ex::Bin, cur());
       e.line = start.line;
       e.column = start.column;
-      e.op = bin_code(cur().text);
+      e.op = binary(cur().text);
       ++i_;
       e.kids.push_back(std::move(lhs));
       e.kids.push_back(next());
@@ -686,7 +691,7 @@ class Parser {
   Expr factor() {
     if (at_op("-") || at_op("+") || at_op("~")) {
       Expr e = node(Ex::Unary, cur());
-      e.op = cur().text[0];
+      e.op = at_op("-") ? Operator::Neg : at_op("+") ? Operator::Pos : Operator::Invert;
       ++i_;
       if (++nesting_ > 200) error_here("expression nested too deeply");
       e.kids.push_back(factor());
@@ -700,7 +705,7 @@ class Parser {
     Expr base = primary();
     if (!at_op("**")) return base;
     Expr e = node(Ex::Bin, start);
-    e.op = 'p';
+    e.op = Operator::Pow;
     ++i_;
     e.kids.push_back(std::move(base));
     e.kids.push_back(factor());
@@ -914,6 +919,17 @@ class Parser {
 };
 
 }  // namespace
+
+const char* text(Operator o) {
+  static const char* const names[] = {"",   "+",  "-",  "*",  "/", "//",  "%",   "**",  "@",  "&", "|",
+                                      "^",  "<<", ">>", "-",  "+", "not", "~",   "and", "or"};
+  return names[static_cast<std::size_t>(o)];
+}
+
+const char* text(Comparison c) {
+  static const char* const names[] = {"<", "<=", ">", ">=", "==", "!=", "in", "not in", "is", "is not"};
+  return names[static_cast<std::size_t>(c)];
+}
 
 Module parse(std::string_view text) {
   Module m;

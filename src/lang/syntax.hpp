@@ -21,13 +21,29 @@ enum class Ex : std::uint8_t {
   Call,                       // kids[0] = callee, kids[1..] = positional args, kw = keyword args
   Subscript,                  // kids[0] = value, kids[1] = index (Tuple for a, b)
   Slice,                      // kids: lower, upper, step (Ex::None placeholder when absent; flags in ival)
-  Unary,                      // op: '-', '+', '!' (not), '~'
-  Bin,                        // op: + - * / f(//) % p(**) @
-  Compare,                    // kids: operands; ops: one per comparison
-  BoolOp,                     // op: '&' (and) or '|' (or); kids: operands
+  Unary,                      // op: Neg, Pos, Not, Invert; kids[0] = operand
+  Bin,                        // op: a binary Operator; kids: left, right
+  Compare,                    // kids: operands; cmp: one per comparison
+  BoolOp,                     // op: And or Or; kids: operands
   IfExp,                      // kids: body, test, orelse
   Lambda, Dict, Star,         // parsed only to be rejected with a clear message
 };
+
+// The operator of an Ex::Unary, Ex::Bin, Ex::BoolOp or St::AugAssign.
+enum class Operator : std::uint8_t {
+  None,
+  // binary
+  Add, Sub, Mul, Div, FloorDiv, Mod, Pow, MatMul, BitAnd, BitOr, BitXor, LShift, RShift,
+  // unary
+  Neg, Pos, Not, Invert,
+  // boolean
+  And, Or,
+};
+// One comparison of an Ex::Compare.
+enum class Comparison : std::uint8_t { Lt, Le, Gt, Ge, Eq, Ne, In, NotIn, Is, IsNot };
+
+const char* text(Operator o);    // as written: "+", "//", "not", "and", ...
+const char* text(Comparison c);  // "<", "not in", "is not", ...
 
 struct Comprehension;
 struct Keyword;
@@ -35,12 +51,12 @@ struct Keyword;
 struct Expr {
   Ex kind = Ex::None;
   int line = 0, column = 0;
-  char op = 0;
+  Operator op = Operator::None;
   std::int64_t ival = 0;
   double fval = 0;
   std::string name;                // Name id, Attr attribute, Str value
   std::vector<Expr> kids;
-  std::vector<std::string> ops;    // Compare: "<", "<=", "==", "!=", ">", ">=", "in", "is", ...
+  std::vector<Comparison> cmp;     // Compare: one per pair of operands
   std::vector<Keyword> kw;         // Call: keyword arguments
   std::vector<Comprehension> comps;
 };
@@ -60,7 +76,7 @@ enum class St : std::uint8_t { Expr, Assign, AugAssign, Return, If, For, Def, Im
 struct Stmt {
   St kind = St::Pass;
   int line = 0, column = 0, end_line = 0;
-  char op = 0;                     // AugAssign operator (as Ex::Bin)
+  Operator op = Operator::None;    // AugAssign operator (binary)
   std::vector<Expr> targets;       // Assign: a = b = value (each target); AugAssign/For: one
   Expr value;                      // Assign/AugAssign/Return/Expr value, If test, For iterable
   bool has_value = false;          // Return with a value
