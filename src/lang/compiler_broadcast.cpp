@@ -113,6 +113,7 @@ Value Interp::binop(Operator op, Value a, Value b) {
   if (op == Operator::Add && a.k == b.k && (a.k == VK::List || a.k == VK::Tuple)) {
     a.items.insert(a.items.end(), b.items.begin(), b.items.end());
     check_size(a.items.size());
+    measure(a);
     return a;
   }
   if (op == Operator::Mul && (a.k == VK::List || a.k == VK::Tuple) && b.k == VK::Arr && b.py) {
@@ -120,7 +121,9 @@ Value Interp::binop(Operator op, Value a, Value b) {
     Value r = a;
     r.items.clear();
     if (n > 0 && static_cast<std::size_t>(n) * a.items.size() > kMaxElements) check_size(kMaxElements + 1);
+    if (n > 0) check_list(a.depth, static_cast<std::size_t>(n) * a.weight);
     for (std::int64_t i = 0; i < n; ++i) r.items.insert(r.items.end(), a.items.begin(), a.items.end());
+    measure(r);
     return r;
   }
   if (a.k == VK::Str || b.k == VK::Str) fail(loc, "string arithmetic is not supported");
@@ -235,7 +238,26 @@ Value Interp::list_of(std::vector<Value> items, VK k) {
   Value r;
   r.k = k;
   r.items = std::move(items);
+  measure(r);
   return r;
+}
+
+void Interp::measure(Value& list) {
+  int depth = 1;
+  std::size_t weight = list.items.size();
+  for (const Value& v : list.items) {
+    depth = std::max(depth, v.depth + 1);
+    weight += v.weight;
+  }
+  check_list(depth, weight);
+  list.depth = depth;
+  list.weight = weight;
+}
+
+void Interp::check_list(int depth, std::size_t weight) {
+  if (depth > kMaxListDepth) fail(loc, "lists nested too deeply: more than " + std::to_string(kMaxListDepth) + " levels");
+  if (weight > kMaxListValues)
+    fail(loc, "a list of more than " + std::to_string(kMaxListValues) + " values, nested lists included");
 }
 
 }  // namespace rekep::lang::compiler::detail

@@ -1,6 +1,5 @@
 // Static checks of a parsed module: imports, dunders, forbidden built-ins (I/O, reflection, dynamic code),
 // unsupported attributes, statements and operators, and recursion among the module's functions.
-#include <functional>
 #include <map>
 #include <set>
 
@@ -88,7 +87,32 @@ class Checker {
     for (const Stmt& b : s.orelse) stmt(b, fn);
   }
 
-  void expr(const Expr& e, const std::string& fn) {
+  // Every node of `root`, in the order of a pre-order walk, with an explicit stack: a chain of 100 000
+  // operators does not recurse.
+  void expr(const Expr& root, const std::string& fn) {
+    struct Item {
+      const Expr* e;
+      const std::string* keyword;  // the keyword whose value e is, if any
+    };
+    std::vector<Item> todo{{&root, nullptr}};
+    while (!todo.empty()) {
+      const Item it = todo.back();
+      todo.pop_back();
+      if (it.keyword) name_check(fn, *it.keyword, it.e->line, it.e->column);
+      if (node(*it.e, fn)) continue;
+      const Expr& e = *it.e;
+      for (auto c = e.comps.rbegin(); c != e.comps.rend(); ++c) {
+        for (auto i = c->ifs.rbegin(); i != c->ifs.rend(); ++i) todo.push_back({&*i, nullptr});
+        todo.push_back({&c->iter, nullptr});
+        todo.push_back({&c->target, nullptr});
+      }
+      for (auto k = e.kw.rbegin(); k != e.kw.rend(); ++k) todo.push_back({&k->value, &k->name});
+      for (auto k = e.kids.rbegin(); k != e.kids.rend(); ++k) todo.push_back({&*k, nullptr});
+    }
+  }
+
+  // The checks of one node; true when its children are not to be checked.
+  bool node(const Expr& e, const std::string& fn) {
     switch (e.kind) {
       case Ex::Name:
         name_check(fn, e.name, e.line, e.column);
@@ -113,8 +137,8 @@ class Checker {
       case Ex::Call:
         if (e.kids[0].kind == Ex::Name && !fn.empty()) calls_[fn].emplace_back(e.kids[0].name, Loc{e.line, e.column});
         break;
-      case Ex::Lambda: report(fn, e.line, e.column, "lambda is not supported; define a helper function"); return;
-      case Ex::Dict: report(fn, e.line, e.column, "dict and set literals are not supported"); return;
+      case Ex::Lambda: report(fn, e.line, e.column, "lambda is not supported; define a helper function"); return true;
+      case Ex::Dict: report(fn, e.line, e.column, "dict and set literals are not supported"); return true;
       case Ex::Star: report(fn, e.line, e.column, "starred expressions are not supported"); break;
       case Ex::Bin:
         if (e.op == Operator::LShift || e.op == Operator::RShift || e.op == Operator::BitXor)
@@ -123,34 +147,35 @@ class Checker {
       default:
         break;
     }
-    for (const Expr& k : e.kids) expr(k, fn);
-    for (const auto& [k, v] : e.kw) {
-      name_check(fn, k, v.line, v.column);
-      expr(v, fn);
-    }
-    for (const auto& c : e.comps) {
-      expr(c.target, fn);
-      expr(c.iter, fn);
-      for (const Expr& i : c.ifs) expr(i, fn);
-    }
+    return false;
   }
 
   void recursion() {
-    // depth-first search for a cycle among module functions; report the call that closes it
+    // depth-first search for a cycle among module functions, with an explicit stack (a chain of 30 000
+    // helpers does not recurse); report the call that closes it
     std::map<std::string, int> state;  // 0 new, 1 on stack, 2 done
-    std::function<void(const std::string&)> dfs = [&](const std::string& f) {
-      state[f] = 1;
-      for (const auto& [callee, at] : calls_[f]) {
+    for (const std::string& root : defs_) {
+      if (state[root] != 0) continue;
+      std::vector<std::pair<std::string, std::size_t>> path{{root, 0}};  // function, next call to follow
+      state[root] = 1;
+      while (!path.empty()) {
+        auto& [f, next] = path.back();
+        const auto& calls = calls_[f];
+        if (next == calls.size()) {
+          state[f] = 2;
+          path.pop_back();
+          continue;
+        }
+        const auto& [callee, at] = calls[next++];
         if (!defs_.count(callee)) continue;
-        if (state[callee] == 1)
+        if (state[callee] == 1) {
           report(f, at.line, at.column, "recursive call to '" + callee + "' is not allowed");
-        else if (state[callee] == 0)
-          dfs(callee);
+        } else if (state[callee] == 0) {
+          state[callee] = 1;
+          path.emplace_back(callee, 0);  // invalidates f and next, which are not used again
+        }
       }
-      state[f] = 2;
-    };
-    for (const std::string& f : defs_)
-      if (state[f] == 0) dfs(f);
+    }
   }
 };
 

@@ -68,17 +68,10 @@ Value Interp::eval(const Expr& e) {
       comprehension(e, 0, out);
       return list_of(std::move(out));
     }
-    case Ex::Attr: {
-      Value base = eval(e.kids[0]);
-      loc = {e.line, e.column};
-      return attribute(base, e.name);
-    }
-    case Ex::Call: return call(e);
-    case Ex::Subscript: {
-      Value base = eval(e.kids[0]);
-      loc = {e.line, e.column};
-      return subscript(base, e.kids[1]);
-    }
+    case Ex::Attr:
+    case Ex::Subscript:
+    case Ex::Bin: return eval_chain(e);
+    case Ex::Call: return chain_link(e) ? eval_chain(e) : call(e);
     case Ex::Unary: {
       Value x = eval(e.kids[0]);
       loc = {e.line, e.column};
@@ -93,12 +86,6 @@ Value Interp::eval(const Expr& e) {
       Value r = map1(x, ops::Neg, promote(x.dt, DT::Int));
       r.py = x.py;
       return r;
-    }
-    case Ex::Bin: {
-      Value a = eval(e.kids[0]);
-      Value b = eval(e.kids[1]);
-      loc = {e.line, e.column};
-      return binop(e.op, std::move(a), std::move(b));
     }
     case Ex::Compare: {
       Value left = eval(e.kids[0]);
@@ -184,22 +171,64 @@ void Interp::comprehension(const Expr& e, std::size_t level, std::vector<Value>&
   }
 }
 
-Value Interp::call(const Expr& e) {
+bool Interp::list_append(const Expr& e) const {
+  if (e.kind != Ex::Call) return false;
   const Expr& callee = e.kids[0];
-  // list.append mutates the local list in place
-  if (callee.kind == Ex::Attr && callee.name == "append" && callee.kids[0].kind == Ex::Name && frame_) {
-    auto it = frame_->env.find(callee.kids[0].name);
-    if (it != frame_->env.end() && it->second.k == VK::List) {
-      if (e.kids.size() != 2 || !e.kw.empty()) fail({e.line, e.column}, "append() takes exactly one argument");
-      Value v = eval(e.kids[1]);
-      it = frame_->env.find(callee.kids[0].name);
-      it->second.items.push_back(std::move(v));
-      loc = {e.line, e.column};
-      check_size(it->second.items.size());
-      return Value{};
+  if (callee.kind != Ex::Attr || callee.name != "append" || callee.kids[0].kind != Ex::Name || !frame_) return false;
+  auto it = frame_->env.find(callee.kids[0].name);
+  return it != frame_->env.end() && it->second.k == VK::List;
+}
+
+bool Interp::chain_link(const Expr& e) const {
+  return e.kind == Ex::Bin || e.kind == Ex::Subscript || e.kind == Ex::Attr || (e.kind == Ex::Call && !list_append(e));
+}
+
+Value Interp::eval_chain(const Expr& top) {
+  std::vector<const Expr*> links;
+  const Expr* e = &top;
+  for (; chain_link(*e); e = &e->kids[0]) links.push_back(e);
+  Value acc = eval(*e);
+  for (auto it = links.rbegin(); it != links.rend(); ++it) {
+    const Expr& link = **it;
+    switch (link.kind) {
+      case Ex::Bin: {
+        Value b = eval(link.kids[1]);
+        loc = {link.line, link.column};
+        acc = binop(link.op, std::move(acc), std::move(b));
+        break;
+      }
+      case Ex::Subscript:
+        loc = {link.line, link.column};
+        acc = subscript(acc, link.kids[1]);
+        break;
+      case Ex::Attr:
+        loc = {link.line, link.column};
+        acc = attribute(acc, link.name);
+        break;
+      default:
+        acc = call_value(link, std::move(acc));
+        break;
     }
   }
-  Value f = eval(callee);
+  return acc;
+}
+
+Value Interp::call(const Expr& e) {
+  if (!list_append(e)) return call_value(e, eval(e.kids[0]));
+  // list.append mutates the local list in place
+  const std::string& list = e.kids[0].kids[0].name;
+  if (e.kids.size() != 2 || !e.kw.empty()) fail({e.line, e.column}, "append() takes exactly one argument");
+  Value v = eval(e.kids[1]);
+  auto it = frame_->env.find(list);
+  loc = {e.line, e.column};
+  check_size(it->second.items.size() + 1);
+  check_list(v.depth + 1, it->second.weight + 1 + v.weight);
+  it->second.items.push_back(std::move(v));
+  measure(it->second);
+  return Value{};
+}
+
+Value Interp::call_value(const Expr& e, Value f) {
   std::vector<Value> args;
   for (std::size_t i = 1; i < e.kids.size(); ++i) args.push_back(eval(e.kids[i]));
   Kwargs kw;

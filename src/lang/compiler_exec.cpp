@@ -54,6 +54,7 @@ void Interp::bind(const Expr& target, const Value& v) {
         if (items.size() != 1 || items[0].k != IndexItem::Int) fail(loc, "list indices must be integers");
         auto& d = frame_->env.find(base.name)->second;
         d.items[static_cast<std::size_t>(normalize(items[0].i, static_cast<int>(d.items.size()), 0, false))] = v;
+        measure(d);
         return;
       }
       if (dst.k != VK::Arr || dst.shape.empty()) fail(loc, "'" + base.name + "' does not support item assignment");
@@ -99,6 +100,9 @@ Flow Interp::exec_seq(const std::vector<const Stmt*>& seq) {
         if (frame_->in_loop)
           fail(loc, "an `if` on input-dependent values inside a loop may not return, break or continue");
         // run each branch followed by the rest of the block to its return, then select the result
+        if (++splits_ > kMaxSplits)
+          fail(loc, "more than " + std::to_string(kMaxSplits) +
+                        " input-dependent `if`s that return, one after another: each compiles the rest of the function twice");
         std::vector<const Stmt*> rest(seq.begin() + static_cast<std::ptrdiff_t>(i + 1), seq.end());
         Value results[2];
         for (int b = 0; b < 2; ++b) {
@@ -112,6 +116,7 @@ Flow Interp::exec_seq(const std::vector<const Stmt*>& seq) {
           results[b] = frame_->ret;
           *frame_ = std::move(saved);
         }
+        --splits_;
         loc = {s.line, s.column};
         frame_->ret = select(t, results[0], results[1], "the returned value");
         return Flow::Return;

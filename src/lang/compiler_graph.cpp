@@ -62,7 +62,8 @@ int Graph::op(ops::Op o, int a, int b, int c) {
 
 int Graph::push(BNode n) {
   if (nodes.size() >= kMaxNodes)
-    fail(*loc_, "the function is too large: more than " + std::to_string(kMaxNodes) + " operations");
+    fail(*loc_, "the function is too large: more than " + std::to_string(kMaxNodes) +
+                    " nodes (inputs, constants and operations)");
   nodes.push_back(n);
   return static_cast<int>(nodes.size() - 1);
 }

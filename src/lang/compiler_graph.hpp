@@ -38,6 +38,9 @@ class Graph {
  public:
   Graph(int k, const Loc* loc);
   int num_keypoints() const { return k_; }
+  // Where the graph's own errors (a node too many, NaN for every input) are located: the interpreter's place.
+  const Loc* location() const { return loc_; }
+  void set_location(const Loc* loc) { loc_ = loc; }
   // The node of constant v (one per bit pattern).
   int constant(double v);
   bool is_const(int id) const { return nodes[static_cast<std::size_t>(id)].op == kConst; }
@@ -66,6 +69,8 @@ struct Value {
   std::vector<Value> items;
   std::string name;
   const syntax::Stmt* def = nullptr;  // Fn: its def
+  int depth = 0;                      // List/Tuple: levels of lists, itself included (Interp::measure)
+  std::size_t weight = 0;             // List/Tuple: values inside it, nested ones included
   std::size_t size() const { return el.size(); }
   bool scalar() const { return k == VK::Arr && shape.empty(); }
 };

@@ -74,7 +74,12 @@ bool is_value_attribute(std::string_view name);
 class Interp {
  public:
   Interp(Graph& g, const Env& globals, const Graph* globals_graph, std::vector<CompileError>* warnings)
-      : g_(g), globals_(globals), globals_graph_(globals_graph), warnings_(warnings) {}
+      : g_(g), globals_(globals), globals_graph_(globals_graph), warnings_(warnings), graph_loc_(g.location()) {
+    g_.set_location(&loc);
+  }
+  ~Interp() { g_.set_location(graph_loc_); }
+  Interp(const Interp&) = delete;
+  Interp& operator=(const Interp&) = delete;
 
   Loc loc;  // location of what is being compiled (for errors raised deep inside)
   int max_grasp = -1;  // highest keypoint index given to get_grasping_cost_by_keypoint_idx
@@ -93,9 +98,11 @@ class Interp {
   const Env& globals_;
   const Graph* globals_graph_;
   std::vector<CompileError>* warnings_;
+  const Loc* graph_loc_;  // the graph's location before this interpreter, restored after it
   Frame* frame_ = nullptr;
   std::vector<const Stmt*> stack_;
   std::size_t steps_ = 0;
+  int splits_ = 0;  // input-dependent `if`s with a return being compiled, one inside another
   std::set<int> warned_;
 
   // ----- values ------------------------------------------------------------------------------------------
@@ -141,6 +148,9 @@ class Interp {
   Value to_array(const Value& v);
   Value numeric(const Value& v);  // lists and tuples as arrays; anything else but an array is an error
   Value list_of(std::vector<Value> items, VK k = VK::List);
+  // Sets a list's depth and weight after its items changed; fails past kMaxListDepth / kMaxListValues.
+  void measure(Value& list);
+  void check_list(int depth, std::size_t weight);
   std::vector<Value> iterate(const Value& v);  // the items of a list/tuple, the rows of an array
 
   // ----- elementwise with broadcasting (compiler_broadcast.cpp) -------------------------------------------
@@ -204,8 +214,13 @@ class Interp {
   // module-level values live in the module's graph: re-create their constants here
   Value import_global(Value v);
   Value eval(const Expr& e);
+  // A left-deep chain (a + b + c ..., x[0][1], f(x).y(z)) evaluated bottom-up in a loop, not by recursion.
+  Value eval_chain(const Expr& top);
+  bool chain_link(const Expr& e) const;   // e applies to the value of its first child (e.kids[0])
+  bool list_append(const Expr& e) const;  // e is `name.append(x)` on a local list
   void comprehension(const Expr& e, std::size_t level, std::vector<Value>& out);
   Value call(const Expr& e);
+  Value call_value(const Expr& e, Value f);  // the call e of the callee's value f
 
   // ----- statements (compiler_exec.cpp) -------------------------------------------------------------------
   void step();

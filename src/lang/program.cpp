@@ -358,6 +358,15 @@ std::pair<std::string, int> extract_code(std::string_view text, Builder& b, cons
   return {pick->code, pick->start};
 }
 
+// An answer (or a folder's file) larger than kMaxSourceBytes is refused before it is parsed.
+void check_source_size(const std::string& file, std::size_t bytes) {
+  if (bytes > compiler::kMaxSourceBytes)
+    throw LangError({{file, "", 1, 1,
+                      std::to_string(bytes) + " bytes: more than the limit of " +
+                          std::to_string(compiler::kMaxSourceBytes) + " bytes for an answer or a constraint file",
+                      "", false}});
+}
+
 std::optional<const Stmt*> find_assign(const syntax::Module& m, const std::string& name) {
   const Stmt* r = nullptr;
   for (const Stmt& s : m.body)
@@ -371,6 +380,7 @@ std::optional<const Stmt*> find_assign(const syntax::Module& m, const std::strin
 }  // namespace
 
 Program parse_answer(std::string_view text, std::optional<int> keypoints, const std::string& file) {
+  check_source_size(file, text.size());
   Builder b;
   auto [code, offset] = extract_code(text, b, file);
   auto unit = std::make_unique<Unit>();
@@ -574,7 +584,9 @@ Program load_folder(const std::string& folder, std::optional<int> keypoints) {
     }
     auto u = std::make_unique<Unit>();
     u->file = p.string();
-    if (!b.parse(*u, read_file(p))) continue;
+    const std::string code = read_file(p);
+    check_source_size(u->file, code.size());
+    if (!b.parse(*u, code)) continue;
     for (const Stmt& s : u->module.body) {
       if (s.kind != St::Def) continue;
       if (s.params.size() != 2 || s.num_defaults != 0) {

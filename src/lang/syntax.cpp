@@ -283,6 +283,21 @@ class Parser {
   std::size_t i_ = 0;
   int nesting_ = 0;
 
+  // One level of nesting while alive; past `limit` levels the parse fails at the current token. Every
+  // production that recurses goes through one, so the parser's depth (and the tree's, but for the left-deep
+  // chains of binary operators and postfix operations, which every pass walks in a loop) is bounded.
+  struct Nest {
+    explicit Nest(int& c) : n(c) {}
+    Nest(const Nest&) = delete;
+    ~Nest() { --n; }
+    int& n;
+  };
+  [[nodiscard]] Nest nest(int limit, const char* message) {
+    if (++nesting_ > limit) error_here(message);
+    return Nest{nesting_};
+  }
+  [[nodiscard]] Nest nest_expression() { return nest(kMaxExpressionNesting, "expression nested too deeply"); }
+
   const Token& cur() const { return t_[i_]; }
   bool at(Tk k) const { return cur().kind == k; }
   bool at_op(std::string_view o) const { return cur().kind == Tk::Op && cur().text == o; }
@@ -332,7 +347,7 @@ class Parser {
     while (at(Tk::Newline)) ++i_;
     if (!at(Tk::Indent)) error_here("expected an indented block");
     ++i_;
-    if (++nesting_ > 50) error_here("blocks nested too deeply");
+    const Nest block = nest(kMaxBlockNesting, "blocks nested too deeply");
     while (!at(Tk::Dedent) && !at(Tk::End)) {
       if (at(Tk::Newline)) {
         ++i_;
@@ -340,7 +355,6 @@ class Parser {
       }
       statement(body);
     }
-    --nesting_;
     if (at(Tk::Dedent)) ++i_;
     return body;
   }
@@ -438,6 +452,7 @@ class Parser {
     s.value = test();
     s.body = suite();
     if (at_kw("elif")) {
+      const Nest chain = nest(kMaxBlockNesting, "blocks nested too deeply");  // an elif nests one level
       s.orelse.push_back(if_stmt());
     } else if (at_kw("else")) {
       ++i_;
@@ -485,7 +500,8 @@ class Parser {
     Expr first = testlist(true);
     if (at_op("=")) {
       s.kind = St::Assign;
-      std::vector<Expr> chain{std::move(first)};
+      std::vector<Expr> chain;
+      chain.push_back(std::move(first));
       while (at_op("=")) {
         ++i_;
         chain.push_back(testlist(true));
@@ -583,6 +599,7 @@ class Parser {
       Expr e = node(Ex::Lambda, cur());
       while (!at_op(":") && !at(Tk::End)) ++i_;
       if (at_op(":")) ++i_;
+      const Nest body = nest_expression();
       e.kids.push_back(test());
       return e;
     }
@@ -596,6 +613,7 @@ class Parser {
     ++i_;
     e.kids.push_back(std::move(body));
     e.kids.push_back(std::move(cond));
+    const Nest orelse = nest_expression();
     e.kids.push_back(test());
     return e;
   }
@@ -620,6 +638,7 @@ class Parser {
       Expr e = node(Ex::Unary, cur());
       ++i_;
       e.op = Operator::Not;
+      const Nest operand = nest_expression();
       e.kids.push_back(not_test());
       return e;
     }
@@ -693,9 +712,8 @@ class Parser {
       Expr e = node(Ex::Unary, cur());
       e.op = at_op("-") ? Operator::Neg : at_op("+") ? Operator::Pos : Operator::Invert;
       ++i_;
-      if (++nesting_ > 200) error_here("expression nested too deeply");
+      const Nest operand = nest_expression();
       e.kids.push_back(factor());
-      --nesting_;
       return e;
     }
     return power();
@@ -708,6 +726,7 @@ class Parser {
     e.op = Operator::Pow;
     ++i_;
     e.kids.push_back(std::move(base));
+    const Nest exponent = nest_expression();
     e.kids.push_back(factor());
     return e;
   }
@@ -716,6 +735,7 @@ class Parser {
     Expr e = atom();
     while (true) {
       if (at_op("(")) {
+        const Nest args = nest_expression();
         Expr c = node(Ex::Call, start);
         c.kids.push_back(std::move(e));
         ++i_;
@@ -738,6 +758,7 @@ class Parser {
         expect_op(")");
         e = std::move(c);
       } else if (at_op("[")) {
+        const Nest index = nest_expression();
         Expr s = node(Ex::Subscript, start);
         s.kids.push_back(std::move(e));
         ++i_;
@@ -797,7 +818,9 @@ class Parser {
   Expr comprehension(Expr elt, const Token& start) {
     Expr c = node(Ex::ListComp, start);
     c.kids.push_back(std::move(elt));
+    const int outer = nesting_;
     while (at_kw("for")) {
+      if (++nesting_ > kMaxExpressionNesting) error_here("expression nested too deeply");  // a loop per `for`
       ++i_;
       Comprehension g;
       g.target = target_list();
@@ -810,15 +833,12 @@ class Parser {
       }
       c.comps.push_back(std::move(g));
     }
+    nesting_ = outer;
     return c;
   }
   Expr atom() {
     const Token& t = cur();
-    if (++nesting_ > 200) error_here("expression nested too deeply");
-    struct Dec {
-      int& n;
-      ~Dec() { --n; }
-    } dec{nesting_};
+    const Nest inside = nest_expression();
     switch (t.kind) {
       case Tk::Number: {
         Expr e = node(t.is_int ? Ex::Int : Ex::Float, t);
@@ -919,6 +939,21 @@ class Parser {
 };
 
 }  // namespace
+
+Expr::Expr() = default;
+Expr::Expr(Expr&&) noexcept = default;
+Expr& Expr::operator=(Expr&&) noexcept = default;
+
+Expr::~Expr() {
+  if (kids.empty()) return;
+  std::vector<Expr> pending = std::move(kids);
+  while (!pending.empty()) {
+    Expr e = std::move(pending.back());
+    pending.pop_back();
+    for (Expr& k : e.kids) pending.push_back(std::move(k));
+    e.kids.clear();  // moved-from children: nothing below them
+  }
+}
 
 const char* text(Operator o) {
   static const char* const names[] = {"",   "+",  "-",  "*",  "/", "//",  "%",   "**",  "@",  "&", "|",

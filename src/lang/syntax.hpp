@@ -8,6 +8,11 @@
 
 namespace rekep::lang::syntax {
 
+// Nesting the parser accepts: brackets, unary operators, exponents, conditional expressions, calls and
+// subscripts, comprehension clauses (expressions); indented blocks and elif chains (blocks).
+inline constexpr int kMaxExpressionNesting = 200;
+inline constexpr int kMaxBlockNesting = 50;
+
 // A located error inside one source text (line/column 1-based).
 struct SyntaxError {
   int line, column;
@@ -59,6 +64,13 @@ struct Expr {
   std::vector<Comparison> cmp;     // Compare: one per pair of operands
   std::vector<Keyword> kw;         // Call: keyword arguments
   std::vector<Comprehension> comps;
+
+  Expr();
+  Expr(Expr&&) noexcept;
+  Expr& operator=(Expr&&) noexcept;
+  Expr(const Expr&) = delete;  // a copy would recurse down a long chain
+  Expr& operator=(const Expr&) = delete;
+  ~Expr();  // frees the children in a loop: a chain of 100 000 operators does not recurse
 };
 
 struct Comprehension {
