@@ -248,10 +248,12 @@ Value Interp::call_builtin(const std::string& fn, std::vector<Value> a, const Kw
   const bool np = fn.rfind("np.", 0) == 0;
   const Function* f = np ? numpy_function(std::string_view(fn).substr(3)) : builtin_function(fn);
   if (!f) fail(loc, "'" + fn + "' is not supported");
-  for (const auto& [k, v] : kw)
+  for (const auto& arg : kw) {
+    const std::string& k = arg.first;
     if (std::find_if(f->keywords.begin(), f->keywords.end(), [&](const char* w) { return w && k == w; }) ==
         f->keywords.end())
       fail(loc, fn + "() got an unsupported keyword argument '" + k + "'");
+  }
   check_arity(a, f->min_args, f->max_args, fn, loc);
   return f->handler(*this, Call{fn, a, kw});
 }
