@@ -1,257 +1,19 @@
-// Lexer (indentation-aware, Python's tokenizer rules for the subset) and recursive-descent parser.
-// No Debian library parses Python source into a tree we could use without linking CPython, so this is ours.
+// The recursive-descent parser of the subset (tokens from syntax_lexer.cpp), and the syntax tree's own
+// functions. No Debian library parses Python source into a tree we could use without linking CPython, so this
+// is ours. ~750 lines: one class whose productions call one another, kept whole to be read as the grammar.
 #include "lang/syntax.hpp"
 
-#include <cerrno>
-#include <cstdlib>
 #include <set>
+
+#include "lang/syntax_lexer.hpp"
 
 namespace rekep::lang::syntax {
 
 namespace {
 
-enum class Tk : std::uint8_t { Name, Number, String, Op, Newline, Indent, Dedent, End };
-
-struct Token {
-  Tk kind;
-  std::string text;
-  int line, column;
-  bool is_int = false;
-  std::int64_t ival = 0;
-  double fval = 0;
-};
-
-[[noreturn]] void fail(int line, int col, std::string msg) { throw SyntaxError{line, col, std::move(msg)}; }
-
-bool is_name_start(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; }
-bool is_digit(char c) { return c >= '0' && c <= '9'; }
-
-class Lexer {
- public:
-  Lexer(std::string_view s, Module& m) : s_(s), m_(m) {}
-
-  std::vector<Token> run() {
-    std::vector<int> indents{0};
-    bool line_start = true;
-    while (true) {
-      if (line_start && depth_ == 0) {
-        int width = 0;
-        while (pos_ < s_.size() && (s_[pos_] == ' ' || s_[pos_] == '\t')) {
-          width = s_[pos_] == '\t' ? (width / 8 + 1) * 8 : width + 1;
-          advance();
-        }
-        if (pos_ < s_.size() && (s_[pos_] == '\r' || s_[pos_] == '\f')) {
-          advance();
-          continue;
-        }
-        if (pos_ >= s_.size() || s_[pos_] == '\n' || s_[pos_] == '#') {
-          if (pos_ < s_.size() && s_[pos_] == '#') {
-            const int l = line_;
-            const std::size_t b = pos_ + 1;
-            while (pos_ < s_.size() && s_[pos_] != '\n') advance();
-            std::string c(s_.substr(b, pos_ - b));
-            while (!c.empty() && (c.back() == '\r' || c.back() == ' ')) c.pop_back();
-            m_.comments.emplace_back(l, c);
-          }
-          if (pos_ >= s_.size()) break;
-          advance();  // blank line: no tokens
-          continue;
-        }
-        if (width > indents.back()) {
-          indents.push_back(width);
-          emit(Tk::Indent, "");
-        } else {
-          while (width < indents.back()) {
-            indents.pop_back();
-            emit(Tk::Dedent, "");
-          }
-          if (width != indents.back()) fail(line_, col_, "unindent does not match any outer indentation level");
-        }
-        line_start = false;
-      }
-      if (pos_ >= s_.size()) break;
-      const char c = s_[pos_];
-      if (c == '\n') {
-        if (depth_ == 0) {
-          emit(Tk::Newline, "");
-          line_start = true;
-        }
-        advance();
-        continue;
-      }
-      if (c == ' ' || c == '\t' || c == '\r' || c == '\f') {
-        advance();
-        continue;
-      }
-      if (c == '#') {
-        while (pos_ < s_.size() && s_[pos_] != '\n') advance();
-        continue;
-      }
-      if (c == '\\') {
-        std::size_t p = pos_ + 1;
-        if (p < s_.size() && s_[p] == '\r') ++p;
-        if (p < s_.size() && s_[p] == '\n') {
-          while (pos_ <= p) advance();
-          continue;
-        }
-        fail(line_, col_, "unexpected character after line continuation character");
-      }
-      if (is_name_start(c)) {
-        // string prefixes r, b, u, f (any case, up to two letters) directly followed by a quote
-        std::size_t p = pos_;
-        while (p < s_.size() && p - pos_ < 2 && std::string_view("rRbBuUfF").find(s_[p]) != std::string_view::npos) ++p;
-        if (p > pos_ && p < s_.size() && (s_[p] == '\'' || s_[p] == '"')) {
-          const bool fstr = s_.substr(pos_, p - pos_).find_first_of("fF") != std::string_view::npos;
-          const int l = line_, co = col_;
-          while (pos_ < p) advance();
-          string_token(l, co);
-          if (fstr) fail(l, co, "f-strings are not supported");
-          continue;
-        }
-        const int l = line_, co = col_;
-        const std::size_t b = pos_;
-        while (pos_ < s_.size() && (is_name_start(s_[pos_]) || is_digit(s_[pos_]))) advance();
-        toks_.push_back({Tk::Name, std::string(s_.substr(b, pos_ - b)), l, co});
-        continue;
-      }
-      if (static_cast<unsigned char>(c) >= 0x80) fail(line_, col_, "non-ASCII character in code");
-      if (is_digit(c) || (c == '.' && pos_ + 1 < s_.size() && is_digit(s_[pos_ + 1]))) {
-        number();
-        continue;
-      }
-      if (c == '\'' || c == '"') {
-        string_token(line_, col_);
-        continue;
-      }
-      op();
-    }
-    if (!toks_.empty() && toks_.back().kind != Tk::Newline && toks_.back().kind != Tk::Dedent) emit(Tk::Newline, "");
-    if (depth_ > 0) fail(line_, col_, "unexpected end of code: unclosed bracket");
-    while (indents.size() > 1) {
-      indents.pop_back();
-      emit(Tk::Dedent, "");
-    }
-    emit(Tk::End, "");
-    return std::move(toks_);
-  }
-
- private:
-  std::string_view s_;
-  Module& m_;
-  std::size_t pos_ = 0;
-  int line_ = 1, col_ = 1, depth_ = 0;
-  std::vector<Token> toks_;
-
-  void advance() {
-    if (s_[pos_] == '\n') {
-      ++line_;
-      col_ = 1;
-    } else {
-      ++col_;
-    }
-    ++pos_;
-  }
-  void emit(Tk k, std::string t) { toks_.push_back({k, std::move(t), line_, col_}); }
-
-  void string_token(int l, int co) {
-    const char q = s_[pos_];
-    const bool triple = pos_ + 2 < s_.size() && s_[pos_ + 1] == q && s_[pos_ + 2] == q;
-    const std::size_t n = triple ? 3 : 1;
-    for (std::size_t i = 0; i < n; ++i) advance();
-    std::string value;
-    while (true) {
-      if (pos_ >= s_.size()) fail(l, co, "unterminated string literal");
-      const char c = s_[pos_];
-      if (!triple && c == '\n') fail(l, co, "unterminated string literal");
-      if (c == '\\' && pos_ + 1 < s_.size()) {
-        advance();
-        const char e = s_[pos_];
-        value += e == 'n' ? '\n' : e == 't' ? '\t' : e;
-        advance();
-        continue;
-      }
-      if (c == q && (!triple || (pos_ + 2 < s_.size() && s_[pos_ + 1] == q && s_[pos_ + 2] == q))) {
-        for (std::size_t i = 0; i < n; ++i) advance();
-        break;
-      }
-      value += c;
-      advance();
-    }
-    Token t{Tk::String, std::move(value), l, co};
-    toks_.push_back(std::move(t));
-  }
-
-  void number() {
-    const int l = line_, co = col_;
-    std::string digits;
-    bool is_float = false;
-    auto take_digits = [&] {
-      while (pos_ < s_.size() && (is_digit(s_[pos_]) || s_[pos_] == '_')) {
-        if (s_[pos_] != '_') digits += s_[pos_];
-        advance();
-      }
-    };
-    if (s_[pos_] == '0' && pos_ + 1 < s_.size() && std::string_view("xXoObB").find(s_[pos_ + 1]) != std::string_view::npos)
-      fail(l, co, "hexadecimal, octal and binary literals are not supported");
-    take_digits();
-    if (pos_ < s_.size() && s_[pos_] == '.') {
-      is_float = true;
-      digits += '.';
-      advance();
-      take_digits();
-    }
-    if (pos_ < s_.size() && (s_[pos_] == 'e' || s_[pos_] == 'E')) {
-      is_float = true;
-      digits += 'e';
-      advance();
-      if (pos_ < s_.size() && (s_[pos_] == '+' || s_[pos_] == '-')) {
-        digits += s_[pos_];
-        advance();
-      }
-      const std::size_t before = digits.size();
-      take_digits();
-      if (digits.size() == before) fail(l, co, "invalid decimal literal");
-    }
-    if (pos_ < s_.size() && (is_name_start(s_[pos_]))) fail(l, co, "invalid number literal (complex or suffixed numbers are not supported)");
-    Token t{Tk::Number, digits, l, co};
-    if (is_float) {
-      errno = 0;
-      t.fval = std::strtod(digits.c_str(), nullptr);
-    } else {
-      t.is_int = true;
-      std::int64_t v = 0;
-      for (char d : digits) {
-        if (v > (INT64_MAX - (d - '0')) / 10) fail(l, co, "integer literal too large");
-        v = v * 10 + (d - '0');
-      }
-      t.ival = v;
-    }
-    toks_.push_back(std::move(t));
-  }
-
-  void op() {
-    static const char* ops[] = {"**=", "//=", ">>=", "<<=", "...", "**", "//", "==", "!=", "<=", ">=", "+=", "-=",
-                                "*=",  "/=",  "%=",  "@=",  "&=",  "|=", "^=", "->", ":=", "<<", ">>"};
-    const int l = line_, co = col_;
-    for (const char* o : ops) {
-      const std::string_view ov(o);
-      if (s_.substr(pos_, ov.size()) == ov) {
-        for (std::size_t i = 0; i < ov.size(); ++i) advance();
-        toks_.push_back({Tk::Op, std::string(ov), l, co});
-        return;
-      }
-    }
-    const char c = s_[pos_];
-    if (std::string_view("+-*/%@<>=()[]{},:.;&|^~").find(c) == std::string_view::npos)
-      fail(l, co, std::string("invalid character '") + c + "'");
-    if (c == '(' || c == '[' || c == '{') ++depth_;
-    if (c == ')' || c == ']' || c == '}') {
-      if (--depth_ < 0) fail(l, co, std::string("unmatched '") + c + "'");
-    }
-    advance();
-    toks_.push_back({Tk::Op, std::string(1, c), l, co});
-  }
-};
+using detail::fail;
+using detail::Tk;
+using detail::Token;
 
 const std::set<std::string>& keywords() {
   static const std::set<std::string> k{"False", "None", "True", "and", "as", "assert", "async", "await", "break",
@@ -282,6 +44,21 @@ class Parser {
   std::vector<Token> t_;
   std::size_t i_ = 0;
   int nesting_ = 0;
+
+  // One level of nesting while alive; past `limit` levels the parse fails at the current token. Every
+  // production that recurses goes through one, so the parser's depth (and the tree's, but for the left-deep
+  // chains of binary operators and postfix operations, which every pass walks in a loop) is bounded.
+  struct Nest {
+    explicit Nest(int& c) : n(c) {}
+    Nest(const Nest&) = delete;
+    ~Nest() { --n; }
+    int& n;
+  };
+  [[nodiscard]] Nest nest(int limit, const char* message) {
+    if (++nesting_ > limit) error_here(message);
+    return Nest{nesting_};
+  }
+  [[nodiscard]] Nest nest_expression() { return nest(kMaxExpressionNesting, "expression nested too deeply"); }
 
   const Token& cur() const { return t_[i_]; }
   bool at(Tk k) const { return cur().kind == k; }
@@ -332,7 +109,7 @@ class Parser {
     while (at(Tk::Newline)) ++i_;
     if (!at(Tk::Indent)) error_here("expected an indented block");
     ++i_;
-    if (++nesting_ > 50) error_here("blocks nested too deeply");
+    const Nest block = nest(kMaxBlockNesting, "blocks nested too deeply");
     while (!at(Tk::Dedent) && !at(Tk::End)) {
       if (at(Tk::Newline)) {
         ++i_;
@@ -340,7 +117,6 @@ class Parser {
       }
       statement(body);
     }
-    --nesting_;
     if (at(Tk::Dedent)) ++i_;
     return body;
   }
@@ -438,6 +214,7 @@ class Parser {
     s.value = test();
     s.body = suite();
     if (at_kw("elif")) {
+      const Nest chain = nest(kMaxBlockNesting, "blocks nested too deeply");  // an elif nests one level
       s.orelse.push_back(if_stmt());
     } else if (at_kw("else")) {
       ++i_;
@@ -485,7 +262,8 @@ class Parser {
     Expr first = testlist(true);
     if (at_op("=")) {
       s.kind = St::Assign;
-      std::vector<Expr> chain{std::move(first)};
+      std::vector<Expr> chain;
+      chain.push_back(std::move(first));
       while (at_op("=")) {
         ++i_;
         chain.push_back(testlist(true));
@@ -499,7 +277,7 @@ class Parser {
     if (cur().kind == Tk::Op && aug.count(cur().text)) {
       s.kind = St::AugAssign;
       const std::string o = cur().text.substr(0, cur().text.size() - 1);
-      s.op = bin_code(o);
+      s.op = binary(o);
       ++i_;
       s.targets.push_back(std::move(first));
       s.value = testlist();
@@ -526,12 +304,13 @@ class Parser {
     return n;
   }
 
-  static char bin_code(const std::string& o) {
-    if (o == "//") return 'f';
-    if (o == "**") return 'p';
-    if (o == "<<") return 'l';
-    if (o == ">>") return 'r';
-    return o[0];
+  // The binary operator written `o` ("+", "//", "**", ...).
+  static Operator binary(std::string_view o) {
+    for (Operator b : {Operator::Add, Operator::Sub, Operator::Mul, Operator::Div, Operator::FloorDiv, Operator::Mod,
+                       Operator::Pow, Operator::MatMul, Operator::BitAnd, Operator::BitOr, Operator::BitXor,
+                       Operator::LShift, Operator::RShift})
+      if (o == text(b)) return b;
+    return Operator::None;
   }
 
   Expr node(Ex k, const Token& at_tok) {
@@ -582,6 +361,7 @@ class Parser {
       Expr e = node(Ex::Lambda, cur());
       while (!at_op(":") && !at(Tk::End)) ++i_;
       if (at_op(":")) ++i_;
+      const Nest body = nest_expression();
       e.kids.push_back(test());
       return e;
     }
@@ -595,13 +375,14 @@ class Parser {
     ++i_;
     e.kids.push_back(std::move(body));
     e.kids.push_back(std::move(cond));
+    const Nest orelse = nest_expression();
     e.kids.push_back(test());
     return e;
   }
-  Expr or_test() { return bool_chain("or", '|', [this] { return and_test(); }); }
-  Expr and_test() { return bool_chain("and", '&', [this] { return not_test(); }); }
+  Expr or_test() { return bool_chain("or", Operator::Or, [this] { return and_test(); }); }
+  Expr and_test() { return bool_chain("and", Operator::And, [this] { return not_test(); }); }
   template <class F>
-  Expr bool_chain(const char* kw, char code, F next) {
+  Expr bool_chain(const char* kw, Operator code, F next) {
     const Token start = cur();
     Expr first = next();
     if (!at_kw(kw)) return first;
@@ -618,11 +399,18 @@ class Parser {
     if (at_kw("not")) {
       Expr e = node(Ex::Unary, cur());
       ++i_;
-      e.op = '!';
+      e.op = Operator::Not;
+      const Nest operand = nest_expression();
       e.kids.push_back(not_test());
       return e;
     }
     return comparison();
+  }
+  // The comparison operator token `t` ("<", "==", ...), if it is one.
+  static bool comparison_op(std::string_view t, Comparison* o) {
+    for (Comparison c : {Comparison::Lt, Comparison::Le, Comparison::Gt, Comparison::Ge, Comparison::Eq, Comparison::Ne})
+      if (t == text(c)) return (*o = c, true);
+    return false;
   }
   Expr comparison() {
     const Token start = cur();
@@ -630,31 +418,29 @@ class Parser {
     Expr e = node(Ex::Compare, start);
     e.kids.push_back(std::move(first));
     while (true) {
-      std::string o;
-      if (cur().kind == Tk::Op && (cur().text == "<" || cur().text == ">" || cur().text == "==" || cur().text == "!=" ||
-                                   cur().text == "<=" || cur().text == ">=")) {
-        o = cur().text;
+      Comparison o;
+      if (cur().kind == Tk::Op && comparison_op(cur().text, &o)) {
         ++i_;
       } else if (at_kw("in")) {
-        o = "in";
+        o = Comparison::In;
         ++i_;
       } else if (at_kw("not") && t_[i_ + 1].kind == Tk::Name && t_[i_ + 1].text == "in") {
-        o = "not in";
+        o = Comparison::NotIn;
         i_ += 2;
       } else if (at_kw("is")) {
         ++i_;
-        o = "is";
+        o = Comparison::Is;
         if (at_kw("not")) {
           ++i_;
-          o = "is not";
+          o = Comparison::IsNot;
         }
       } else {
         break;
       }
-      e.ops.push_back(o);
+      e.cmp.push_back(o);
       e.kids.push_back(bitor_());
     }
-    if (e.ops.empty()) return std::move(e.kids[0]);
+    if (e.cmp.empty()) return std::move(e.kids[0]);
     return e;
   }
   template <class F>
@@ -669,7 +455,7 @@ class Parser {
       Expr e = node(Ex::Bin, cur());
       e.line = start.line;
       e.column = start.column;
-      e.op = bin_code(cur().text);
+      e.op = binary(cur().text);
       ++i_;
       e.kids.push_back(std::move(lhs));
       e.kids.push_back(next());
@@ -686,11 +472,10 @@ class Parser {
   Expr factor() {
     if (at_op("-") || at_op("+") || at_op("~")) {
       Expr e = node(Ex::Unary, cur());
-      e.op = cur().text[0];
+      e.op = at_op("-") ? Operator::Neg : at_op("+") ? Operator::Pos : Operator::Invert;
       ++i_;
-      if (++nesting_ > 200) error_here("expression nested too deeply");
+      const Nest operand = nest_expression();
       e.kids.push_back(factor());
-      --nesting_;
       return e;
     }
     return power();
@@ -700,9 +485,10 @@ class Parser {
     Expr base = primary();
     if (!at_op("**")) return base;
     Expr e = node(Ex::Bin, start);
-    e.op = 'p';
+    e.op = Operator::Pow;
     ++i_;
     e.kids.push_back(std::move(base));
+    const Nest exponent = nest_expression();
     e.kids.push_back(factor());
     return e;
   }
@@ -711,6 +497,7 @@ class Parser {
     Expr e = atom();
     while (true) {
       if (at_op("(")) {
+        const Nest args = nest_expression();
         Expr c = node(Ex::Call, start);
         c.kids.push_back(std::move(e));
         ++i_;
@@ -733,6 +520,7 @@ class Parser {
         expect_op(")");
         e = std::move(c);
       } else if (at_op("[")) {
+        const Nest index = nest_expression();
         Expr s = node(Ex::Subscript, start);
         s.kids.push_back(std::move(e));
         ++i_;
@@ -792,7 +580,9 @@ class Parser {
   Expr comprehension(Expr elt, const Token& start) {
     Expr c = node(Ex::ListComp, start);
     c.kids.push_back(std::move(elt));
+    const int outer = nesting_;
     while (at_kw("for")) {
+      if (++nesting_ > kMaxExpressionNesting) error_here("expression nested too deeply");  // a loop per `for`
       ++i_;
       Comprehension g;
       g.target = target_list();
@@ -805,15 +595,12 @@ class Parser {
       }
       c.comps.push_back(std::move(g));
     }
+    nesting_ = outer;
     return c;
   }
   Expr atom() {
     const Token& t = cur();
-    if (++nesting_ > 200) error_here("expression nested too deeply");
-    struct Dec {
-      int& n;
-      ~Dec() { --n; }
-    } dec{nesting_};
+    const Nest inside = nest_expression();
     switch (t.kind) {
       case Tk::Number: {
         Expr e = node(t.is_int ? Ex::Int : Ex::Float, t);
@@ -915,6 +702,32 @@ class Parser {
 
 }  // namespace
 
+Expr::Expr() = default;
+Expr::Expr(Expr&&) noexcept = default;
+Expr& Expr::operator=(Expr&&) noexcept = default;
+
+Expr::~Expr() {
+  if (kids.empty()) return;
+  std::vector<Expr> pending = std::move(kids);
+  while (!pending.empty()) {
+    Expr e = std::move(pending.back());
+    pending.pop_back();
+    for (Expr& k : e.kids) pending.push_back(std::move(k));
+    e.kids.clear();  // moved-from children: nothing below them
+  }
+}
+
+const char* text(Operator o) {
+  static const char* const names[] = {"",   "+",  "-",  "*",  "/", "//",  "%",   "**",  "@",  "&", "|",
+                                      "^",  "<<", ">>", "-",  "+", "not", "~",   "and", "or"};
+  return names[static_cast<std::size_t>(o)];
+}
+
+const char* text(Comparison c) {
+  static const char* const names[] = {"<", "<=", ">", ">=", "==", "!=", "in", "not in", "is", "is not"};
+  return names[static_cast<std::size_t>(c)];
+}
+
 Module parse(std::string_view text) {
   Module m;
   std::size_t b = 0;
@@ -926,8 +739,7 @@ Module parse(std::string_view text) {
     m.lines.push_back(std::move(line));
     b = e + 1;
   }
-  Lexer lex(text, m);
-  Parser p(lex.run());
+  Parser p(detail::lex(text, m));
   m.body = p.module();
   return m;
 }

@@ -8,6 +8,11 @@
 
 namespace rekep::lang::syntax {
 
+// Nesting the parser accepts: brackets, unary operators, exponents, conditional expressions, calls and
+// subscripts, comprehension clauses (expressions); indented blocks and elif chains (blocks).
+inline constexpr int kMaxExpressionNesting = 200;
+inline constexpr int kMaxBlockNesting = 50;
+
 // A located error inside one source text (line/column 1-based).
 struct SyntaxError {
   int line, column;
@@ -21,13 +26,29 @@ enum class Ex : std::uint8_t {
   Call,                       // kids[0] = callee, kids[1..] = positional args, kw = keyword args
   Subscript,                  // kids[0] = value, kids[1] = index (Tuple for a, b)
   Slice,                      // kids: lower, upper, step (Ex::None placeholder when absent; flags in ival)
-  Unary,                      // op: '-', '+', '!' (not), '~'
-  Bin,                        // op: + - * / f(//) % p(**) @
-  Compare,                    // kids: operands; ops: one per comparison
-  BoolOp,                     // op: '&' (and) or '|' (or); kids: operands
+  Unary,                      // op: Neg, Pos, Not, Invert; kids[0] = operand
+  Bin,                        // op: a binary Operator; kids: left, right
+  Compare,                    // kids: operands; cmp: one per comparison
+  BoolOp,                     // op: And or Or; kids: operands
   IfExp,                      // kids: body, test, orelse
   Lambda, Dict, Star,         // parsed only to be rejected with a clear message
 };
+
+// The operator of an Ex::Unary, Ex::Bin, Ex::BoolOp or St::AugAssign.
+enum class Operator : std::uint8_t {
+  None,
+  // binary
+  Add, Sub, Mul, Div, FloorDiv, Mod, Pow, MatMul, BitAnd, BitOr, BitXor, LShift, RShift,
+  // unary
+  Neg, Pos, Not, Invert,
+  // boolean
+  And, Or,
+};
+// One comparison of an Ex::Compare.
+enum class Comparison : std::uint8_t { Lt, Le, Gt, Ge, Eq, Ne, In, NotIn, Is, IsNot };
+
+const char* text(Operator o);    // as written: "+", "//", "not", "and", ...
+const char* text(Comparison c);  // "<", "not in", "is not", ...
 
 struct Comprehension;
 struct Keyword;
@@ -35,14 +56,21 @@ struct Keyword;
 struct Expr {
   Ex kind = Ex::None;
   int line = 0, column = 0;
-  char op = 0;
+  Operator op = Operator::None;
   std::int64_t ival = 0;
   double fval = 0;
   std::string name;                // Name id, Attr attribute, Str value
   std::vector<Expr> kids;
-  std::vector<std::string> ops;    // Compare: "<", "<=", "==", "!=", ">", ">=", "in", "is", ...
+  std::vector<Comparison> cmp;     // Compare: one per pair of operands
   std::vector<Keyword> kw;         // Call: keyword arguments
   std::vector<Comprehension> comps;
+
+  Expr();
+  Expr(Expr&&) noexcept;
+  Expr& operator=(Expr&&) noexcept;
+  Expr(const Expr&) = delete;  // a copy would recurse down a long chain
+  Expr& operator=(const Expr&) = delete;
+  ~Expr();  // frees the children in a loop: a chain of 100 000 operators does not recurse
 };
 
 struct Comprehension {
@@ -60,7 +88,7 @@ enum class St : std::uint8_t { Expr, Assign, AugAssign, Return, If, For, Def, Im
 struct Stmt {
   St kind = St::Pass;
   int line = 0, column = 0, end_line = 0;
-  char op = 0;                     // AugAssign operator (as Ex::Bin)
+  Operator op = Operator::None;    // AugAssign operator (binary)
   std::vector<Expr> targets;       // Assign: a = b = value (each target); AugAssign/For: one
   Expr value;                      // Assign/AugAssign/Return/Expr value, If test, For iterable
   bool has_value = false;          // Return with a value
