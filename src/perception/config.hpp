@@ -79,15 +79,73 @@ struct ProposerConfig {
   }
 };
 
+// The rigid-object tracker (perception/rigid_tracker.hpp): depth ICP per rigid group, the end-effector's motion
+// for held objects, lost / re-acquired states.
+struct RigidTrackerConfig {
+  int pixel_stride = 2;              // px, every n-th pixel (each direction) of every frame enters the scene cloud
+  double support_margin = 0.006;     // m, points this far above the support plane are object points
+  double model_voxel = 0.005;        // m, model point spacing
+  double model_radius = 0.12;        // m, region growing reaches this far from the group's keypoints at most
+  double seed_radius = 0.03;         // m, region growing starts from the points this close to a keypoint
+  double grid_cell = 0.01;           // m, neighbour grid of the scene cloud
+  double fit_distance = 0.008;       // m, a model point with a scene point this close (colour-weighted) is an inlier
+  double icp_gate = 0.03;            // m, first ICP iteration's correspondence gate (shrinks to fit_distance)
+  int icp_iterations = 12;           // ICP iterations at most
+  double colour_weight = 0.02;       // m per unit of RGB distance (RGB in [0, 1]) in a correspondence's distance
+  double min_fitness = 0.6;          // inlier fraction of the visible model points for a pose to be accepted
+  double min_visible = 0.15;         // fraction of the model a camera must see; fewer = occluded
+  double occlusion_band = 0.015;     // m, a model point this far behind the measured depth is hidden (occluded)
+  int reacquire_yaws = 12;           // yaw hypotheses about world z per candidate cluster when re-acquiring
+  double hand_length = 0.26;         // m, hand box: from this far behind the fingertips (−x, end-effector frame)
+  double hand_front = 0.02;          // m, … to this far in front of them (+x)
+  double hand_half_width = 0.12;     // m, half extent along the closing direction (y)
+  double hand_half_thickness = 0.06; // m, half extent along z
+
+  template <class V>
+  void visit(V& v) {
+    v("pixel_stride", pixel_stride, "px, every n-th pixel of each frame enters the scene cloud", config::at_least(1));
+    v("support_margin", support_margin, "m, height above the support plane where object points start",
+      config::non_negative);
+    v("model_voxel", model_voxel, "m, object model point spacing", config::positive);
+    v("model_radius", model_radius, "m, region growing reach from the group's keypoints", config::positive);
+    v("seed_radius", seed_radius, "m, region growing starts from points this close to a keypoint", config::positive);
+    v("grid_cell", grid_cell, "m, cell of the scene cloud's neighbour grid", config::positive);
+    v("fit_distance", fit_distance, "m, inlier distance of a model point (colour-weighted)", config::positive);
+    v("icp_gate", icp_gate, "m, first ICP correspondence gate (shrinks to fit_distance)", config::positive);
+    v("icp_iterations", icp_iterations, "ICP iterations at most", config::at_least(1));
+    v("colour_weight", colour_weight, "m per unit RGB distance in a correspondence's distance", config::non_negative);
+    v("min_fitness", min_fitness, "inlier fraction of the visible model for a pose to be accepted",
+      config::unit_interval);
+    v("min_visible", min_visible, "fraction of the model that must be visible (fewer = occluded)",
+      config::unit_interval);
+    v("occlusion_band", occlusion_band, "m, behind the measured depth by more than this = occluded",
+      config::positive);
+    v("reacquire_yaws", reacquire_yaws, "yaw hypotheses per candidate cluster when re-acquiring", config::at_least(1));
+    v("hand_length", hand_length, "m, hand box reach behind the fingertips (end-effector -x)", config::non_negative);
+    v("hand_front", hand_front, "m, hand box reach in front of the fingertips (+x)", config::non_negative);
+    v("hand_half_width", hand_half_width, "m, hand box half extent along the closing direction", config::non_negative);
+    v("hand_half_thickness", hand_half_thickness, "m, hand box half extent along end-effector z",
+      config::non_negative);
+  }
+};
+
+// Which tracker main.keypoint_source: tracker runs: the A.7 feature matcher, or the rigid-object tracker.
+enum class TrackerMethod { features, rigid };
+
 struct TrackerConfig {
   double reference_radius = 0.02;  // m, pixels within this distance of a keypoint form its reference feature
   int top_k = 100;                 // best matches kept per keypoint
   double min_similarity = 0.6;     // cosine cutoff of a match
   double outlier_m = 2.0;          // matches farther than m median deviations from the median are rejected
   int filter_window = 10;          // uniform (moving-average) filter over this many frames
+  TrackerMethod method = TrackerMethod::features;
+  RigidTrackerConfig rigid;        // method rigid
 
   template <class V>
   void visit(V& v) {
+    v("method", method, "tracker: the A.7 feature matcher or the rigid-object depth tracker",
+      config::Choices<TrackerMethod>{{TrackerMethod::features, "features"}, {TrackerMethod::rigid, "rigid"}});
+    v("rigid", rigid, "rigid-object tracker (method rigid)");
     v("reference_radius", reference_radius, "m, radius of the reference-feature neighbourhood", config::positive);
     v("top_k", top_k, "best matches per keypoint", config::at_least(1));
     v("min_similarity", min_similarity, "cosine similarity cutoff of a match", config::between(-1, 1));

@@ -243,7 +243,9 @@ TEST(KeypointTracker, MalformedViewsAreRejected) {
   tracker.initialize(seq.truth(0), {{&v.frame, &f}});
   FeatureMap other = BuiltinFeatures().extract(v.frame);  // 9 channels, references have 32
   EXPECT_THROW(tracker.update({{&v.frame, &other}}), std::invalid_argument);
-  EXPECT_THROW(KeypointTracker(TrackerConfig{0.02, 0, 0.6, 2.0, 10}), std::invalid_argument);
+  TrackerConfig no_top_k;
+  no_top_k.top_k = 0;
+  EXPECT_THROW(KeypointTracker{no_top_k}, std::invalid_argument);
 }
 
 }  // namespace
