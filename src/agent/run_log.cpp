@@ -6,7 +6,7 @@
 namespace rekep::agent {
 
 nlohmann::json Summary::to_json() const {
-  return {{"success", success},
+  nlohmann::json j = {{"success", success},
           {"completed", completed},
           {"failure", failure},
           {"stages_visited", stages_visited},
@@ -16,6 +16,8 @@ nlohmann::json Summary::to_json() const {
           {"sim_s", sim_s},
           {"planning_ms_p50", planning_ms_p50},
           {"planning_ms_p95", planning_ms_p95}};
+  if (!tracking.is_null()) j["tracking"] = tracking;
+  return j;
 }
 
 RunLog::RunLog(const std::string& dir) : dir_(dir) {

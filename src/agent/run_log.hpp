@@ -20,6 +20,7 @@ struct Summary {
   double sim_s = 0;               // s, environment time (simulated time in simulation)
   double planning_ms_p50 = 0;     // ms, per-iteration planning time (sub-goal + path solve), median
   double planning_ms_p95 = 0;     // ms, 95th percentile
+  nlohmann::json tracking;        // the vision tracker's error report (PerceivedEnvironment::tracking_report), or null
 
   nlohmann::json to_json() const;
 };

@@ -141,6 +141,7 @@ agent::Summary run_trial(const TrialRequest& request) {
   const math::Points3 kp = perceived.register_keypoints(choice.positions);
 
   agent::RunLog log(r.out);
+  perceived.set_log(&log);
   if (world_keypoints)
     log.append({{"event", "keypoints"}, {"source", KeypointChoice::name(choice.source)},
                 {"folder_distance", choice.folder_distance}, {"notice", choice.notice}});
@@ -175,6 +176,7 @@ agent::Summary run_trial(const TrialRequest& request) {
   if (r.video) env.stop_video();
   const sim::SuccessReport sr = env.check_success();
   s.success = s.completed && sr.success;
+  s.tracking = perceived.tracking_report();
   if (s.completed && !sr.success) s.failure = "task criterion not met: " + sr.message;
   log.write_summary(s);
   return s;
