@@ -1,7 +1,13 @@
 // `rekep bench perception`: keypoint proposal (640×480, ~10 masks), keypoint tracker (2 cameras 320×240,
 // features given) and depth fusion into the 1 cm ESDF (2 cameras 320×240), on synthetic table-top scenes.
 // Backbones are excluded: features are computed before the clock starts. Single thread.
+// The rigid tracker (keypoint_tracker.method rigid): rate on 2 cameras at 320×240 and 640×480 while the pen is
+// pushed 4 mm and 2° a frame; `--run-log DIR/log.jsonl` (repeatable) adds its error over recorded runs (the
+// "track" events a vision run writes: mean / p95 / max per keypoint, mm).
+#include <algorithm>
+#include <array>
 #include <chrono>
+#include <fstream>
 #include <iomanip>
 #include <random>
 #include <sstream>
@@ -11,6 +17,7 @@
 #include "perception/depth_fusion.hpp"
 #include "perception/features.hpp"
 #include "perception/proposal.hpp"
+#include "perception/rigid_tracker.hpp"
 #include "perception/synthetic_scene.hpp"
 #include "perception/tracker.hpp"
 
@@ -75,11 +82,70 @@ std::vector<double> time_ms(int reps, F&& f) {
   return t;
 }
 
+// Rigid tracker updates per second (median) on two cameras of `width` × `height`, every `stride`-th pixel: the
+// pen (object 1) pushed 4 mm and 2° about z a frame, back and forth over 8 pre-rendered frames.
+double rigid_tracker_hz(const perception::SyntheticScene& scene, const Eigen::Isometry3d cams[2], int width,
+                        int height, int stride, int reps) {
+  const perception::Intrinsics k = perception::Intrinsics::from_fovy(width, height, 0.9);
+  std::vector<std::array<perception::RenderedView, 2>> seq;
+  perception::SyntheticScene moving = scene;
+  const Eigen::Vector3d c = moving.primitives[1].world_from_local.translation();
+  for (int f = 0; f < 8; ++f) {
+    const Eigen::Isometry3d step = Eigen::Translation3d(c + Eigen::Vector3d(0.004 * f, 0, 0)) *
+                                   Eigen::AngleAxisd(0.035 * f, Eigen::Vector3d::UnitZ()) * Eigen::Translation3d(-c);
+    moving.primitives[1].world_from_local = step * scene.primitives[1].world_from_local;
+    seq.push_back({moving.render("front", k, cams[0]), moving.render("side", k, cams[1])});
+  }
+  math::Points3 kps(6, 3);
+  kps << c.x(), c.y() - 0.07, c.z(), c.x(), c.y() + 0.07, c.z(), -0.3, 0.15, 0.70, -0.255, 0.15, 0.80, -0.12, 0.0,
+      0.76, -0.05, 0.25, 0.78;
+  const std::vector<int> groups{1, 1, 2, 2, 3, 4};
+  perception::RigidTrackerConfig cfg;
+  cfg.pixel_stride = stride;
+  perception::RigidTracker tracker(cfg, Eigen::AlignedBox3d(Eigen::Vector3d(-0.7, -0.8, 0.4), Eigen::Vector3d(0.3, 0.8, 1.3)));
+  auto frames = [&](int i) {
+    const auto& v = seq[std::size_t(i)];
+    return std::vector<const perception::CameraFrame*>{&v[0].frame, &v[1].frame};
+  };
+  tracker.initialize(kps, groups, frames(0), {});
+  int at = 0, dir = 1;
+  const auto t = time_ms(std::max(reps, 16), [&] {
+    if (at + dir < 0 || at + dir >= int(seq.size())) dir = -dir;
+    at += dir;
+    tracker.update(frames(at), {});
+  });
+  return 1e3 / median(t);
+}
+
+// Per-keypoint error (mm) of the "track" events of run logs: {keypoint: [errors]}.
+std::vector<std::vector<double>> track_errors(const std::vector<std::string>& logs) {
+  std::vector<std::vector<double>> per;
+  for (const std::string& path : logs) {
+    std::ifstream in(path);
+    if (!in) throw std::invalid_argument("--run-log: '" + path + "' cannot be read");
+    std::string line;
+    int events = 0;
+    while (std::getline(in, line)) {
+      const nlohmann::json j = nlohmann::json::parse(line);
+      if (j.value("event", "") != "track") continue;
+      ++events;
+      const auto& e = j.at("error_mm");
+      if (per.size() < e.size()) per.resize(e.size());
+      for (std::size_t i = 0; i < e.size(); ++i)
+        if (e[i].is_number()) per[i].push_back(e[i].get<double>());
+    }
+    if (events == 0)
+      throw std::invalid_argument("--run-log: '" + path + "' has no \"track\" events (run with configs/vision.yaml)");
+  }
+  return per;
+}
+
 }  // namespace
 
 void add_perception_bench(BenchRegistry& r) {
   auto reps = std::make_shared<int>(10);
-  CLI::App* cmd = r.add("perception", "keypoint proposal (ms), tracker (Hz) and depth fusion (Hz), synthetic scenes", [reps] {
+  auto logs = std::make_shared<std::vector<std::string>>();
+  CLI::App* cmd = r.add("perception", "keypoint proposal (ms), tracker (Hz) and depth fusion (Hz), synthetic scenes", [reps, logs] {
     const perception::SyntheticScene scene = bench_scene();
     const Eigen::Isometry3d front = perception::look_at({0.35, 0.0, 1.35}, {-0.25, 0.0, 0.70});
     const Eigen::Isometry3d side = perception::look_at({-0.25, 0.75, 1.25}, {-0.25, 0.0, 0.72});
@@ -125,6 +191,11 @@ void add_perception_bench(BenchRegistry& r) {
       tracker_hz = 1e3 / median(time_ms(n, [&] { tracker.update(tv); }));
     }
 
+    const Eigen::Isometry3d cams[2] = {front, side};
+    const double rigid_320 = rigid_tracker_hz(scene, cams, 320, 240, 1, n);
+    const double rigid_640 = rigid_tracker_hz(scene, cams, 640, 480, 2, n);
+    const double rigid_640_full = rigid_tracker_hz(scene, cams, 640, 480, 1, n);
+
     // Depth fusion: occupancy + exact EDT over the reference's workspace at 1 cm, robot masked.
     const scene::GridSpec grid = scene::GridSpec::covering(workspace.min(), workspace.max(), 0.01);
     perception::DepthFusion fusion(grid);
@@ -155,7 +226,10 @@ void add_perception_bench(BenchRegistry& r) {
                    {"fusion_hz", 1e3 / median(t_fusion)},
                    {"fusion_occupancy_ms", median(t_occ)},
                    {"fusion_esdf_mae_mm", 1e3 * err},
-                   {"fusion_voxels", grid.size()}};
+                   {"fusion_voxels", grid.size()},
+                   {"rigid_tracker_320_hz", rigid_320},
+                   {"rigid_tracker_640_stride2_hz", rigid_640},
+                   {"rigid_tracker_640_hz", rigid_640_full}};
     std::ostringstream t;
     t << std::fixed << std::setprecision(1);
     t << "proposal 640x480, " << masks.size() << " masks, built-in features   " << median(t_builtin) << " ms (p95 "
@@ -166,11 +240,37 @@ void add_perception_bench(BenchRegistry& r) {
       << "tracker 2 cameras 320x240, 10 keypoints, built-in 9-d  " << tracker_builtin_hz << " Hz\n"
       << "fusion 2 cameras 320x240 -> 1 cm ESDF " << grid.shape.x() << "x" << grid.shape.y() << "x" << grid.shape.z()
       << "  " << 1e3 / median(t_fusion) << " Hz (occupancy " << median(t_occ) << " ms)\n"
-      << "fusion ESDF mean |error| within 15 cm of surfaces      " << 1e3 * err << " mm\n";
+      << "fusion ESDF mean |error| within 15 cm of surfaces      " << 1e3 * err << " mm\n"
+      << "rigid tracker 2 cameras 320x240 (every pixel), 4 objects " << rigid_320 << " Hz\n"
+      << "rigid tracker 2 cameras 640x480 (every 2nd pixel)        " << rigid_640 << " Hz\n"
+      << "rigid tracker 2 cameras 640x480 (every pixel)            " << rigid_640_full << " Hz\n";
+    if (!logs->empty()) {
+      const auto per = track_errors(*logs);
+      nlohmann::json rows = nlohmann::json::array();
+      std::vector<double> all;
+      t << "tracked-keypoint error over " << logs->size() << " run log(s), mm: keypoint  mean  p95  max\n";
+      for (std::size_t i = 0; i < per.size(); ++i) {
+        const std::vector<double>& e = per[i];
+        all.insert(all.end(), e.begin(), e.end());
+        double mean = 0;
+        for (double x : e) mean += x / double(e.size());
+        const double mx = e.empty() ? 0.0 : *std::max_element(e.begin(), e.end());
+        rows.push_back({{"mean_mm", mean}, {"p95_mm", percentile(e, 95)}, {"max_mm", mx}, {"samples", e.size()}});
+        t << "  " << i << "  " << mean << "  " << percentile(e, 95) << "  " << mx << "\n";
+      }
+      double mean = 0;
+      for (double x : all) mean += x / double(all.size());
+      t << "  all  " << mean << "  " << percentile(all, 95) << "  "
+        << (all.empty() ? 0.0 : *std::max_element(all.begin(), all.end())) << "\n";
+      rep.figures["track_error_mm"] = rows;
+      rep.figures["track_error_p95_mm"] = percentile(all, 95);
+      rep.figures["track_error_mean_mm"] = mean;
+    }
     rep.table = t.str();
     return rep;
   });
   cmd->add_option("--reps", *reps, "repetitions per figure (median reported)");
+  cmd->add_option("--run-log", *logs, "a vision run's log.jsonl (repeatable): the tracker's error over it");
 }
 
 }  // namespace rekep::app
