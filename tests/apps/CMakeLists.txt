@@ -1,5 +1,7 @@
 # End-to-end: the closed loop on the pen task in simulation (each test a whole run: tens of seconds).
 rekep_add_test(test_closed_loop SOURCES test_closed_loop.cpp DEPS rekep::runner LABELS integration)
+# The pen task from cameras alone (configs/vision.yaml): one trial, success and the tracker's error bound.
+rekep_add_test(test_vision_loop SOURCES test_vision_loop.cpp DEPS rekep::runner LABELS integration)
 
 # Tests that run the built `rekep` (tests/vlm/cli.hpp's fixture): its path as REKEP_EXE, built first.
 function(rekep_add_cli_test name)
