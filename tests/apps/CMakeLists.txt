@@ -2,6 +2,8 @@
 rekep_add_test(test_closed_loop SOURCES test_closed_loop.cpp DEPS rekep::runner LABELS integration)
 # End-to-end: one seeded trial of each A.4.1 task under tasks/ (each tens of seconds).
 rekep_add_test(test_tasks SOURCES test_tasks.cpp DEPS rekep::runner LABELS integration)
+# The pen task from cameras alone (configs/vision.yaml): one trial, success and the tracker's error bound.
+rekep_add_test(test_vision_loop SOURCES test_vision_loop.cpp DEPS rekep::runner LABELS integration)
 
 # Tests that run the built `rekep` (tests/vlm/cli.hpp's fixture): its path as REKEP_EXE, built first.
 function(rekep_add_cli_test name)
