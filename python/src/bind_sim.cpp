@@ -120,11 +120,19 @@ class PyEnv {
     const sim::SuccessReport s = env().check_success();
     py::dict d;
     d["success"] = s.success;
-    d["tilt"] = s.tilt;
-    d["lower_end_radius"] = s.lower_end_radius;
-    d["lower_end_height"] = s.lower_end_height;
-    d["released"] = s.released;
     d["message"] = s.message;
+    py::list conditions;  // each condition of the task's criterion with its measured values (m, deg, N, fractions)
+    for (const sim::ConditionReport& c : s.conditions) {
+      py::dict cd, measured;
+      cd["name"] = c.name;
+      cd["kind"] = c.kind;
+      cd["passed"] = c.passed;
+      for (const auto& [key, value] : c.measured) measured[py::str(key)] = value;
+      cd["measured"] = measured;
+      cd["message"] = c.message;
+      conditions.append(cd);
+    }
+    d["conditions"] = conditions;
     return d;
   }
 
