@@ -1094,14 +1094,37 @@ int MujocoEnv::object_id(const std::string& name) const {
   return i;
 }
 
-void MujocoEnv::start_video(const fs::path& mp4, const std::string& camera) {
+VideoFile MujocoEnv::start_video(const fs::path& mp4, const std::string& camera) {
   Impl& s = *impl_;
   s.video_camera = s.camera(camera.empty() ? s.task.record_camera : camera);
   s.render();
-  s.video.open(mp4.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), s.cfg.video_fps,
-               cv::Size(s.cfg.video_width, s.cfg.video_height));
-  if (!s.video.isOpened()) throw std::runtime_error(mp4.string() + ": cannot open the video file for writing (mp4v)");
-  s.next_frame = s.d->time;
+  // Browser-playable first (H.264 in MP4, then VP9 in WebM); MPEG-4 Part 2 only when neither encoder exists.
+  struct Candidate {
+    const char* fourcc;
+    const char* extension;
+    const char* description;
+  };
+  static constexpr Candidate kCandidates[] = {{"avc1", ".mp4", "H.264 (avc1) in MP4"},
+                                              {"VP90", ".webm", "VP9 in WebM"},
+                                              {"mp4v", ".mp4", "MPEG-4 Part 2 (mp4v) in MP4, which browsers do not play"}};
+  std::string tried;
+  for (const Candidate& c : kCandidates) {
+    fs::path file = mp4;
+    file.replace_extension(c.extension);
+    const char* f = c.fourcc;
+    s.video.open(file.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc(f[0], f[1], f[2], f[3]), s.cfg.video_fps,
+                 cv::Size(s.cfg.video_width, s.cfg.video_height));
+    if (s.video.isOpened()) {
+      s.next_frame = s.d->time;
+      std::string note = c.description;
+      if (!tried.empty()) note += " (OpenCV's FFmpeg backend has no encoder for " + tried + ")";
+      return {file, c.fourcc, note};
+    }
+    fs::remove(file);  // a failed open may leave an empty file behind
+    tried += (tried.empty() ? "" : ", ") + std::string(c.description);
+  }
+  throw std::runtime_error(mp4.string() + ": cannot open a video file for writing: OpenCV's FFmpeg backend has "
+                           "no encoder for " + tried);
 }
 
 perception::CameraFrame MujocoEnv::render(const std::string& camera, int width, int height, bool segmentation) {

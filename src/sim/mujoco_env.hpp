@@ -43,6 +43,13 @@ struct ConditionReport {
   double value(const std::string& key) const;  // a measured value; throws std::out_of_range if not measured
 };
 
+// The file a recording is written to and how (MujocoEnv::start_video).
+struct VideoFile {
+  std::filesystem::path path;
+  std::string codec;  // the FourCC: "avc1", "VP90" or "mp4v"
+  std::string note;   // the codec in words, and why a fallback was needed
+};
+
 struct SuccessReport {
   bool success = false;                   // every condition passed
   std::vector<ConditionReport> conditions;  // in task.yaml's order
@@ -82,9 +89,12 @@ class MujocoEnv : public agent::Environment {
   void set_object_pose(int object, const math::Pose& pose);  // teleport (velocity zeroed)
   int object_id(const std::string& name) const;              // throws std::invalid_argument if unknown
 
-  // Records `camera` (the task's record camera if empty) to an MP4 (mp4v) at config video_fps while time
-  // passes; stop_video() closes it. Throws std::runtime_error if the file cannot be opened.
-  void start_video(const std::filesystem::path& mp4, const std::string& camera = "");
+  // Records `camera` (the task's record camera if empty) at config video_fps while time passes; stop_video()
+  // closes it. The codec is chosen when it starts, the first whose encoder OpenCV's FFmpeg backend opens:
+  // H.264 (`avc1`, at `mp4`), VP9 (`VP90`, at `mp4` with extension .webm), MPEG-4 Part 2 (`mp4v`, at `mp4`;
+  // browsers do not play it). Returns the file and codec; throws std::runtime_error naming the codecs tried
+  // when none opens.
+  VideoFile start_video(const std::filesystem::path& mp4, const std::string& camera = "");
   void stop_video();
   void save_png(const std::string& camera, const std::filesystem::path& png);
   // One frame of a camera at any resolution up to the largest of the task's cameras and the video.

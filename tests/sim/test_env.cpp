@@ -311,18 +311,23 @@ TEST(Env, RecordsVideoAndPng) {
   auto env = pen_env();
   const fs::path dir = fs::temp_directory_path() / ("rekep_sim_video_" + std::to_string(::getpid()));
   fs::create_directories(dir);
+  VideoFile video;
   try {
-    env->start_video(dir / "run.mp4");
+    video = env->start_video(dir / "run.mp4");
   } catch (const RenderError& e) {
     GTEST_SKIP() << "offscreen rendering unavailable: " << e.what();
   }
+  // A codec browsers play (Debian's libavcodec has libx264 and libvpx): H.264 in .mp4 or VP9 in .webm.
+  EXPECT_TRUE(video.codec == "avc1" || video.codec == "VP90") << video.codec << ": " << video.note;
+  EXPECT_EQ(video.path.extension(), video.codec == "VP90" ? ".webm" : ".mp4");
+  EXPECT_TRUE(fs::exists(video.path));
   const double t0 = env->time();
   env->sleep(0.5);
   const double t = env->time();
   env->stop_video();
   env->save_png("vlm", dir / "vlm.png");
   EXPECT_GT(fs::file_size(dir / "vlm.png"), 1000u);
-  cv::VideoCapture cap((dir / "run.mp4").string());
+  cv::VideoCapture cap(video.path.string());
   ASSERT_TRUE(cap.isOpened());
   int frames = 0;
   cv::Mat f;
