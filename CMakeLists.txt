@@ -21,7 +21,7 @@ include(cmake/RekepPart.cmake)
 include(CTest)
 
 # The parts of docs/DESIGN.md, in dependency order. Each folder under src/ is one library target rekep::<part>.
-set(REKEP_PARTS math config lang robot scene perception solve vlm sim agent runner)
+set(REKEP_PARTS math config lang robot scene perception solve vlm sim agent runner report)
 foreach(part IN LISTS REKEP_PARTS)
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/${part}/CMakeLists.txt)
     add_subdirectory(src/${part})

@@ -6,7 +6,7 @@
 namespace rekep::agent {
 
 nlohmann::json Summary::to_json() const {
-  return {{"success", success},
+  nlohmann::json j = {{"success", success},
           {"completed", completed},
           {"failure", failure},
           {"stages_visited", stages_visited},
@@ -15,7 +15,12 @@ nlohmann::json Summary::to_json() const {
           {"wall_s", wall_s},
           {"sim_s", sim_s},
           {"planning_ms_p50", planning_ms_p50},
-          {"planning_ms_p95", planning_ms_p95}};
+          {"planning_ms_p95", planning_ms_p95},
+          {"task", task},
+          {"instruction", instruction},
+          {"criterion", criterion}};
+  if (!video.empty()) j["video"] = {{"file", video}, {"codec", video_codec}, {"note", video_note}};
+  return j;
 }
 
 RunLog::RunLog(const std::string& dir) : dir_(dir) {

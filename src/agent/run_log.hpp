@@ -20,6 +20,12 @@ struct Summary {
   double sim_s = 0;               // s, environment time (simulated time in simulation)
   double planning_ms_p50 = 0;     // ms, per-iteration planning time (sub-goal + path solve), median
   double planning_ms_p95 = 0;     // ms, 95th percentile
+  // Set by the runner of a simulated task: the task's name and instruction, the criterion's conditions as measured at the end (each: name, kind,
+  // passed, measured {key: value}, message), and the recording (file name in the run folder, its FourCC,
+  // the codec in words and why a fallback was needed); empty when not recorded.
+  std::string task, instruction;
+  nlohmann::json criterion = nlohmann::json::array();
+  std::string video, video_codec, video_note;
 
   nlohmann::json to_json() const;
 };

@@ -2,7 +2,7 @@
 # the tests and the Python module; and where tasks are found at run time (data_path.hpp, over robot's lookup).
 rekep_add_part(runner
   SOURCES data_path.cpp keypoints.cpp trial.cpp
-  DEPS rekep::agent rekep::sim rekep::perception rekep::vlm rekep::lang rekep::robot rekep::config
+  DEPS rekep::agent rekep::report rekep::sim rekep::perception rekep::vlm rekep::lang rekep::robot rekep::config
        nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 # An installed build finds its data in <prefix>/share/rekep (robot/data_path.hpp).
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/tasks ${PROJECT_SOURCE_DIR}/configs DESTINATION ${CMAKE_INSTALL_DATADIR}/rekep

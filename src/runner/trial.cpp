@@ -15,6 +15,7 @@
 #include "config/config.hpp"
 #include "lang/program.hpp"
 #include "perception/proposal.hpp"
+#include "report/report.hpp"
 #include "runner/data_path.hpp"
 #include "runner/keypoints.hpp"
 #include "sim/mujoco_env.hpp"
@@ -104,6 +105,22 @@ void check_disturbances(const sim::Task& task, int stage) {
                               (stage > 0 ? " in stage " + std::to_string(stage) : std::string(" (no `disturbances`)")));
 }
 
+std::string program_text(const lang::Program& program) {
+  std::string text;
+  for (const std::string& c : program.comments) text += "# " + c + "\n";
+  for (int s = 0; s < program.num_stages; ++s)
+    for (int a = 0; a < program.num_arms; ++a) {
+      const lang::ArmStage& st = program.at(s, a);
+      text += "\n# ---- stage " + std::to_string(s + 1) +
+              (program.num_arms > 1 ? (a == 0 ? ", left arm" : ", right arm") : std::string()) +
+              ": grasp keypoint " + std::to_string(st.grasp_keypoint) + ", release keypoint " +
+              std::to_string(st.release_keypoint) + " (-1 = none)\n";
+      for (const auto* list : {&st.subgoal, &st.path})
+        for (const lang::Constraint& c : *list) text += c.source + (c.source.ends_with('\n') ? "" : "\n");
+    }
+  return text;
+}
+
 agent::Summary run_trial(const TrialRequest& request) {
   TrialRequest r = request;
   sim::Task task = sim::load_task(resolve_task_dir(r.task));
@@ -147,6 +164,8 @@ agent::Summary run_trial(const TrialRequest& request) {
   {
     std::ofstream c(fs::path(r.out) / "config.yaml");
     c << config::dump_yaml(cfg);
+    std::ofstream p(fs::path(r.out) / "program.txt");
+    p << program_text(program);
   }
   // The keypoint overlay of the VLM camera, as the VLM would see it.
   {
@@ -166,7 +185,12 @@ agent::Summary run_trial(const TrialRequest& request) {
       cv::imwrite((fs::path(r.out) / "overlay.png").string(), bgr);
     }
   }
-  if (r.video) env.start_video(fs::path(r.out) / "video.mp4");
+  sim::VideoFile video;
+  if (r.video) {
+    video = env.start_video(fs::path(r.out) / "video.mp4");
+    if (!r.quiet || video.codec != "avc1")  // a fallback is said even when quiet
+      std::cerr << "rekep: video " << video.path.string() << ": " << video.note << "\n";
+  }
 
   agent::Agent agent(perceived, program, world.planner_ik, cfg);
   agent.on_stage = [&env](int s) { env.set_stage(s); };
@@ -176,7 +200,21 @@ agent::Summary run_trial(const TrialRequest& request) {
   const sim::SuccessReport sr = env.check_success();
   s.success = s.completed && sr.success;
   if (s.completed && !sr.success) s.failure = "task criterion not met: " + sr.message;
+  s.task = task.name;
+  s.instruction = task.instruction;
+  for (const sim::ConditionReport& c : sr.conditions) {
+    nlohmann::json measured = nlohmann::json::object();
+    for (const auto& [key, value] : c.measured) measured[key] = value;
+    s.criterion.push_back({{"name", c.name}, {"kind", c.kind}, {"passed", c.passed}, {"measured", measured},
+                           {"message", c.message}});
+  }
+  if (r.video) {
+    s.video = video.path.filename().string();
+    s.video_codec = video.codec;
+    s.video_note = video.note;
+  }
   log.write_summary(s);
+  report::write_run_report(r.out);
   return s;
 }
 

@@ -10,6 +10,7 @@
 
 #include "agent/run_log.hpp"
 #include "config/config.hpp"
+#include "lang/program.hpp"
 #include "perception/proposal.hpp"
 #include "robot/ik.hpp"
 #include "sim/mujoco_env.hpp"
@@ -28,7 +29,7 @@ struct TrialRequest {
   std::optional<std::uint64_t> seed; // object poses drawn from the task's ranges; none = the scene's poses
   bool disturb = false;              // apply the task's disturbances
   int disturb_stage = 0;             // with disturb: only the disturbances of this stage (0 = all)
-  std::string out;                   // run folder (log.jsonl, summary.json, config.yaml, overlay.png, video.mp4)
+  std::string out;                   // run folder (docs/run-log.md: log.jsonl, summary.json, report.html, …)
   bool video = false;
   bool quiet = false;                // no progress on stderr
 };
@@ -44,6 +45,10 @@ struct World {
   std::vector<std::shared_ptr<const robot::InverseKinematics>> planner_ik;
 };
 World make_world(const sim::Task& task, const Config& config);
+
+// The program as the run read it, for the run folder's program.txt: its comments, then per stage (and arm) the
+// grasp/release keypoints and each constraint's source.
+std::string program_text(const lang::Program& program);
 
 // Throws std::invalid_argument naming the task file when `task` has no disturbance to apply (in `stage` if > 0).
 void check_disturbances(const sim::Task& task, int stage = 0);

@@ -18,6 +18,7 @@ void add_run_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
 void add_query_command(CLI::App& app);
 void add_propose_command(CLI::App& app);
+void add_report_command(CLI::App& app);
 
 // Benchmarks, one adder a part (bench_<name>.cpp), registered in cmd_bench.cpp.
 void add_math_bench(BenchRegistry& r);

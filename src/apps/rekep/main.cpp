@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   rekep::app::add_eval_command(app);
   rekep::app::add_query_command(app);
   rekep::app::add_propose_command(app);
+  rekep::app::add_report_command(app);
   rekep::app::add_config_command(app);
   rekep::app::add_bench_command(app);
   rekep::app::add_check_command(app);
