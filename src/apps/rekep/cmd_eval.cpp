@@ -19,6 +19,7 @@
 
 #include "commands.hpp"
 #include "math/statistics.hpp"
+#include "report/report.hpp"
 #include "sim/task.hpp"
 #include "runner/data_path.hpp"
 #include "runner/trial.hpp"
@@ -158,6 +159,7 @@ void add_eval_command(CLI::App& app) {
       if (!o->out.empty()) {
         fs::create_directories(o->out);
         std::ofstream(o->out + "/results.json") << merged.dump(2) << "\n";
+        report::write_eval_report(o->out);
       }
       print_table(merged);
       return;
@@ -194,6 +196,7 @@ void add_eval_command(CLI::App& app) {
     }
     results["successes"] = ok;
     std::ofstream(o->out + "/results.json") << results.dump(2) << "\n";
+    std::cerr << "rekep eval: " << report::write_eval_report(o->out).string() << "\n";
     print_table(results);
   });
 }
