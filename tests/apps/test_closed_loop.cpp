@@ -61,6 +61,12 @@ TEST(ClosedLoop, PenTaskSucceeds) {
   EXPECT_TRUE(log.front().contains("planning_ms"));
   EXPECT_TRUE(fs::exists(fs::path(r.out) / "overlay.png"));
   EXPECT_TRUE(fs::exists(fs::path(r.out) / "config.yaml"));
+  // The page a person looks at, with the criterion's measured values and the program as the run read it.
+  std::ifstream page(fs::path(r.out) / "report.html");
+  const std::string html((std::istreambuf_iterator<char>(page)), std::istreambuf_iterator<char>());
+  EXPECT_NE(html.find("tilt_deg = "), std::string::npos);
+  EXPECT_NE(html.find("stage1_subgoal_constraint1"), std::string::npos);
+  EXPECT_TRUE(fs::exists(fs::path(r.out) / "program.txt"));
   fs::remove_all(r.out);
 }
 
