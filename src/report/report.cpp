@@ -242,7 +242,7 @@ std::string trials_section(const json& results, const fs::path& dir) {
   for (const json& t : results.value("trials", json::array())) {
     const bool ok = t.value("success", false);
     const fs::path run = t.value("run", std::string());
-    const fs::path rel = run.is_absolute() ? run.lexically_relative(fs::absolute(dir)) : run.lexically_relative(dir);
+    const fs::path rel = fs::absolute(run).lexically_relative(fs::absolute(dir));  // both relative to the cwd
     const std::string link = (rel.empty() ? run : rel).string() + "/report.html";
     const std::string failure = t.contains("error") ? "no summary: " + t.value("error", std::string())
                                                       : t.value("failure", std::string());

@@ -38,6 +38,10 @@ TEST_F(EvalCli, ShardsRunTheirSeedsAndMergeIntoOneTable) {
   ASSERT_EQ(m["trials"].size(), 2u);
   EXPECT_EQ(m["trials"][0]["seed"], 0);
   EXPECT_EQ(m["trials"][1]["seed"], 1);
+  // The merged page links each shard's trial report from where it lies.
+  const std::string page = read(std::filesystem::path(merged) / "report.html");
+  EXPECT_NE(page.find("href=\"../a/trial_0/report.html\""), std::string::npos) << page;
+  EXPECT_NE(page.find("href=\"../b/trial_1/report.html\""), std::string::npos) << page;
   EXPECT_EQ(m["successes"], ra["successes"].get<int>() + rb["successes"].get<int>());
   EXPECT_EQ(m["task"], "pen");
   const std::string table = read(dir / "stdout");
