@@ -15,7 +15,11 @@ nlohmann::json Summary::to_json() const {
           {"wall_s", wall_s},
           {"sim_s", sim_s},
           {"planning_ms_p50", planning_ms_p50},
-          {"planning_ms_p95", planning_ms_p95}};
+          {"planning_ms_p95", planning_ms_p95},
+          {"task", task},
+          {"instruction", instruction},
+          {"criterion", criterion}};
+  if (!video.empty()) j["video"] = {{"file", video}, {"codec", video_codec}, {"note", video_note}};
   if (!tracking.is_null()) j["tracking"] = tracking;
   return j;
 }
