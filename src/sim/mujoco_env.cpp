@@ -170,6 +170,8 @@ struct MujocoEnv::Impl {
     std::vector<char> watched_geom;       // per geom: in a watched body's subtree (not_disturbed)
     std::vector<math::Pose> reference;    // per body: pose at reset or after a scripted disturbance of it
     double displacement = 0, rotation = 0, force = 0;  // maxima since reset: m, rad, N
+    double force_time = 0;                // s, when the largest contact force acted (not_disturbed)
+    std::string force_pair;               // the two geoms of that contact, robot side first
     double tilt = 0;                      // upright: largest tilt since reset while away from the frame object, rad
   };
   std::vector<Monitor> monitors;          // per task.success entry
@@ -351,7 +353,8 @@ struct MujocoEnv::Impl {
     for (Monitor& mon : monitors) {
       mon.reference.clear();
       for (int b : mon.bodies) mon.reference.push_back(body_pose(d, b));
-      mon.displacement = mon.rotation = mon.force = mon.tilt = 0;
+      mon.displacement = mon.rotation = mon.force = mon.tilt = mon.force_time = 0;
+      mon.force_pair.clear();
     }
   }
   // A geom of an arm or of an object an arm holds (what "the robot pushed it" counts).
@@ -378,7 +381,16 @@ struct MujocoEnv::Impl {
           if (!((robot_side(g1) && mon.watched_geom[g2]) || (robot_side(g2) && mon.watched_geom[g1]))) continue;
           mjtNum f[6];
           mj_contactForce(m(), d, k, f);
-          mon.force = std::max(mon.force, std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]));
+          const double fn = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+          if (fn <= mon.force) continue;
+          mon.force = fn;
+          mon.force_time = d->time;
+          const bool first = robot_side(g1) && mon.watched_geom[g2];
+          const auto label = [&](int g) {  // unnamed geoms (the arm's meshes) by their body
+            const char* b = mj_id2name(m(), mjOBJ_BODY, m()->geom_bodyid[g]);
+            return geom_name(m(), g) + " (" + (b ? b : "?") + ")";
+          };
+          mon.force_pair = label(first ? g1 : g2) + " on " + label(first ? g2 : g1);
         }
       } else if (c.kind == ConditionKind::upright) {
         const math::Pose p = free_pose(c.object);
@@ -1027,11 +1039,14 @@ SuccessReport MujocoEnv::check_success() const {
         break;
       }
       case ConditionKind::not_disturbed:
-        r.measured = {{"displacement", mon.displacement}, {"rotation_deg", mon.rotation * kRadToDeg}, {"contact_force", mon.force}};
+        r.measured = {{"displacement", mon.displacement}, {"rotation_deg", mon.rotation * kRadToDeg}, {"contact_force", mon.force},
+                      {"contact_force_time_s", mon.force_time}};
         if (mon.displacement > c.max_displacement) m << "moved " << mon.displacement << " m (max " << c.max_displacement << "); ";
         if (mon.rotation > c.max_rotation)
           m << "turned " << mon.rotation * kRadToDeg << " deg (max " << c.max_rotation * kRadToDeg << "); ";
-        if (mon.force > c.max_contact_force) m << "the arm pushed them with " << mon.force << " N (max " << c.max_contact_force << "); ";
+        if (mon.force > c.max_contact_force)
+          m << "the arm pushed them with " << mon.force << " N (max " << c.max_contact_force << ") at " << mon.force_time
+            << " s, " << mon.force_pair << "; ";
         break;
       case ConditionKind::particles_in: {
         int in = 0;
