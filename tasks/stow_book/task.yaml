@@ -4,6 +4,16 @@
 # STATUS (2026-12-18): work in progress, 6/10 on seeds 0-9 (rekep eval --task stow_book --trials 10 --jobs 2);
 # the failures: the arm or the held book pushes the shelf's books with 38-77 N while lowering into the gap
 # (seeds 0, 2, 7), and the book released leaning (seeds 2, 9). Not yet at the 9/10 target.
+# Re-measured 2026-12-18 18:50 with the contact's time and geoms in the failure (not_disturbed): 7/10 (fails 2,
+# 4, 7). Seeds 2 and 7: the held book hits shelf_side_ny (the side wall towards the side table) at 11.0 / 11.7 s,
+# in the path's last segment, which comes in diagonally (11 cm in x, 5 cm in y and 14 cm down in one 5 cm-step
+# sample pair) with the book's bottom (0.85 m) below the side wall's top (0.925 m); seed 2's leaning release
+# follows from that push. Seed 4: the hand hits the shelf's back at 43 s after a long stage 2. Tried and reverted:
+# (a) side walls only as tall as the tallest placed book: 5/10, the same sideways sweep then hits placed_book1;
+# (b) in the loop, the release path ending 10 or 20 cm over the sub-goal and lowering straight: 2/10, the path
+# solver's spline to the raised point detours away from the shelf (collision margin 0.20 m) with samples up to
+# 40 cm apart that the controller cannot follow, and the book swings into the shelf. The fix still needed is in
+# the path (collision of the held book's lower edge checked between sparse samples), not in the program.
 # Stand-ins: a one-level shelf, open at the top (a top board would leave no room above the books for a top-down
 # placing motion at the Panda's reach), its placed books fixed to it (bodies of the shelf's subtree), so what the
 # robot must not push is the shelf object: its displacement and the contact force of the arm and the held book
