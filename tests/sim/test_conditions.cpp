@@ -138,6 +138,10 @@ TEST(Conditions, NotDisturbedMeasuresTheArmsContactForce) {
   const ConditionReport c = condition(env->check_success(), "tray_still");
   EXPECT_GT(c.value("contact_force"), 5.0);
   EXPECT_NE(c.message.find("the arm pushed them with"), std::string::npos) << c.message;
+  // When and where: during the press (after the first motion), an arm geom on one of the tray's.
+  EXPECT_GT(c.value("contact_force_time_s"), 0.0);
+  EXPECT_NE(c.message.find(") on "), std::string::npos) << c.message;
+  EXPECT_NE(c.message.find(" (tray)"), std::string::npos) << c.message;
 }
 
 TEST(Conditions, UprightCountsTiltOnlyAwayFromTheFrameObject) {
