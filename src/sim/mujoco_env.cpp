@@ -143,6 +143,7 @@ struct MujocoEnv::Impl {
   double stage_start = 0;
   std::vector<DisturbanceState> disturbances;
   std::vector<bool> grasp_blocked;       // per object: a release disturbance is moving it
+  std::vector<math::Pose> initial_poses;  // per object: its pose once reset() settled (waypoint `initial`)
   std::vector<Keypoint> keypoints;
   std::shared_ptr<const scene::Esdf> esdf;
   std::vector<math::Pose> esdf_poses;    // object poses the cached ESDF was built for
@@ -380,6 +381,26 @@ struct MujocoEnv::Impl {
   }
 
   // ---- time ----
+  // Per axis, +1 or -1: -1 in x or y where one of the disturbance's offsets from `start` would take the object
+  // outside its pose_range (and the mirrored ones would not), so it is moved the same distance the other way.
+  Eigen::Vector3d offset_signs(const Disturbance& dd, const Eigen::Vector3d& start) const {
+    Eigen::Vector3d sign = Eigen::Vector3d::Ones();
+    const auto& range = task.objects[dd.object].pose_range;
+    if (!range) return sign;
+    for (int axis = 0; axis < 2; ++axis) {
+      const Eigen::Vector2d& r = axis == 0 ? range->x : range->y;
+      const auto leaves = [&](double sgn) {
+        for (const Waypoint& w : dd.waypoints) {
+          if (!w.offset) continue;
+          const double v = start[axis] + sgn * (*w.offset)[axis];
+          if (v < r[0] - 1e-9 || v > r[1] + 1e-9) return true;
+        }
+        return false;
+      };
+      if (leaves(1) && !leaves(-1)) sign[axis] = -1;
+    }
+    return sign;
+  }
   void apply_disturbances() {
     for (std::size_t i = 0; i < disturbances.size(); ++i) {
       DisturbanceState& s = disturbances[i];
@@ -395,12 +416,15 @@ struct MujocoEnv::Impl {
         s.active = true;
         s.t0 = d->time;
         const math::Pose start = free_pose(dd.object);
+        const Eigen::Vector3d sign = offset_signs(dd, start.position);
         s.poses = {start};
         for (const Waypoint& w : dd.waypoints) {
-          math::Pose p;
-          p.position = w.position ? *w.position : start.position + w.offset.value_or(Eigen::Vector3d::Zero());
-          p.orientation = w.euler ? math::euler_xyz_to_quat(*w.euler)
-                                  : math::Quat(Eigen::AngleAxisd(w.yaw, Eigen::Vector3d::UnitZ())) * start.orientation;
+          math::Pose p = w.initial ? initial_poses[dd.object] : math::Pose{};
+          if (!w.initial) {
+            p.position = w.position ? *w.position : start.position + sign.cwiseProduct(w.offset.value_or(Eigen::Vector3d::Zero()));
+            p.orientation = w.euler ? math::euler_xyz_to_quat(*w.euler)
+                                    : math::Quat(Eigen::AngleAxisd(w.yaw, Eigen::Vector3d::UnitZ())) * start.orientation;
+          }
           s.poses.push_back(p);
         }
         if (dd.release) grasp_blocked[dd.object] = true;
@@ -598,6 +622,8 @@ void MujocoEnv::reset(std::optional<std::uint64_t> seed) {
   s.keypoints.clear();
   s.esdf.reset();
   s.run_for(0.2);  // let the objects settle on the table
+  s.initial_poses.clear();
+  for (std::size_t o = 0; o < s.objects.size(); ++o) s.initial_poses.push_back(s.free_pose(int(o)));
 }
 
 void MujocoEnv::set_stage(int stage) {

@@ -227,8 +227,11 @@ Task load_task(const fs::path& dir) {
       if (!wps.IsSequence() || wps.size() == 0) r.fail(wps, w + ".waypoints", "expected a non-empty list");
       for (std::size_t j = 0; j < wps.size(); ++j) {
         const std::string ww = w + ".waypoints[" + std::to_string(j) + "]";
-        r.only(wps[j], {"offset", "position", "yaw_deg", "euler_deg"}, ww);
+        r.only(wps[j], {"offset", "position", "yaw_deg", "euler_deg", "initial"}, ww);
         Waypoint p;
+        if (wps[j]["initial"]) p.initial = r.boolean(wps[j]["initial"], ww + ".initial");
+        if (p.initial && wps[j].size() != 1)
+          r.fail(wps[j], ww, "'initial' (the pose the run began with) takes no other key");
         if (wps[j]["offset"]) p.offset = r.vec<3>(wps[j]["offset"], ww + ".offset");
         if (wps[j]["position"]) p.position = r.vec<3>(wps[j]["position"], ww + ".position");
         if (p.offset && p.position) r.fail(wps[j], ww, "give 'offset' or 'position', not both");

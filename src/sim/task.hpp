@@ -60,11 +60,14 @@ struct Waypoint {
   std::optional<Eigen::Vector3d> position;  // m, world, absolute
   double yaw = 0.0;                         // rad, about world z, relative to the start orientation
   std::optional<Eigen::Vector3d> euler;     // rad, absolute orientation (Euler "xyz" extrinsic, as SciPy)
+  bool initial = false;                     // the object's pose when the run began (no other key with it)
 };
 
 // Moves `object` through `waypoints` (piecewise linear / slerp, equal time each) during `duration` seconds,
 // starting `start` seconds after the env enters `stage`; once per run. `release` first drops it from the
 // gripper (and keeps it released while moving); `require_grasped` skips it unless the object is held then.
+// Where the object has a pose_range, an axis (x, y) in which an offset waypoint would leave the range is mirrored
+// for all the disturbance's waypoints, so the object is moved as far but stays where the arm reaches.
 struct Disturbance {
   int stage = 1;  // 1-based, as the program's stages
   int object = -1;

@@ -18,10 +18,11 @@ vlm_camera: vlm
 record_camera: record
 objects:                      # free bodies of scene.xml; `eval` draws poses from the ranges (seeded)
   - name: pen
-    pose_range: {x: [-0.32, -0.20], y: [-0.24, -0.10], yaw_deg: [-30, 30]}
+    pose_range: {x: [-0.40, -0.05], y: [-0.30, 0.30], yaw_deg: [-180, 180]}
   - name: holder
-    pose_range: {x: [-0.28, -0.14], y: [0.10, 0.22], yaw_deg: [0, 0]}
-min_object_separation: 0.20
+    pose_range: {x: [-0.40, -0.05], y: [-0.30, 0.30], yaw_deg: [-180, 180]}
+min_object_separation: 0.25     # m between drawn positions: the stage-1 push moves the pen up to 10 cm, and it must
+                               # then still clear the holder (pen half-length 7 cm + holder radius 5.6 cm + 1 cm)
 keypoints:                    # the program's keypoints, in the objects' own frames
   - {object: pen, position: [0, 0, -0.07]}        # 0: tail end of the pen (grey cap)
   - {object: pen, position: [0, 0, 0.07]}         # 1: the end to grasp
@@ -55,7 +56,7 @@ disturbances:                 # reference section 1.7, applied by `rekep run --d
     start_s: 0.4
     duration_s: 0.6
     waypoints:
-      - {position: [-0.30, -0.15, 0.6955], euler_deg: [-90, 0, 0]}
+      - {initial: true}       # where the trial began with it: lying on the table, clear of the holder
   - stage: 3                  # while moving to the holder: move the holder
     object: holder
     start_s: 0.3

@@ -271,8 +271,24 @@ TEST(Env, DisturbancesFollowTheTaskFile) {
   EXPECT_LT((env->object_pose(kHolderId).position - h0.position - Eigen::Vector3d(-0.02, -0.15, 0)).norm(), 0.005);
 }
 
+TEST(Env, DisturbanceOffsetsAreMirroredIntoThePoseRange) {
+  // The holder near the range's -y edge: the stage-3 move by (-0.02, -0.15) would leave the range in y, so it
+  // moves +0.15 in y instead; x stays as the task file says.
+  auto env = pen_env();
+  const Task& t = env->task();
+  math::Pose h = env->object_pose(kHolderId);
+  h.position.y() = t.objects[kHolderId].pose_range->y[0] + 0.05;
+  env->set_object_pose(kHolderId, h);
+  env->sleep(0.2);
+  const math::Pose h0 = env->object_pose(kHolderId);
+  env->set_stage(3);
+  env->sleep(t.disturbances[2].start + t.disturbances[2].duration + 0.2);
+  EXPECT_LT((env->object_pose(kHolderId).position - h0.position - Eigen::Vector3d(-0.02, 0.15, 0)).norm(), 0.005);
+}
+
 TEST(Env, PullOutDisturbanceReleasesTheHeldPen) {
   auto env = pen_env();
+  const math::Pose start = env->object_pose(kPenId);
   grasp_pen(*env);
   ASSERT_TRUE(env->is_grasping(kPenId));
   const agent::Observation o = env->observe();
@@ -281,7 +297,11 @@ TEST(Env, PullOutDisturbanceReleasesTheHeldPen) {
   env->set_stage(2);
   env->sleep(d.start + d.duration + 0.5);
   EXPECT_FALSE(env->is_grasping(kPenId));
-  EXPECT_LT((env->object_pose(kPenId).position - *d.waypoints[0].position).norm(), 0.02);
+  // Put back where the run began with it (waypoint `initial`), lying on the table.
+  ASSERT_TRUE(d.waypoints[0].initial);
+  env->sleep(0.5);
+  EXPECT_LT((env->object_pose(kPenId).position - start.position).norm(), 0.02);
+  EXPECT_NEAR(std::abs((env->object_pose(kPenId).orientation * Eigen::Vector3d::UnitZ()).z()), 0.0, 0.05);
 }
 
 TEST(Env, SuccessCriterion) {

@@ -89,6 +89,7 @@ TEST(Task, BadValuesNameTheKey) {
       {"scene: scene.xml", "scene: missing.xml", "file not found"},
       {"name: pen\n", "name: pen\ncolour: red\n", "unknown key 'colour'"},
       {"start_s: 0.5", "start_s: -1", "start_s must be >= 0"},
+      {"{initial: true}", "{initial: true, yaw_deg: 90}", "'initial' (the pose the run began with) takes no other key"},
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const auto dir = edited_task("bad" + std::to_string(i), [&](std::string s) { return replace(s, cases[i].from, cases[i].to); });
