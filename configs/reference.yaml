@@ -7,6 +7,7 @@
 # MuJoCo (the reference drives OmniGibson), analytic gradients (the reference's SciPy uses finite differences).
 main:
   subgoal_recheck_tolerance: 0       # no re-check of the sub-goal constraints before a stage ends
+  release_descent: 0                 # release where the sub-goal left the gripper, no descent first
 subgoal_solver:
   grasp_axis_weight: 0               # no preference for fingers across the object's axis
   polish:

@@ -33,6 +33,28 @@ nlohmann::json points_json(const math::Points3& p) {
 
 }  // namespace
 
+double free_descent(const scene::Esdf& esdf, const math::Points3& points, double max_descent, double clearance,
+                    double step) {
+  if (!(step > 0)) throw std::invalid_argument("free_descent: step must be > 0");
+  const scene::GridSpec& g = esdf.spec();
+  const math::Vec3 lo = g.origin, hi = g.origin + (g.shape.cast<double>() - math::Vec3::Ones()).cwiseProduct(g.spacing);
+  const auto clear_at = [&](double dz) {
+    for (Eigen::Index i = 0; i < points.rows(); ++i) {
+      const math::Vec3 q = points.row(i).transpose() - dz * math::Vec3::UnitZ();
+      if (!(q.z() >= lo.z())) return false;  // below the grid's floor (the workspace's, above the table)
+      if (q.x() < lo.x() || q.x() > hi.x() || q.y() < lo.y() || q.y() > hi.y() || q.z() > hi.z()) continue;
+      if (!(esdf.value(q) <= -clearance)) return false;
+    }
+    return true;
+  };
+  double free = 0;
+  for (double dz = step; dz <= max_descent + 1e-12; dz += step) {
+    if (!clear_at(dz)) break;
+    free = dz;
+  }
+  return free;
+}
+
 struct Agent::Impl {
   Environment& env;
   const lang::Program& program;
@@ -68,6 +90,9 @@ struct Agent::Impl {
       subgoal_solvers.emplace_back(cfg.subgoal_solver);
       path_solvers.emplace_back(cfg.path_solver);
     }
+    if (!(main.release_descent >= 0) || !(main.release_clearance > 0))
+      throw std::invalid_argument("main.release_descent must be >= 0 m and main.release_clearance > 0 m (got " +
+                                  std::to_string(main.release_descent) + ", " + std::to_string(main.release_clearance) + ")");
     ws.reserve(program.workspace_size());
     held.assign(program.num_keypoints, 0);
     last_subgoal.resize(env.num_arms());
@@ -284,6 +309,32 @@ struct Agent::Impl {
     return worst;
   }
 
+  // Before arm `a` releases what it holds: straight down by the free descent of its collision points (hand and
+  // held object) over the ESDF, so the object is let go just above what it lands on (main.release_descent).
+  void lower_before_release(int a, const Observation& obs, RunLog& log) {
+    if (!(main.release_descent > 0) || !obs.esdf || obs.arms[a].held_object < 0) return;
+    const double floor_gap = obs.arms[a].ee_pose.position.z() - env.workspace().min.z();  // m, the box's floor
+    const double limit = std::clamp(floor_gap, 0.0, main.release_descent);
+    const double dz = free_descent(*obs.esdf, obs.collision_points.at(a), limit, main.release_clearance, 0.005);
+    nlohmann::json rec = {{"event", "release_descent"}, {"stage", stage}, {"arm", a}, {"time", obs.time}, {"descent", dz}};
+    if (dz <= 0) {
+      log.append(rec);
+      return;
+    }
+    Action down;
+    for (int b = 0; b < env.num_arms(); ++b) down.targets.push_back(obs.arms[b].ee_pose);
+    down.targets[a].position.z() -= dz;
+    down.precise = true;
+    down.reconfigure = false;  // at the arm's reach a branch change would swing the held object out
+    const ActionReport r = env.execute(down);
+    rec["reached"] = r.reached;
+    rec["position_error"] = r.position_error;
+    rec["orientation_error"] = r.orientation_error;
+    rec["message"] = r.message;
+    rec["keypoints"] = points_json(env.observe().keypoints);  // where the held object is let go
+    log.append(rec);
+  }
+
   // The end of a stage (reference §1.3 step 5): grasp motion, release, then the next stage or the end.
   // Returns false (and ends nothing) when the sub-goal re-check finds the world moved: the loop re-plans.
   bool finish_stage(bool& done, RunLog& log) {
@@ -316,7 +367,10 @@ struct Agent::Impl {
         env.execute(in);
         env.close_gripper(a);
       }
-      if (release_stage(a)) env.open_gripper(a);
+      if (release_stage(a)) {
+        lower_before_release(a, obs, log);
+        env.open_gripper(a);
+      }
     }
     if (stage == program.num_stages) {
       env.sleep(main.final_sleep);

@@ -1,7 +1,8 @@
 // ReKep's closed loop, Algorithm 1 of the paper (A.1), as the reference runs it (reference-behaviour.md §1.3–1.6):
 // a stage machine over the program's stages. Each iteration observes the world, backtracks when a path
 // constraint of the current stage is violated, otherwise solves the sub-goal and the path to it, executes the
-// next m actions and re-plans. Grasp stages end with the approach-and-close motion, release stages with opening.
+// next m actions and re-plans. Grasp stages end with the approach-and-close motion, release stages with a straight
+// descent until the hand or the held object nears the scene (main.release_descent), then opening.
 #pragma once
 
 #include <functional>
@@ -15,6 +16,13 @@
 #include "robot/ik.hpp"
 
 namespace rekep::agent {
+
+// How far (m) `points` (n × 3, world) can move straight down, in `step` increments up to `max_descent`, with
+// every point at least `clearance` (m) outside the scene by `esdf`; 0 when the first step is not clear. A point
+// that would pass below the grid's floor blocks; one beside or above the grid (no scene known there) does not.
+// Throws std::invalid_argument if step <= 0.
+double free_descent(const scene::Esdf& esdf, const math::Points3& points, double max_descent, double clearance,
+                    double step);
 
 class Agent {
  public:

@@ -37,6 +37,13 @@ struct AgentConfig {
   int max_iterations = 300;                 // loop iterations in one run
   double max_time = 300.0;                  // s of environment time in one run
   double final_sleep = 2.0;                 // s waited after the last stage (the reference: 2 s)
+  // Before a release, the arm lowers straight down while every collision point (hand and held object) keeps
+  // release_clearance from the scene's ESDF, by at most release_descent, so the object is let go just above
+  // what it lands on (a pen let go 3 cm or more above its holder's floor with 1° of tilt tips over and leans on
+  // the wall, 20-30° from vertical). Not in the reference, which opens the gripper where the sub-goal left it;
+  // release_descent 0 turns it off.
+  double release_descent = 0.30;            // m, longest descent before a release
+  double release_clearance = 0.01;          // m, distance from the scene every collision point keeps
   KeypointSource keypoint_source = KeypointSource::ground_truth;
   EsdfSource esdf_source = EsdfSource::ground_truth;
 
@@ -61,6 +68,8 @@ struct AgentConfig {
     v("max_iterations", max_iterations, "loop iterations after which a run gives up");
     v("max_time", max_time, "s of environment time after which a run gives up");
     v("final_sleep", final_sleep, "s waited after the last stage before the run ends");
+    v("release_descent", release_descent, "m, longest straight descent before a release (0: off, as the reference)");
+    v("release_clearance", release_clearance, "m, scene clearance the hand and held object keep while descending");
     v("keypoint_source", keypoint_source, "observed keypoints: the environment's, or the vision tracker's (A.7)",
       config::Choices<KeypointSource>{{KeypointSource::ground_truth, "ground_truth"},
                                       {KeypointSource::tracker, "tracker"}});

@@ -40,6 +40,8 @@ struct Action {
   std::vector<math::Pose> targets;  // one end-effector target per arm (world); clipped to bounds() by the env
   Gripper gripper = Gripper::keep;  // applied to every arm (per-arm control: execute per arm)
   bool precise = false;             // the last action of a path: track to tight tolerances
+  bool reconfigure = true;          // false: an arm whose motion would need another IK branch stops where its
+                                    // branch ends instead of re-configuring (the release descent)
 };
 
 struct ActionReport {

@@ -750,7 +750,7 @@ agent::ActionReport MujocoEnv::execute(const agent::Action& action) {
       const robot::IkResult r = arm.ik->solve(p, arm.q_cmd);
       const bool valid = r.q.size() == kArmDof && r.q.allFinite();
       bool near = valid && (r.q - arm.q_cmd).cwiseAbs().maxCoeff() <= s.cfg.max_joint_jump;
-      if (valid && !near && r.success) {
+      if (valid && !near && r.success && action.reconfigure) {
         // The pose lies on another IK branch than the arm's (the seed's descent met a joint limit): move there
         // through joint space at reconfigure_speed, as a position-controlled arm would, then go on along the
         // path. Without it the arm stays where the branch ends and every later action fails the same way.
