@@ -15,3 +15,7 @@ rekep_add_cli_test(test_config_cli SOURCES test_config_cli.cpp DEPS yaml-cpp)
 rekep_add_cli_test(test_bench_cli SOURCES test_bench_cli.cpp DEPS nlohmann_json::nlohmann_json)
 # `rekep eval --shard` and `--merge`: two closed-loop trials in their own processes (seconds).
 rekep_add_cli_test(test_eval_cli SOURCES test_eval_cli.cpp DEPS nlohmann_json::nlohmann_json LABELS integration)
+# The release descent in one run of a variant pen program (seconds).
+rekep_add_cli_test(test_release_cli SOURCES test_release_cli.cpp DEPS nlohmann_json::nlohmann_json LABELS integration)
+# Every variant pen program of tests/data/programs/pen by `rekep eval` over 10 seeds (minutes).
+rekep_add_cli_test(test_pen_programs SOURCES test_pen_programs.cpp DEPS nlohmann_json::nlohmann_json LABELS long)
