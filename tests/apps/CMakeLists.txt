@@ -21,3 +21,7 @@ rekep_add_cli_test(test_bench_cli SOURCES test_bench_cli.cpp DEPS nlohmann_json:
 rekep_add_cli_test(test_eval_cli SOURCES test_eval_cli.cpp DEPS nlohmann_json::nlohmann_json LABELS integration)
 # `rekep run --config` / `rekep config` with a setting out of range, `rekep check -k` with an empty keypoint slice.
 rekep_add_cli_test(test_range_checks_cli SOURCES test_range_checks_cli.cpp)
+# The release descent in one run of a variant pen program (seconds).
+rekep_add_cli_test(test_release_cli SOURCES test_release_cli.cpp DEPS nlohmann_json::nlohmann_json LABELS integration)
+# Every variant pen program of tests/data/programs/pen by `rekep eval` over 10 seeds (minutes).
+rekep_add_cli_test(test_pen_programs SOURCES test_pen_programs.cpp DEPS nlohmann_json::nlohmann_json LABELS long)
