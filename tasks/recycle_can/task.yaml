@@ -81,3 +81,7 @@ config:                       # this task's settings over the defaults (a user's
     reconfigure_via_reset: false  # when the arm changes IK branch with the can held 8 cm above the lid, the way
                                   # through the reset posture sweeps the can into the bin and knocks it over (seed 0
                                   # with the default: 9/10); straight across in joint space it keeps above it
+    ik_position_tolerance: 0.01   # m and rad: the controller's IK at the planner's tolerances, as this task was
+    ik_orientation_tolerance: 0.05  # developed under (the controller's own 1 mm / 0.005 rad took effect only later):
+                                  # with those, seeds 0 and 1 leave the can 13 cm beside the bin (4/6 on seeds 0-5);
+                                  # the physical cause is not found yet
