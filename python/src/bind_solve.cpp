@@ -173,6 +173,40 @@ py::array_t<double> poses_array(const std::vector<math::Pose>& poses, std::size_
   return out;
 }
 
+// The fields a sub-goal and a path problem share, from the reference's arguments.
+template <class Problem>
+void fill_problem(Problem& p, const Setup& s, const Keypoints& kp, const std::optional<scene::Esdf>& esdf,
+                  const py::handle& path_constraints, const py::handle& collision_points,
+                  const py::handle& initial_joint_pos) {
+  p.joints = as_vector(initial_joint_pos, "initial_joint_pos");
+  p.keypoints = kp.points;
+  p.movable = kp.movable;
+  p.path_constraints = to_constraints(path_constraints, kp.held, kp.k(), "path_constraints");
+  p.esdf = esdf ? &*esdf : nullptr;
+  p.collision_points = as_points(collision_points, "collision_points");
+  p.bounds_min = s.bounds_min;
+  p.bounds_max = s.bounds_max;
+  p.ik = s.ik.get();
+}
+
+// The diagnostics a sub-goal and a path result share; `success` is the reference's debug_dict name.
+template <class Result>
+py::dict result_dict(const Result& r, py::dict cost) {
+  py::dict d;
+  d["objective"] = r.cost.total;
+  d["cost"] = std::move(cost);
+  d["feasible"] = r.feasible;
+  d["success"] = r.feasible;
+  d["reason"] = r.reason;
+  d["global"] = r.global;
+  d["evaluations"] = r.evaluations;
+  d["solve_ms"] = r.wall_ms;  // inside the C++ solver
+  d["ik_ms"] = r.ik_ms;
+  d["optimizer_message"] = r.optimizer_message;
+  d["x"] = vector_array(r.x);
+  return d;
+}
+
 class PySubgoalSolver {
  public:
   explicit PySubgoalSolver(Setup s) : s_(std::move(s)), solver_(s_.cfg.subgoal_solver) {}
@@ -186,33 +220,14 @@ class PySubgoalSolver {
     const std::optional<scene::Esdf> esdf = s_.esdf(sdf);
     solve::SubgoalProblem p;
     p.ee_pose = as_pose_any(ee_pose, "ee_pose");
-    p.joints = as_vector(initial_joint_pos, "initial_joint_pos");
-    p.keypoints = kp.points;
-    p.movable = kp.movable;
     p.grasp_stage = is_grasp_stage;
     p.subgoal_constraints = to_constraints(goal_constraints, kp.held, kp.k(), "goal_constraints");
-    p.path_constraints = to_constraints(path_constraints, kp.held, kp.k(), "path_constraints");
-    p.esdf = esdf ? &*esdf : nullptr;
-    p.collision_points = as_points(collision_points, "collision_points");
-    p.bounds_min = s_.bounds_min;
-    p.bounds_max = s_.bounds_max;
-    p.ik = s_.ik.get();
+    fill_problem(p, s_, kp, esdf, path_constraints, collision_points, initial_joint_pos);
     const solve::SubgoalResult r = solver_.solve(p, from_scratch);
-    py::dict d;
-    d["objective"] = r.cost.total;
-    d["cost"] = subgoal_cost(r.cost);
+    py::dict d = result_dict(r, subgoal_cost(r.cost));
     d["subgoal_violations"] = r.subgoal_violations;
     d["path_violations"] = r.path_violations;
     d["max_penetration"] = r.max_penetration;
-    d["feasible"] = r.feasible;
-    d["success"] = r.feasible;  // the reference's debug_dict name
-    d["reason"] = r.reason;
-    d["global"] = r.global;
-    d["evaluations"] = r.evaluations;
-    d["solve_ms"] = r.wall_ms;  // inside the C++ solver
-    d["ik_ms"] = r.ik_ms;
-    d["optimizer_message"] = r.optimizer_message;
-    d["x"] = vector_array(r.x);
     d["call_ms"] = ms_since(t0);  // the whole Python call: conversions + solve
     return py::make_tuple(pose7_array(r.pose), d);
   }
@@ -237,32 +252,13 @@ class PyPathSolver {
     solve::PathProblem p;
     p.start = as_pose_any(start_pose, "start_pose");
     p.goal = as_pose_any(end_pose, "end_pose");
-    p.joints = as_vector(initial_joint_pos, "initial_joint_pos");
-    p.keypoints = kp.points;
-    p.movable = kp.movable;
-    p.path_constraints = to_constraints(path_constraints, kp.held, kp.k(), "path_constraints");
-    p.esdf = esdf ? &*esdf : nullptr;
-    p.collision_points = as_points(collision_points, "collision_points");
-    p.bounds_min = s_.bounds_min;
-    p.bounds_max = s_.bounds_max;
-    p.ik = s_.ik.get();
+    fill_problem(p, s_, kp, esdf, path_constraints, collision_points, initial_joint_pos);
     p.dense_pos_step = s_.cfg.main.interpolate_pos_step_size;
     p.dense_rot_step = s_.cfg.main.interpolate_rot_step_size;
     const solve::PathResult r = solver_.solve(p, from_scratch);
-    py::dict d;
-    d["objective"] = r.cost.total;
-    d["cost"] = path_cost(r.cost);
+    py::dict d = result_dict(r, path_cost(r.cost));
     d["max_violations"] = r.max_violations;
     d["ik_success"] = r.ik_success;
-    d["feasible"] = r.feasible;
-    d["success"] = r.feasible;
-    d["reason"] = r.reason;
-    d["global"] = r.global;
-    d["evaluations"] = r.evaluations;
-    d["solve_ms"] = r.wall_ms;
-    d["ik_ms"] = r.ik_ms;
-    d["optimizer_message"] = r.optimizer_message;
-    d["x"] = vector_array(r.x);
     d["path"] = poses_array(r.path, 0);  // the executed path (splines through the control poses), start to goal
     d["call_ms"] = ms_since(t0);
     // The reference returns the intermediate control poses followed by the goal (N − 1 rows).
