@@ -32,7 +32,7 @@ OptimizeResult slsqp_minimize(const Objective& f, const Eigen::VectorXd& x0, con
                               const Eigen::VectorXd& upper, const LocalSearchConfig& cfg, bool bounded = true);
 
 // scipy.optimize.dual_annealing (SciPy 1.10-1.13's _dual_annealing.py, held to SciPy 1.10's statistics by
-// tests/solve/test_annealing_scipy.cpp): generalised simulated annealing with the
+// tests/solve/test_optimize.cpp, MatchesSciPyStatisticsOverSeeds): generalised simulated annealing with the
 // Tsallis visiting distribution, strategy chains of 2n moves, re-annealing below initial_temp · restart ratio,
 // and (when `local` is non-null) SLSQP local searches after improvements. Stops at the call that reaches
 // cfg.max_evaluations (a local search in progress finishes first). x0 (may be empty) is the first location.
