@@ -1,5 +1,6 @@
 #include "runner/data_path.hpp"
 
+#include <set>
 #include <stdexcept>
 
 namespace fs = std::filesystem;
@@ -15,6 +16,16 @@ fs::path resolve_task_dir(const std::string& task) {
     throw std::invalid_argument(std::string(e.what()) +
                                 "\n(give a task name, or the path of a folder holding task.yaml)");
   }
+}
+
+std::vector<std::string> task_names() {
+  std::set<std::string> names;
+  for (const fs::path& root : data_roots()) {
+    std::error_code ec;  // a root may not exist, or not hold tasks/
+    for (const fs::directory_entry& e : fs::directory_iterator(root / "tasks", ec))
+      if (fs::exists(e.path() / "task.yaml")) names.insert(e.path().filename().string());
+  }
+  return {names.begin(), names.end()};
 }
 
 }  // namespace rekep::runner

@@ -21,4 +21,8 @@ using robot::find_data;
 // root holding tasks/<task>/task.yaml. Throws std::invalid_argument listing the places searched.
 std::filesystem::path resolve_task_dir(const std::string& task);
 
+// The names of the tasks under tasks/ of every data root (folders holding task.yaml; a name in an earlier root
+// hides the same name in a later one), sorted: what `rekep eval --suite` runs.
+std::vector<std::string> task_names();
+
 }  // namespace rekep::runner

@@ -23,5 +23,5 @@ rekep_add_cli_test(test_eval_cli SOURCES test_eval_cli.cpp DEPS nlohmann_json::n
 rekep_add_cli_test(test_range_checks_cli SOURCES test_range_checks_cli.cpp)
 # The release descent in one run of a variant pen program (seconds).
 rekep_add_cli_test(test_release_cli SOURCES test_release_cli.cpp DEPS nlohmann_json::nlohmann_json LABELS integration)
-# Every variant pen program of tests/data/programs/pen by `rekep eval` over 10 seeds (minutes).
-rekep_add_cli_test(test_pen_programs SOURCES test_pen_programs.cpp DEPS nlohmann_json::nlohmann_json LABELS long)
+# Every program of tests/data/programs/<task>/ by `rekep eval` over 10 seeds (minutes each).
+rekep_add_cli_test(test_task_programs SOURCES test_task_programs.cpp DEPS nlohmann_json::nlohmann_json LABELS long)

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
@@ -52,6 +53,39 @@ TEST_F(EvalCli, ShardsRunTheirSeedsAndMergeIntoOneTable) {
   std::ofstream(dir / "other.json") << other.dump();
   EXPECT_NE(rekep("eval --merge " + a + "/results.json " + (dir / "other.json").string()), 0);
   EXPECT_NE(read(dir / "stderr").find("other.json"), std::string::npos) << read(dir / "stderr");
+}
+
+TEST_F(EvalCli, SuiteShardsOverAllTasksAndMergesIntoOneTable) {
+  // Two tasks, one trial a setting: pen plain, pen disturbed, pen_two_arms plain (it defines no disturbance).
+  // Shard 0/2 runs the first and third of those trials, 1/2 the second; merged, one suite.json and one table.
+  const std::string a = (dir / "a").string(), b = (dir / "b").string(), merged = (dir / "merged").string();
+  const std::string suite = "eval --suite --task pen,pen_two_arms --trials 1 --jobs 2 --out ";
+  ASSERT_EQ(rekep(suite + a + " --shard 0/2"), 0) << read(dir / "stderr");
+  ASSERT_EQ(rekep(suite + b + " --shard 1/2"), 0) << read(dir / "stderr");
+  EXPECT_TRUE(std::filesystem::exists(dir / "a" / "pen" / "plain" / "trial_0" / "summary.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "a" / "pen_two_arms" / "plain" / "trial_0" / "summary.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "b" / "pen" / "disturbed" / "trial_0" / "summary.json"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "b" / "pen" / "plain"));
+  ASSERT_EQ(rekep("eval --merge " + a + "/suite.json " + b + "/suite.json --out " + merged), 0) << read(dir / "stderr");
+  const nlohmann::json m = nlohmann::json::parse(read(dir / "merged" / "suite.json"));
+  ASSERT_EQ(m["results"].size(), 3u) << m.dump(2);
+  std::map<std::string, int> successes;  // task/setting -> successes of its one trial
+  for (const auto& r : m["results"]) {
+    ASSERT_EQ(r["trials"].size(), 1u) << r.dump(2);
+    successes[r["task"].get<std::string>() + (r["disturb"].get<bool>() ? "/disturbed" : "/plain")] = r["successes"];
+  }
+  // Seed 0 succeeds in each (docs/benchmarks.md).
+  EXPECT_EQ(successes, (std::map<std::string, int>{{"pen/disturbed", 1}, {"pen/plain", 1}, {"pen_two_arms/plain", 1}}));
+  // Each task and setting reads as an eval folder: its results.json and report.
+  EXPECT_EQ(results(dir / "merged" / "pen" / "disturbed")["disturb"], true);
+  EXPECT_TRUE(std::filesystem::exists(dir / "merged" / "pen_two_arms" / "plain" / "report.html"));
+  const std::string table = read(dir / "stdout");
+  EXPECT_NE(table.find("pen                        1/1         1/1"), std::string::npos) << table;
+  EXPECT_NE(table.find("pen_two_arms               1/1           -"), std::string::npos) << table;
+  EXPECT_NE(table.find("3/3 successes over 2 tasks"), std::string::npos) << table;
+  // --suite runs each task's own program, plain and disturbed.
+  EXPECT_NE(rekep(suite + (dir / "c").string() + " --disturb"), 0);
+  EXPECT_NE(read(dir / "stderr").find("give no --disturb"), std::string::npos) << read(dir / "stderr");
 }
 
 TEST_F(EvalCli, BadArgumentsAreClearErrorsBeforeAnyTrial) {
