@@ -24,8 +24,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 
-constexpr std::size_t kMaxBody = 64u << 20;  // bytes; a chat answer is a few kB
-
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 std::string lower(std::string s) {
@@ -97,6 +95,8 @@ struct Attempt {
   std::optional<std::string> stream_error;
   double retry_after = -1.0;  // s, from Retry-After / retry-after-ms
   double last_progress = -1.0;
+  std::size_t max_content = 0, max_wire = 0, wire = 0;  // answer_bound(*options), bytes received so far
+  std::optional<std::string> too_long;                  // passed a bound: stop the transfer
 
   void progress() {
     if (!options->progress) return;
@@ -176,14 +176,20 @@ std::size_t on_body(char* p, std::size_t size, std::size_t n, void* user) {
       if (a->body.empty() && bytes > 0 && p[0] == '{') a->sse = false;
     }
   }
+  a->wire += bytes;
+  if (a->wire > a->max_wire) {
+    a->too_long = std::to_string(a->wire) + " bytes received, past the bound of " + std::to_string(a->max_wire);
+    return 0;
+  }
   if (a->sse) {
     a->feed_sse(p, bytes);
     if (a->abort_why) return 0;
-  } else {
-    if (a->body.size() + bytes > kMaxBody) {
-      a->abort_why = "answer larger than 64 MiB";
+    if (a->content.size() > a->max_content) {
+      a->too_long = std::to_string(a->content.size()) + " bytes of answer text, past the bound of " +
+                    std::to_string(a->max_content);
       return 0;
     }
+  } else {
     a->body.append(p, bytes);
   }
   return bytes;
@@ -297,6 +303,11 @@ std::variant<ChatResult, Failure> read_answer(Attempt& a, const std::string& url
     if (c->contains("finish_reason") && (*c)["finish_reason"].is_string())
       r.finish_reason = (*c)["finish_reason"].get<std::string>();
     if (j.contains("model") && j["model"].is_string()) r.model = j["model"].get<std::string>();
+    if (r.content.size() > a.max_content)
+      return Failure{ErrorKind::too_long, "answer from " + url + " too long for max_tokens " +
+                                              std::to_string(a.options->max_tokens) + ": " +
+                                              std::to_string(r.content.size()) + " bytes of answer text, past the bound of " +
+                                              std::to_string(a.max_content) + " (not retried)"};
   }
   if (trim(r.content).empty())
     return Failure{ErrorKind::empty, "empty answer from " + url + " (finish_reason '" + r.finish_reason + "')"};
@@ -304,6 +315,12 @@ std::variant<ChatResult, Failure> read_answer(Attempt& a, const std::string& url
 }
 
 }  // namespace
+
+std::pair<std::size_t, std::size_t> answer_bound(const ClientOptions& o) {
+  const std::size_t tokens = static_cast<std::size_t>(std::max(1, o.max_tokens));
+  const std::size_t content = std::min(o.max_answer_bytes, o.bytes_per_token * tokens);
+  return {content, 16 * content + (64u << 10)};
+}
 
 std::string base64_encode(const std::vector<std::uint8_t>& bytes) {
   // OpenSSL's EVP_EncodeBlock (libcrypto, already linked by libcurl): RFC 4648 with padding, no line breaks.
@@ -354,6 +371,7 @@ ChatResult ChatClient::complete(const std::vector<ChatMessage>& messages) const 
     Attempt a;
     a.options = &o;
     a.t0 = t0;
+    std::tie(a.max_content, a.max_wire) = answer_bound(o);
     char errbuf[CURL_ERROR_SIZE] = {0};
     CURL* c = curl.get();
     curl_easy_setopt(c, CURLOPT_URL, url.c_str());
@@ -375,7 +393,11 @@ ChatResult ChatClient::complete(const std::vector<ChatMessage>& messages) const 
     curl_easy_getinfo(c, CURLINFO_RESPONSE_CODE, &a.status);
 
     std::variant<ChatResult, Failure> outcome = Failure{ErrorKind::network, ""};
-    if (rc == CURLE_WRITE_ERROR && a.abort_why) {
+    if (rc == CURLE_WRITE_ERROR && a.too_long) {
+      outcome = Failure{ErrorKind::too_long, "answer from " + url + " too long for max_tokens " +
+                                                 std::to_string(o.max_tokens) + ": " + *a.too_long +
+                                                 "; stopped reading after " + secs(since(t0)) + " (not retried)"};
+    } else if (rc == CURLE_WRITE_ERROR && a.abort_why) {
       outcome = Failure{ErrorKind::malformed, "malformed answer from " + url + ": " + *a.abort_why};
     } else if (rc == CURLE_OPERATION_TIMEDOUT && since(t0) >= o.deadline - 0.01) {
       throw VlmError(ErrorKind::deadline, "no complete answer from " + url + " within the deadline of " +

@@ -9,6 +9,7 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace rekep::vlm {
@@ -24,6 +25,7 @@ enum class ErrorKind {
   deadline,      // the overall deadline passed
   malformed,     // the body is not the protocol's JSON
   empty,         // the server answered with no text
+  too_long,      // the answer passed the bound for max_tokens (ClientOptions::answer_bound); not retried
 };
 
 class VlmError : public std::runtime_error {
@@ -47,6 +49,12 @@ struct ClientOptions {
   std::string model = "gpt-4o";
   double temperature = 0.0;
   int max_tokens = 2048;
+  // The answer is read up to a bound, so a server that streams without end costs one bounded attempt, not the
+  // whole deadline: at most min(max_answer_bytes, bytes_per_token × max_tokens) bytes of answer text, and at most
+  // 16 × that (plus 64 KiB) bytes on the wire (a streamed token costs ~200 bytes of event JSON). Passing either
+  // ends the query with ErrorKind::too_long; it is not retried (the same server would do it again).
+  std::size_t max_answer_bytes = 1 << 20;  // the language's limit on an answer (lang::kMaxSourceBytes)
+  std::size_t bytes_per_token = 32;        // generous: English and code run 3–5 bytes a token
   bool stream = true;
   double connect_timeout = 10.0;    // s, per attempt
   double deadline = 300.0;          // s, all attempts and waits together
@@ -70,6 +78,9 @@ struct ChatResult {
   double seconds = 0.0;             // wall time of the whole call, waits included
   std::vector<std::string> retry_log;  // one line a failed attempt: what failed and how long we waited
 };
+
+// The bounds above for `o`: {answer text bytes, bytes on the wire}.
+std::pair<std::size_t, std::size_t> answer_bound(const ClientOptions& o);
 
 class ChatClient {
  public:

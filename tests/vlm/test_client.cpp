@@ -380,6 +380,65 @@ TEST(ChatClient, EmptyAnswerIsAnError) {
   }
 }
 
+// A server that streams without end: 64 KB deltas (answer text) or keep-alive comments (no text, only bytes). The
+// client reads one attempt up to the bound for max_tokens and stops with too_long; no retry, no deadline wait.
+void endless_stream(httplib::Response& res, bool text) {
+  res.set_chunked_content_provider("text/event-stream", [text](std::size_t, httplib::DataSink& sink) {
+    const std::string event = text ? testing::completion_events(std::string(64 << 10, 'x'), 64 << 10)[2]
+                                   : std::string(": keep-alive " + std::string(1000, '.') + "\n\n");
+    for (int i = 0; i < 100000; ++i)  // 6 GB of text, 100 MB of comments: far past any bound
+      if (!sink.write(event.data(), event.size())) return false;
+    sink.done();
+    return true;
+  });
+}
+
+TEST(ChatClient, EndlessStreamStopsAtTheBoundAndIsNotRetried) {
+  for (bool text : {true, false}) {
+    FakeServer server([text](int, const httplib::Request&, httplib::Response& res) { endless_stream(res, text); });
+    ClientOptions o = options_for(server);
+    o.max_tokens = 2048;
+    const auto [content_bound, wire_bound] = answer_bound(o);
+    EXPECT_EQ(content_bound, 32u * 2048u);  // 32 bytes a token, under the 1 MiB answer limit
+    std::size_t chars_seen = 0;
+    o.progress = [&](double, std::size_t chars, bool) { chars_seen = std::max(chars_seen, chars); };
+    try {
+      ChatClient(o).complete(query({}));
+      FAIL() << "no error";
+    } catch (const VlmError& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::too_long) << e.what();
+      const std::string what = e.what();
+      EXPECT_NE(what.find("too long for max_tokens 2048"), std::string::npos) << what;
+      EXPECT_NE(what.find(text ? "bytes of answer text" : "bytes received"), std::string::npos) << what;
+      EXPECT_NE(what.find("not retried"), std::string::npos) << what;
+    }
+    EXPECT_EQ(server.seen().size(), 1u);  // one attempt
+    EXPECT_LE(chars_seen, content_bound + (64u << 10));  // stopped within one delta of the bound
+  }
+}
+
+TEST(ChatClient, OversizedWholeAnswerIsTooLong) {
+  // Not streamed: 100 KB of text for max_tokens 1024 (bound 32 KiB); at 1 MiB the answer limit itself holds.
+  FakeServer server([](int, const httplib::Request&, httplib::Response& res) {
+    res.set_content(testing::completion_json(std::string(100000, 'y')), "application/json");
+  });
+  ClientOptions o = options_for(server);
+  o.stream = false;
+  o.max_tokens = 1024;
+  try {
+    ChatClient(o).complete(query({}));
+    FAIL() << "no error";
+  } catch (const VlmError& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::too_long) << e.what();
+    EXPECT_NE(std::string(e.what()).find("100000 bytes of answer text, past the bound of 32768"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(server.seen().size(), 1u);
+  o.max_tokens = 1 << 20;  // a huge token budget: the answer limit (1 MiB) bounds the text
+  EXPECT_EQ(answer_bound(o).first, std::size_t{1} << 20);
+  EXPECT_EQ(ChatClient(o).complete(query({})).content.size(), 100000u);
+}
+
 TEST(ChatClient, RetryAfterPastTheDeadlineFailsAtOnce) {
   FakeServer server([](int, const httplib::Request&, httplib::Response& res) {
     res.status = 429;
