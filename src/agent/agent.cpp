@@ -75,6 +75,12 @@ struct Agent::Impl {
   std::vector<math::Pose> last_subgoal;  // per arm, for stage_advance = near_subgoal
   Summary summary;
   std::vector<double> planning_ms;
+  // world_fault's state: the ESDF last checked for non-finite cells, and the robot's motion over iterations.
+  std::shared_ptr<const scene::Esdf> checked_esdf;
+  std::string esdf_fault;
+  std::vector<math::Vec3> last_ee;
+  int stalled = 0;
+  std::string last_miss;  // message of the last action that missed its target
   Agent* owner = nullptr;
 
   Impl(Environment& e, const lang::Program& p, std::vector<std::shared_ptr<const robot::InverseKinematics>> k,
@@ -381,6 +387,62 @@ struct Agent::Impl {
     return true;
   }
 
+  static std::string where(const math::Vec3& p) {
+    std::ostringstream s;
+    s << "(" << p.x() << ", " << p.y() << ", " << p.z() << ")";
+    return s.str();
+  }
+
+  // A fault of the world that no re-plan can mend, found in an observation: the reason the run ends, or empty.
+  // (A robot team's environment that reports NaN must not have the loop plan on it, nor retry until a budget.)
+  std::string world_fault(const Observation& obs, bool actions_missed) {
+    for (int i = 0; i < program.num_keypoints; ++i)
+      if (!obs.keypoints.row(i).allFinite() &&
+          (i >= static_cast<int>(obs.keypoint_valid.size()) || obs.keypoint_valid[i]))
+        return "keypoint " + std::to_string(i) + " is not finite in the observation at " + std::to_string(obs.time) +
+               " s (an environment reports a position, or marks it lost in Observation::keypoint_valid)";
+    for (std::size_t a = 0; a < obs.arms.size(); ++a)
+      if (!obs.arms[a].ee_pose.position.allFinite() || !obs.arms[a].ee_pose.orientation.coeffs().allFinite() ||
+          !obs.arms[a].joints.allFinite())
+        return "arm " + std::to_string(a) + "'s state is not finite in the observation at " + std::to_string(obs.time) + " s";
+    if (obs.esdf && obs.esdf != checked_esdf) {  // once a grid: the environment hands the same one until it rebuilds
+      checked_esdf = obs.esdf;
+      esdf_fault.clear();
+      const std::vector<double>& v = obs.esdf->values();
+      const long bad = std::count_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); });
+      if (bad > 0) {
+        const long first = std::find_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }) - v.begin();
+        const Eigen::Vector3i n = obs.esdf->spec().shape;
+        const int i = static_cast<int>(first / (long(n.y()) * n.z())), j = static_cast<int>(first / n.z() % n.y()),
+                  k = static_cast<int>(first % n.z());
+        esdf_fault = "the collision ESDF has " + std::to_string(bad) + " non-finite cells of " + std::to_string(v.size()) +
+                     " (the first at " + where(obs.esdf->spec().point(i, j, k)) + ")";
+      }
+    }
+    if (!esdf_fault.empty()) return esdf_fault;
+    const Workspace w = env.workspace();
+    for (int a = 0; a < program.num_arms; ++a) {
+      const int g = arm_stage(a).grasp_keypoint;
+      if (g < 0) continue;
+      const math::Vec3 p = obs.keypoints.row(g).transpose();
+      const double out = (w.min - p).cwiseMax(p - w.max).cwiseMax(0.0).norm();
+      if (out > main.grasp_reach_margin)
+        return "stage " + std::to_string(stage) + ": grasp keypoint " + std::to_string(g) + " at " + where(p) + " lies " +
+               std::to_string(out) + " m outside the workspace (main.bounds_min/max; its object fell off the table?)";
+    }
+    // A frozen or blocked robot: every action of the last iteration missed its target and no arm moved a millimetre.
+    double moved = last_ee.empty() ? INFINITY : 0.0;
+    for (std::size_t a = 0; a < last_ee.size() && a < obs.arms.size(); ++a)
+      moved = std::max(moved, (obs.arms[a].ee_pose.position - last_ee[a]).norm());
+    last_ee.clear();
+    for (const ArmState& a : obs.arms) last_ee.push_back(a.ee_pose.position);
+    stalled = actions_missed && moved < 1e-3 ? stalled + 1 : 0;
+    if (stalled >= main.max_stalled_iterations)
+      return "the robot did not move in " + std::to_string(stalled) +
+             " iterations while every action missed its target (main.max_stalled_iterations; last: " + last_miss + ")";
+    return "";
+  }
+
   Summary run(RunLog& log) {
     const auto t_start = Clock::now();
     const double env_t0 = env.observe().time;
@@ -388,6 +450,7 @@ struct Agent::Impl {
     planning_ms.clear();
     enter_stage(1);
     bool done = false;
+    bool actions_missed = false;  // every action of the last iteration missed its target
     int iter = 0;
     while (!done) {
       if (iter >= main.max_iterations) {
@@ -402,6 +465,13 @@ struct Agent::Impl {
       if (obs.keypoints.rows() != program.num_keypoints)
         throw std::runtime_error("the environment reports " + std::to_string(obs.keypoints.rows()) +
                                  " keypoints; the program was compiled for " + std::to_string(program.num_keypoints));
+      if (std::string fault = world_fault(obs, actions_missed); !fault.empty()) {
+        summary.failure = fault;
+        progress(fault);
+        log.append({{"event", "fault"}, {"iteration", iter}, {"stage", stage}, {"time", obs.time}, {"reason", fault}});
+        break;
+      }
+      actions_missed = false;  // until this iteration's actions say otherwise
       update_grasp_state(obs);
       nlohmann::json rec = {{"iteration", iter}, {"stage", stage}, {"time", obs.time}, {"keypoints", points_json(obs.keypoints)}};
       nlohmann::json ees = nlohmann::json::array();
@@ -428,11 +498,14 @@ struct Agent::Impl {
       rec["planning_ms"] = ms;
       // Execute the next m actions (Algorithm 1 line 13); the last of the queue is precise.
       nlohmann::json acts = nlohmann::json::array();
+      actions_missed = !queue.empty();
       for (int k = 0; k < main.action_steps_per_iter && !queue.empty(); ++k) {
         Action act = std::move(queue.front());
         queue.pop_front();
         act.precise = queue.empty();
         const ActionReport r = env.execute(act);
+        actions_missed = actions_missed && !r.reached;
+        if (!r.reached) last_miss = r.message.empty() ? "not reached" : r.message;
         nlohmann::json targets = nlohmann::json::array();
         for (const auto& t : act.targets) targets.push_back(pose_json(t));
         acts.push_back({{"targets", targets}, {"precise", act.precise}, {"reached", r.reached},

@@ -37,6 +37,12 @@ struct AgentConfig {
   int max_iterations = 300;                 // loop iterations in one run
   double max_time = 300.0;                  // s of environment time in one run
   double final_sleep = 2.0;                 // s waited after the last stage (the reference: 2 s)
+  // Faults of the world that no re-plan mends end a run with their reason at once instead of at a budget: the
+  // robot not moving while every action misses its target for this many iterations in a row (a frozen or
+  // blocked arm), and a grasp stage's keypoint farther than grasp_reach_margin outside the workspace box (its
+  // object fell off the table). Non-finite keypoints, arm states or ESDF cells end a run at once.
+  int max_stalled_iterations = 10;
+  double grasp_reach_margin = 0.10;         // m
   // Before a release, the arm lowers straight down while every collision point (hand and held object) keeps
   // release_clearance from the scene's ESDF, by at most release_descent, so the object is let go just above
   // what it lands on (a pen let go 3 cm or more above its holder's floor with 1° of tilt tips over and leans on
@@ -70,6 +76,11 @@ struct AgentConfig {
     v("max_iterations", max_iterations, "loop iterations after which a run gives up", config::at_least(1));
     v("max_time", max_time, "s of environment time after which a run gives up", config::positive);
     v("final_sleep", final_sleep, "s waited after the last stage before the run ends", config::non_negative);
+    v("max_stalled_iterations", max_stalled_iterations,
+      "iterations in a row with every action unreached and the robot still, after which a run ends", config::at_least(1));
+    v("grasp_reach_margin", grasp_reach_margin,
+      "m outside the workspace a grasp keypoint may lie before the run ends (its object is out of reach)",
+      config::non_negative);
     v("release_descent", release_descent, "m, longest straight descent before a release (0: off, as the reference)",
       config::non_negative);
     v("release_clearance", release_clearance, "m, scene clearance the hand and held object keep while descending",

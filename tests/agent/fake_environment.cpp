@@ -76,7 +76,8 @@ agent::Observation FakeEnvironment::observe() {
   for (int i = 0; i < k; ++i) obs.keypoints.row(i) = keypoint(i).transpose();
   obs.keypoint_valid.assign(k, true);
   obs.keypoint_object = keypoint_object_;
-  return obs;  // no ESDF: nothing to collide with
+  obs.esdf = esdf;
+  return obs;
 }
 
 void FakeEnvironment::move_arm(int arm, const math::Pose& target) {
@@ -96,7 +97,7 @@ agent::ActionReport FakeEnvironment::execute(const agent::Action& action) {
     for (int a = 0; a < num_arms(); ++a) release(a);
   const agent::Workspace w = workspace();
   agent::ActionReport r;
-  for (int a = 0; a < num_arms(); ++a) {
+  for (int a = 0; a < num_arms() && !frozen; ++a) {
     math::Pose t = action.targets[a];
     const math::Vec3 c = t.position.cwiseMax(w.min).cwiseMin(w.max);
     r.clipped = r.clipped || c != t.position;
@@ -104,7 +105,8 @@ agent::ActionReport FakeEnvironment::execute(const agent::Action& action) {
     move_arm(a, t);
   }
   time_ += action_time;
-  r.reached = true;
+  r.reached = !frozen;
+  if (frozen) r.message = "the arm does not move (frozen)";
   Event e{Event::execute, stage_, -1, action, -1};
   events_.push_back(e);
   if (action.gripper == agent::Gripper::close)

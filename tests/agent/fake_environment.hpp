@@ -36,6 +36,8 @@ class FakeEnvironment : public agent::Environment {
 
   double action_time = 0.1;   // s an execute() takes
   double grasp_radius = 0.08; // m, close_gripper takes the object with a keypoint nearest the fingers within this
+  bool frozen = false;        // execute() moves nothing and reports every target missed (a stuck robot)
+  std::shared_ptr<const scene::Esdf> esdf;  // handed out by observe() (none: nothing to collide with)
   // Called after every execute() with the call's record (its index in events()); tests change the world here.
   std::function<void(FakeEnvironment&, const Event&)> after_execute;
 

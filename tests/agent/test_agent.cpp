@@ -236,3 +236,55 @@ TEST(Agent, TwoArmProgramMovesBothArmsAndOnlyTheLeftGrasps) {
     }
   }
 }
+
+// Faults of the world (issue 29 item 4): the loop ends at once with a reason that names the fault, in the summary
+// and as a `fault` event, last before `end` in the log; never a crash, a hang or a run to the time budget.
+void expect_fault(const Outcome& r, const std::string& reason_part) {
+  EXPECT_FALSE(r.summary.completed);
+  EXPECT_NE(r.summary.failure.find(reason_part), std::string::npos) << r.summary.failure;
+  ASSERT_GE(r.log.size(), 2u);
+  EXPECT_EQ(r.log[r.log.size() - 2]["event"], "fault");
+  EXPECT_EQ(r.log[r.log.size() - 2]["reason"], r.summary.failure);
+  EXPECT_LT(r.summary.sim_s, 5.0);  // far inside max_time (300 s)
+}
+
+TEST(AgentFaults, NanKeypointEndsTheRunNamingIt) {
+  FakeEnvironment env = one_arm_world();
+  env.after_execute = [](FakeEnvironment& e, const Event&) {
+    if (e.events_of(Event::execute).size() == 3) e.object(1).keypoints(0, 1) = NAN;  // the pad's keypoint (1)
+  };
+  expect_fault(carry_block(env), "keypoint 1 is not finite in the observation");
+}
+
+TEST(AgentFaults, FrozenRobotEndsTheRunAfterTheStallLimit) {
+  FakeEnvironment env = one_arm_world();
+  env.frozen = true;
+  const Outcome r = carry_block(env, with([](Config& c) { c.main.max_stalled_iterations = 4; }));
+  expect_fault(r, "the robot did not move in 4 iterations while every action missed its target");
+  EXPECT_NE(r.summary.failure.find("the arm does not move (frozen)"), std::string::npos) << r.summary.failure;
+  EXPECT_EQ(r.summary.iterations, 4);  // the fourth iteration's actions are the fourth miss; the fifth observes it
+}
+
+TEST(AgentFaults, ObjectFallenOffTheTableEndsTheGraspStage) {
+  // The block slides off the table (the fake's workspace floor is z = 0) during the approach: 0.5 m below.
+  FakeEnvironment env = one_arm_world();
+  env.after_execute = [](FakeEnvironment& e, const Event&) {
+    if (e.events_of(Event::execute).size() == 2) e.move_object(0, Vec3(0, 0, -0.55));
+  };
+  const Outcome r = carry_block(env);
+  expect_fault(r, "stage 1: grasp keypoint 0 at (0.1, -0.2, -0.5) lies 0.5");
+  EXPECT_NE(r.summary.failure.find("outside the workspace"), std::string::npos);
+}
+
+TEST(AgentFaults, EsdfWithNanCellsEndsTheRunBeforeAnyPlan) {
+  FakeEnvironment env = one_arm_world();
+  const rekep::scene::GridSpec spec =
+      rekep::scene::GridSpec::covering(Eigen::Vector3d(-0.5, -0.5, 0.0), Eigen::Vector3d(0.5, 0.5, 0.6), 0.05);
+  std::vector<double> cells(static_cast<std::size_t>(spec.size()), -0.1);
+  cells[static_cast<std::size_t>(spec.index(3, 4, 5))] = NAN;
+  cells[static_cast<std::size_t>(spec.index(6, 2, 1))] = INFINITY;
+  env.esdf = std::make_shared<rekep::scene::Esdf>(spec, cells);
+  const Outcome r = carry_block(env);
+  expect_fault(r, "the collision ESDF has 2 non-finite cells of " + std::to_string(cells.size()));
+  EXPECT_TRUE(env.events_of(Event::execute).empty());  // nothing planned on it
+}
