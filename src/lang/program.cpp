@@ -502,15 +502,39 @@ std::string read_file(const fs::path& p) {
 }
 }  // namespace
 
+namespace {
+const std::regex& constraint_file_re() {
+  static const std::regex re("^(left_|right_)?stage([0-9]+)_(subgoal|path)_constraints\\.txt$");
+  return re;
+}
+}  // namespace
+
 Program load_folder(const std::string& folder, std::optional<int> keypoints) {
+  FolderFiles files;
+  files["metadata.json"] = read_file(fs::path(folder) / "metadata.json");
+  for (const auto& e : fs::directory_iterator(folder)) {
+    const std::string name = e.path().filename().string();
+    if (std::regex_match(name, constraint_file_re())) {
+      std::error_code ec;
+      const std::uintmax_t size = fs::file_size(e.path(), ec);
+      if (!ec) check_source_size(e.path().string(), size);  // before reading a file too large to be an answer
+      files[name] = read_file(e.path());
+    }
+  }
+  return parse_folder(files, folder, keypoints);
+}
+
+Program parse_folder(const FolderFiles& files, const std::string& folder, std::optional<int> keypoints) {
   Builder b;
   const fs::path dir(folder);
   const fs::path meta_path = dir / "metadata.json";
   ProgramHeader h;
   h.file = meta_path.string();
   nlohmann::json meta;
+  const auto meta_text = files.find("metadata.json");
+  if (meta_text == files.end()) throw LangError({{h.file, "", 0, 0, "cannot read the file", "", false}});
   try {
-    meta = nlohmann::json::parse(read_file(meta_path));
+    meta = nlohmann::json::parse(meta_text->second);
   } catch (const nlohmann::json::exception& e) {
     throw LangError({{h.file, "", 0, 0, std::string("invalid JSON: ") + e.what(), "", false}});
   }
@@ -528,9 +552,8 @@ Program load_folder(const std::string& folder, std::optional<int> keypoints) {
       keypoints = meta["num_keypoints"].get<int>();
   }
   bool bimanual = false;
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().filename().string().rfind("left_stage", 0) == 0 || e.path().filename().string().rfind("right_stage", 0) == 0)
-      bimanual = true;
+  for (const auto& [name, text] : files)
+    if (name.rfind("left_stage", 0) == 0 || name.rfind("right_stage", 0) == 0) bimanual = true;
   h.num_arms = bimanual ? 2 : 1;
   for (int which = 0; which < 2; ++which) {
     const std::string name = which ? "release_keypoints" : "grasp_keypoints";
@@ -564,14 +587,10 @@ Program load_folder(const std::string& folder, std::optional<int> keypoints) {
   if (!b.diags.empty()) throw LangError(b.diags);
   // constraint files; a stage file beyond num_stages is an error
   std::vector<std::unique_ptr<Unit>> units;
-  static const std::regex file_re("^(left_|right_)?stage([0-9]+)_(subgoal|path)_constraints\\.txt$");
-  std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(dir)) files.push_back(e.path());
-  std::sort(files.begin(), files.end());
-  for (const fs::path& p : files) {
+  for (const auto& [fname, code] : files) {  // in name order (a std::map)
     std::smatch mt;
-    const std::string fname = p.filename().string();
-    if (!std::regex_match(fname, mt, file_re)) continue;
+    if (!std::regex_match(fname, mt, constraint_file_re())) continue;
+    const fs::path p = dir / fname;
     const std::string prefix = mt[1];
     if (bimanual && prefix.empty()) {
       b.error(p.string(), "", 1, 1, "a bimanual folder needs left_/right_ prefixed constraint files");
@@ -584,7 +603,6 @@ Program load_folder(const std::string& folder, std::optional<int> keypoints) {
     }
     auto u = std::make_unique<Unit>();
     u->file = p.string();
-    const std::string code = read_file(p);
     check_source_size(u->file, code.size());
     if (!b.parse(*u, code)) continue;
     for (const Stmt& s : u->module.body) {

@@ -3,6 +3,7 @@
 // path constraints, each a differentiable Tape. No Python is ever executed. Grammar: docs/language.md.
 #pragma once
 
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -76,6 +77,12 @@ Program parse_answer(std::string_view text, std::optional<int> keypoints = std::
 // release_keypoints) + stage{k}_{subgoal|path}_constraints.txt; bimanual: left_/right_stage{k}_... files and
 // [left, right] pairs in the grasp/release lists. K defaults to metadata's num_keypoints.
 Program load_folder(const std::string& folder, std::optional<int> keypoints = std::nullopt);
+
+// The same from the folder's files in memory, by file name (metadata.json and the constraint files; other names
+// are ignored); `folder` prefixes the names in diagnostics. load_folder reads them and calls this.
+using FolderFiles = std::map<std::string, std::string>;
+Program parse_folder(const FolderFiles& files, const std::string& folder,
+                     std::optional<int> keypoints = std::nullopt);
 
 // A file or folder path: folders go to load_folder, files to parse_answer; "-" reads stdin.
 Program load_program(const std::string& path, std::optional<int> keypoints = std::nullopt);

@@ -1,39 +1,10 @@
 #include "runner/keypoints.hpp"
 
-#include <filesystem>
-#include <fstream>
 #include <iomanip>
-#include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
 
-namespace fs = std::filesystem;
-
 namespace rekep::runner {
-
-std::optional<math::Points3> folder_keypoints(const std::string& program) {
-  const fs::path meta = fs::path(program) / "metadata.json";
-  if (!fs::is_directory(program) || !fs::exists(meta)) return std::nullopt;
-  std::ifstream in(meta);
-  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_discarded()) throw std::invalid_argument(meta.string() + ": not JSON");
-  if (!j.contains("init_keypoint_positions")) return std::nullopt;
-  const auto& rows = j["init_keypoint_positions"];
-  if (!rows.is_array()) throw std::invalid_argument(meta.string() + ": init_keypoint_positions is not a list of rows");
-  math::Points3 p(rows.size(), 3);
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    if (!rows[i].is_array() || rows[i].size() != 3)
-      throw std::invalid_argument(meta.string() + ": init_keypoint_positions[" + std::to_string(i) +
-                                  "] is not 3 numbers (x, y, z in m)");
-    for (int k = 0; k < 3; ++k) {
-      if (!rows[i][k].is_number())
-        throw std::invalid_argument(meta.string() + ": init_keypoint_positions[" + std::to_string(i) + "][" +
-                                    std::to_string(k) + "] is not a number");
-      p(i, k) = rows[i][k].get<double>();
-    }
-  }
-  return p;
-}
 
 const char* KeypointChoice::name(Source s) {
   switch (s) {

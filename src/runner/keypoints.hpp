@@ -12,13 +12,10 @@
 #include <vector>
 
 #include "math/sampling.hpp"
+#include "runner/folder_keypoints.hpp"
 #include "sim/mujoco_env.hpp"
 
 namespace rekep::runner {
-
-// A folder's init_keypoint_positions (K × 3, world, m); none for an answer file or a folder without them.
-// Throws std::invalid_argument naming metadata.json when it is not JSON or the rows are not 3 numbers.
-std::optional<math::Points3> folder_keypoints(const std::string& program);
 
 struct KeypointChoice {
   enum Source { task, folder, folder_snapped } source = task;

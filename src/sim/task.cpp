@@ -3,6 +3,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 
@@ -229,9 +231,16 @@ int Task::object_index(const std::string& n) const {
 Task load_task(const fs::path& dir) {
   const fs::path file = dir / "task.yaml";
   if (!fs::exists(file)) throw TaskError(file.string() + ": no such task file (expected <task dir>/task.yaml)");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw TaskError(file.string() + ": cannot read the file");
+  return parse_task(std::string(std::istreambuf_iterator<char>(in), {}), dir);
+}
+
+Task parse_task(const std::string& yaml, const fs::path& dir) {
+  const fs::path file = dir / "task.yaml";
   YAML::Node root;
   try {
-    root = YAML::LoadFile(file.string());
+    root = YAML::Load(yaml);
   } catch (const YAML::Exception& e) {
     throw TaskError(file.string() + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   }

@@ -133,5 +133,7 @@ struct Task {
 
 // Reads `dir`/task.yaml. Throws TaskError naming the file and the offending key or value.
 Task load_task(const std::filesystem::path& dir);
+// The same from task.yaml's text: `dir` is the folder its paths (scene, program) are relative to.
+Task parse_task(const std::string& yaml, const std::filesystem::path& dir);
 
 }  // namespace rekep::sim

@@ -25,7 +25,7 @@ configure_file(${CMAKE_CURRENT_BINARY_DIR}/builtin_prompts.cpp.new ${CMAKE_CURRE
 find_package(OpenSSL REQUIRED COMPONENTS Crypto GLOBAL)
 
 rekep_add_part(vlm
-  SOURCES client.cpp prompt.cpp cache.cpp generator.cpp validate.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_prompts.cpp
+  SOURCES client.cpp stream.cpp prompt.cpp cache.cpp generator.cpp validate.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_prompts.cpp
   DEPS rekep::lang Eigen3::Eigen nlohmann_json::nlohmann_json CURL::libcurl OpenSSL::Crypto ${OpenCV_LIBS})
 # The templates are compiled in; the files are installed beside the other data as a starting point for users'
 # own (constraint_generator.prompt_template).

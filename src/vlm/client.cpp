@@ -1,5 +1,7 @@
 #include "vlm/client.hpp"
 
+#include "vlm/stream.hpp"
+
 #include <curl/curl.h>
 #include <openssl/evp.h>
 
@@ -31,20 +33,10 @@ std::string lower(std::string s) {
   return s;
 }
 
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r\n");
-  if (b == std::string::npos) return "";
-  return s.substr(b, s.find_last_not_of(" \t\r\n") - b + 1);
-}
-
 std::string secs(double s) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3g s", s);
   return buf;
-}
-
-std::string excerpt(const std::string& s, std::size_t n = 300) {
-  return s.size() <= n ? s : s.substr(0, n) + "...";
 }
 
 // The request body of the chat-completions protocol.
@@ -69,17 +61,6 @@ std::string request_body(const ClientOptions& o, const std::vector<ChatMessage>&
   return body.dump();
 }
 
-// The server's own explanation in an error body ({"error": {"message": ...}} or {"error": "..."}), else an excerpt.
-std::string server_message(const std::string& body) {
-  const json j = json::parse(body, nullptr, false);
-  if (!j.is_discarded() && j.is_object() && j.contains("error")) {
-    const json& e = j["error"];
-    if (e.is_string()) return e.get<std::string>();
-    if (e.is_object() && e.contains("message") && e["message"].is_string()) return e["message"].get<std::string>();
-  }
-  return excerpt(trim(body));
-}
-
 // State of one HTTP attempt, filled by libcurl's callbacks.
 struct Attempt {
   const ClientOptions* options = nullptr;
@@ -88,11 +69,7 @@ struct Attempt {
   bool sse = false;  // decided at the first body byte from the Content-Type
   bool started = false;
   std::string body;  // non-SSE bodies and error bodies
-  std::string line_buffer, event_data;
-  std::string content, finish_reason, model;
-  bool done = false;                    // saw "data: [DONE]"
-  std::optional<std::string> abort_why;  // malformed stream: stop the transfer
-  std::optional<std::string> stream_error;
+  EventStream events;
   double retry_after = -1.0;  // s, from Retry-After / retry-after-ms
   double last_progress = -1.0;
   std::size_t max_content = 0, max_wire = 0, wire = 0;  // answer_bound(*options), bytes received so far
@@ -103,65 +80,7 @@ struct Attempt {
     const double t = since(t0);
     if (t - last_progress < 0.1) return;
     last_progress = t;
-    options->progress(t, content.size(), false);
-  }
-
-  // One complete server-sent event's data.
-  void dispatch() {
-    if (event_data.empty()) return;
-    std::string data;
-    data.swap(event_data);
-    if (!data.empty() && data.back() == '\n') data.pop_back();
-    if (trim(data) == "[DONE]") {
-      done = true;
-      return;
-    }
-    const json j = json::parse(data, nullptr, false);
-    if (j.is_discarded() || !j.is_object()) {
-      abort_why = "stream event is not JSON: " + excerpt(data);
-      return;
-    }
-    if (j.contains("error")) {
-      stream_error = server_message(data);
-      return;
-    }
-    if (j.contains("model") && j["model"].is_string()) model = j["model"].get<std::string>();
-    if (!j.contains("choices") || !j["choices"].is_array()) {
-      abort_why = "stream event without 'choices': " + excerpt(data);
-      return;
-    }
-    if (j["choices"].empty()) return;  // e.g. the usage-only last chunk
-    const json& c = j["choices"][0];
-    if (c.contains("delta") && c["delta"].is_object() && c["delta"].contains("content") &&
-        c["delta"]["content"].is_string())
-      content += c["delta"]["content"].get<std::string>();
-    if (c.contains("finish_reason") && c["finish_reason"].is_string())
-      finish_reason = c["finish_reason"].get<std::string>();
-  }
-
-  // Server-sent events (https://html.spec.whatwg.org/multipage/server-sent-events.html), line by line.
-  void feed_sse(const char* p, std::size_t n) {
-    line_buffer.append(p, n);
-    std::size_t start = 0, nl;
-    while (!abort_why && (nl = line_buffer.find('\n', start)) != std::string::npos) {
-      std::string line = line_buffer.substr(start, nl - start);
-      start = nl + 1;
-      if (!line.empty() && line.back() == '\r') line.pop_back();
-      if (line.empty()) {
-        dispatch();
-      } else if (line.rfind("data:", 0) == 0) {
-        std::size_t k = 5;
-        if (k < line.size() && line[k] == ' ') ++k;
-        event_data += line.substr(k) + "\n";
-      }  // comments (":"), "event:", "id:", "retry:" carry nothing we need
-    }
-    line_buffer.erase(0, start);
-    progress();
-  }
-
-  void finish_sse() {
-    if (!line_buffer.empty()) feed_sse("\n", 1);
-    dispatch();
+    options->progress(t, events.answer().content.size(), false);
   }
 };
 
@@ -182,10 +101,11 @@ std::size_t on_body(char* p, std::size_t size, std::size_t n, void* user) {
     return 0;
   }
   if (a->sse) {
-    a->feed_sse(p, bytes);
-    if (a->abort_why) return 0;
-    if (a->content.size() > a->max_content) {
-      a->too_long = std::to_string(a->content.size()) + " bytes of answer text, past the bound of " +
+    a->events.feed(std::string_view(p, bytes));
+    a->progress();
+    if (a->events.malformed()) return 0;
+    if (a->events.answer().content.size() > a->max_content) {
+      a->too_long = std::to_string(a->events.answer().content.size()) + " bytes of answer text, past the bound of " +
                     std::to_string(a->max_content);
       return 0;
     }
@@ -277,38 +197,30 @@ ErrorKind http_kind(long status) {
 // A 2xx attempt's answer; a Failure if it holds no usable answer.
 std::variant<ChatResult, Failure> read_answer(Attempt& a, const std::string& url) {
   ChatResult r;
+  Answer answer;
   if (a.sse) {
-    a.finish_sse();
-    if (a.abort_why) return Failure{ErrorKind::malformed, "malformed answer from " + url + ": " + *a.abort_why};
-    if (a.stream_error) return Failure{ErrorKind::server, "server error in the stream from " + url + ": " + *a.stream_error};
-    if (!a.done && a.finish_reason.empty())
+    a.events.finish();
+    if (a.events.malformed()) return Failure{ErrorKind::malformed, "malformed answer from " + url + ": " + *a.events.malformed()};
+    if (a.events.server_error())
+      return Failure{ErrorKind::server, "server error in the stream from " + url + ": " + *a.events.server_error()};
+    if (!a.events.complete())
       return Failure{ErrorKind::network, "the stream from " + url + " ended before the answer was complete (" +
-                                             std::to_string(a.content.size()) + " chars received)"};
-    r.content = a.content;
-    r.finish_reason = a.finish_reason;
-    r.model = a.model;
+                                             std::to_string(a.events.answer().content.size()) + " chars received)"};
+    answer = a.events.answer();
   } else {
-    if (a.abort_why) return Failure{ErrorKind::malformed, "malformed answer from " + url + ": " + *a.abort_why};
-    const json j = json::parse(a.body, nullptr, false);
-    if (j.is_discarded() || !j.is_object())
-      return Failure{ErrorKind::malformed, "malformed answer from " + url + ": not JSON: " + excerpt(a.body)};
-    if (j.contains("error")) return Failure{ErrorKind::server, "server error from " + url + ": " + server_message(a.body)};
-    const json* c = nullptr;
-    if (j.contains("choices") && j["choices"].is_array() && !j["choices"].empty()) c = &j["choices"][0];
-    if (!c || !c->is_object() || !c->contains("message") || !(*c)["message"].is_object())
-      return Failure{ErrorKind::malformed,
-                     "malformed answer from " + url + ": no choices[0].message in " + excerpt(a.body)};
-    const json& m = (*c)["message"];
-    if (m.contains("content") && m["content"].is_string()) r.content = m["content"].get<std::string>();
-    if (c->contains("finish_reason") && (*c)["finish_reason"].is_string())
-      r.finish_reason = (*c)["finish_reason"].get<std::string>();
-    if (j.contains("model") && j["model"].is_string()) r.model = j["model"].get<std::string>();
-    if (r.content.size() > a.max_content)
+    Completion c = parse_completion(a.body);
+    if (c.malformed) return Failure{ErrorKind::malformed, "malformed answer from " + url + ": " + *c.malformed};
+    if (c.server_error) return Failure{ErrorKind::server, "server error from " + url + ": " + *c.server_error};
+    answer = std::move(*c.answer);
+    if (answer.content.size() > a.max_content)
       return Failure{ErrorKind::too_long, "answer from " + url + " too long for max_tokens " +
                                               std::to_string(a.options->max_tokens) + ": " +
-                                              std::to_string(r.content.size()) + " bytes of answer text, past the bound of " +
+                                              std::to_string(answer.content.size()) + " bytes of answer text, past the bound of " +
                                               std::to_string(a.max_content) + " (not retried)"};
   }
+  r.content = std::move(answer.content);
+  r.finish_reason = std::move(answer.finish_reason);
+  r.model = std::move(answer.model);
   if (trim(r.content).empty())
     return Failure{ErrorKind::empty, "empty answer from " + url + " (finish_reason '" + r.finish_reason + "')"};
   return r;
@@ -397,12 +309,12 @@ ChatResult ChatClient::complete(const std::vector<ChatMessage>& messages) const 
       outcome = Failure{ErrorKind::too_long, "answer from " + url + " too long for max_tokens " +
                                                  std::to_string(o.max_tokens) + ": " + *a.too_long +
                                                  "; stopped reading after " + secs(since(t0)) + " (not retried)"};
-    } else if (rc == CURLE_WRITE_ERROR && a.abort_why) {
-      outcome = Failure{ErrorKind::malformed, "malformed answer from " + url + ": " + *a.abort_why};
+    } else if (rc == CURLE_WRITE_ERROR && a.events.malformed()) {
+      outcome = Failure{ErrorKind::malformed, "malformed answer from " + url + ": " + *a.events.malformed()};
     } else if (rc == CURLE_OPERATION_TIMEDOUT && since(t0) >= o.deadline - 0.01) {
       throw VlmError(ErrorKind::deadline, "no complete answer from " + url + " within the deadline of " +
                                               secs(o.deadline) + " (" + std::to_string(attempt + 1) +
-                                              " attempt(s), " + std::to_string(a.content.size()) +
+                                              " attempt(s), " + std::to_string(a.events.answer().content.size()) +
                                               " chars of the last one received)");
     } else if (rc != CURLE_OK) {
       const std::string why = std::string(curl_easy_strerror(rc)) + (errbuf[0] ? std::string(": ") + errbuf : "");

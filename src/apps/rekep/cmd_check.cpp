@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "commands.hpp"
+#include "lang/inputs.hpp"
 #include "lang/program.hpp"
 
 namespace rekep::app {
@@ -25,48 +26,10 @@ struct CheckOptions {
   bool tape = false;
 };
 
-struct Input {
-  std::vector<double> ee, kp;  // 3, 3K
-};
-
-std::vector<Input> read_inputs(const std::string& path, int* k) {
+std::vector<lang::ConstraintInput> read_inputs(const std::string& path, int* k) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot read the inputs file");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(path + ": invalid JSON: " + e.what());
-  }
-  if (!j.is_array()) throw std::runtime_error(path + ": expected a JSON array of {\"end_effector\", \"keypoints\"} objects");
-  std::vector<Input> out;
-  for (std::size_t i = 0; i < j.size(); ++i) {
-    const auto& o = j[i];
-    const std::string where = path + ": input " + std::to_string(i);
-    if (!o.is_object() || !o.contains("end_effector") || !o.contains("keypoints"))
-      throw std::runtime_error(where + ": expected an object with \"end_effector\" and \"keypoints\"");
-    auto number = [&](const nlohmann::json& v, const std::string& what) {
-      if (!v.is_number()) throw std::runtime_error(where + ": " + what + " must be a number");
-      return v.get<double>();
-    };
-    Input x;
-    const auto& ee = o["end_effector"];
-    if (!ee.is_array() || ee.size() != 3) throw std::runtime_error(where + ": end_effector must be [x, y, z]");
-    for (std::size_t c = 0; c < 3; ++c) x.ee.push_back(number(ee[c], "end_effector[" + std::to_string(c) + "]"));
-    const auto& kp = o["keypoints"];
-    if (!kp.is_array() || kp.empty()) throw std::runtime_error(where + ": keypoints must be a non-empty array of [x, y, z]");
-    if (*k == 0) *k = static_cast<int>(kp.size());
-    if (static_cast<int>(kp.size()) != *k)
-      throw std::runtime_error(where + ": keypoints has " + std::to_string(kp.size()) + " rows, expected " + std::to_string(*k));
-    for (std::size_t r = 0; r < kp.size(); ++r) {
-      if (!kp[r].is_array() || kp[r].size() != 3)
-        throw std::runtime_error(where + ": keypoints[" + std::to_string(r) + "] must be [x, y, z]");
-      for (std::size_t c = 0; c < 3; ++c)
-        x.kp.push_back(number(kp[r][c], "keypoints[" + std::to_string(r) + "][" + std::to_string(c) + "]"));
-    }
-    out.push_back(std::move(x));
-  }
-  return out;
+  return lang::parse_inputs(std::string(std::istreambuf_iterator<char>(in), {}), path, k);
 }
 
 std::vector<char> grasp_state(const std::string& spec, int k) {
@@ -135,7 +98,7 @@ void print_program(const lang::Program& p, bool tape) {
 
 void run_check(const CheckOptions& o) {
   int k = o.keypoints;
-  std::vector<Input> inputs;
+  std::vector<lang::ConstraintInput> inputs;
   if (!o.inputs.empty()) inputs = read_inputs(o.inputs, &k);
   lang::Program p;
   try {
@@ -155,14 +118,14 @@ void run_check(const CheckOptions& o) {
   lang::Workspace ws(p.workspace_size());
   nlohmann::json out = nlohmann::json::array();
   std::vector<double> dee(3), dkp(static_cast<std::size_t>(3 * p.num_keypoints));
-  for (const Input& in : inputs) {
+  for (const lang::ConstraintInput& in : inputs) {
     nlohmann::json row = nlohmann::json::object();
     for (const lang::Constraint* c : p.all()) {
       if (!o.grad) {
-        row[c->name] = c->tape.value(in.ee.data(), in.kp.data(), held, ws);
+        row[c->name] = c->tape.value(in.end_effector.data(), in.keypoints.data(), held, ws);
         continue;
       }
-      const double v = c->tape.gradient(in.ee.data(), in.kp.data(), held, ws, dee.data(), dkp.data());
+      const double v = c->tape.gradient(in.end_effector.data(), in.keypoints.data(), held, ws, dee.data(), dkp.data());
       nlohmann::json g = nlohmann::json::array();
       for (int r = 0; r < p.num_keypoints; ++r)
         g.push_back({dkp[static_cast<std::size_t>(3 * r)], dkp[static_cast<std::size_t>(3 * r + 1)], dkp[static_cast<std::size_t>(3 * r + 2)]});
