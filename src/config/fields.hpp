@@ -18,10 +18,17 @@
 #include <charconv>
 #include <initializer_list>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <utility>
 
 namespace rekep::config {
+
+// What loading a config throws (config/config.hpp): names the file or source, the dotted key and what is wrong.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 template <class E>
 using Choices = std::initializer_list<std::pair<E, const char*>>;

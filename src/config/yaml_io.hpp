@@ -17,11 +17,6 @@
 
 namespace rekep::config {
 
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
 // Shortest text that reads back to the same double.
 inline std::string format_double(double x) {
   char buf[64];

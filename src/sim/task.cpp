@@ -33,6 +33,7 @@ class Reader {
   void only(const YAML::Node& n, const std::set<std::string>& keys, const std::string& where) const {
     if (!n.IsMap()) fail(n, where, "expected a mapping");
     for (const auto& kv : n) {
+      if (!kv.first.IsScalar()) fail(kv.first, where, "a key must be a name, not a list or a mapping");
       const std::string k = kv.first.as<std::string>();
       if (!keys.count(k)) fail(kv.first, where, "unknown key '" + k + "'");
     }
@@ -236,14 +237,10 @@ Task load_task(const fs::path& dir) {
   return parse_task(std::string(std::istreambuf_iterator<char>(in), {}), dir);
 }
 
-Task parse_task(const std::string& yaml, const fs::path& dir) {
-  const fs::path file = dir / "task.yaml";
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::Exception& e) {
-    throw TaskError(file.string() + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
-  }
+namespace {
+
+// The task from task.yaml's parsed root (parse_task).
+Task read_task(const YAML::Node& root, const fs::path& dir, const fs::path& file) {
   const Reader r(file);
   r.only(root, {"name", "instruction", "scene", "program", "workspace", "arms", "cameras", "vlm_camera",
                 "record_camera", "objects", "min_object_separation", "keypoints", "success", "disturbances",
@@ -393,6 +390,23 @@ Task parse_task(const std::string& yaml, const fs::path& dir) {
     t.one_disturbance_per_trial = v == "one_per_trial";
   }
   return t;
+}
+
+}  // namespace
+
+Task parse_task(const std::string& yaml, const fs::path& dir) {
+  const fs::path file = dir / "task.yaml";
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    throw TaskError(file.string() + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
+  }
+  try {
+    return read_task(root, dir, file);
+  } catch (const YAML::Exception& e) {  // a conversion the checks above did not foresee: still the file's fault
+    throw TaskError(file.string() + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
 }
 
 }  // namespace rekep::sim

@@ -81,6 +81,16 @@ TEST(Task, MalformedYamlNamesLine) {
   EXPECT_NE(e.find("task.yaml:"), std::string::npos) << e;
 }
 
+TEST(Task, KeyThatIsNotANameIsAnErrorNotACrash) {
+  // Found by fuzz_task: a list or mapping as a key threw yaml-cpp's bad conversion past the loader's checks.
+  for (const std::string key : {"[a, b]", "{x: 1}"}) {
+    const auto dir = edited_task("key", [&](std::string s) { return replace(s, "name: pen\n", "name: pen\n? " + key + "\n: 1\n"); });
+    const std::string e = load_error(dir);
+    EXPECT_NE(e.find("task.yaml"), std::string::npos) << e;
+    EXPECT_NE(e.find("a key must be a name"), std::string::npos) << e;
+  }
+}
+
 TEST(Task, BadValuesNameTheKey) {
   struct Case {
     std::string from, to, expect;
