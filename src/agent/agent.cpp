@@ -238,30 +238,41 @@ struct Agent::Impl {
         subgoal_ms[a] = ms_since(ts);
       }
     }
+    // Paths (A.9): one arm alone; two arms together, coupled by the self-collision term (solve::solve_paths_together).
+    std::vector<solve::PathProblem> path_problems(arms);
     for (int a = 0; a < arms; ++a) {
       const solve::SubgoalProblem& sp = problems[a];
-      const solve::SubgoalResult& sg = subgoals[a];
-      math::Pose goal = sg.pose;
+      math::Pose goal = subgoals[a].pose;
       if (sp.grasp_stage)  // pre-grasp standoff: back off half the grasp depth along the approach axis (−x)
         goal.position -= 0.5 * main.grasp_depth * (goal.orientation * Eigen::Vector3d::UnitX());
       last_subgoal[a] = goal;
-
-      solve::PathProblem pp = solve::path_problem_to(sp, goal);
-      pp.dense_pos_step = main.interpolate_pos_step_size;
-      pp.dense_rot_step = main.interpolate_rot_step_size;
-      // Two arms: the paths are solved one after the other, each later arm keeping away from the positions the
-      // earlier ones will pass (paper A.9's pairwise distance between the two sequences).
-      for (int b = 0; b < a; ++b) {
-        pp.other_arm_path.push_back(obs.arms[b].ee_pose.position);
-        for (const math::Pose& q : paths[b]) pp.other_arm_path.push_back(q.position);
+      path_problems[a] = solve::path_problem_to(sp, goal);
+      path_problems[a].dense_pos_step = main.interpolate_pos_step_size;
+      path_problems[a].dense_rot_step = main.interpolate_rot_step_size;
+    }
+    std::vector<solve::PathResult> path_results(arms);
+    std::vector<double> path_ms(arms, 0.0);
+    if (arms == 2) {
+      const solve::BimanualPathResult br = solve::solve_paths_together(
+          {&path_solvers[0], &path_solvers[1]}, {path_problems[0], path_problems[1]}, first_iter);
+      path_results = {br.arms[0], br.arms[1]};
+      path_ms.assign(2, br.wall_ms);
+      bimanual["path_min_distance"] = br.min_distance;
+      bimanual["path_solves"] = br.solves;
+    } else {
+      for (int a = 0; a < arms; ++a) {
+        const auto tp = Clock::now();
+        path_results[a] = path_solvers[a].solve(path_problems[a], first_iter);
+        path_ms[a] = ms_since(tp);
       }
-      const auto tp = Clock::now();
-      const solve::PathResult pr = path_solvers[a].solve(pp, first_iter);
-      const double path_ms = ms_since(tp);
+    }
+    for (int a = 0; a < arms; ++a) {
+      const solve::SubgoalResult& sg = subgoals[a];
+      const solve::PathResult& pr = path_results[a];
       // The executed path starts at the current pose: its first sample is not an action.
       if (pr.path.size() > 1) paths[a].assign(pr.path.begin() + 1, pr.path.end());
 
-      arm_recs.push_back({{"subgoal", pose_json(goal)},
+      arm_recs.push_back({{"subgoal", pose_json(last_subgoal[a])},
                           {"subgoal_feasible", sg.feasible},
                           {"subgoal_reason", sg.reason},
                           {"subgoal_cost", sg.cost.total},
@@ -274,7 +285,7 @@ struct Agent::Impl {
                           {"path_cost", pr.cost.total},
                           {"path_self_collision", pr.cost.self_collision},
                           {"path_evals", pr.evaluations},
-                          {"path_ms", path_ms},
+                          {"path_ms", path_ms[a]},
                           {"path_ik_ms", pr.ik_ms},
                           {"path_actions", paths[a].size()}});
     }

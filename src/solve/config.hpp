@@ -173,6 +173,9 @@ struct PathSolverConfig {
   // margin is a gripper's width (the sub-goal's 5 cm is between the arms' collision points).
   double self_collision_weight = 1.0;
   double self_collision_margin = 0.10;  // m
+  // Two arms' paths solved together (solve_paths_together, path.hpp): rounds of alternating solves, each arm
+  // against the other's latest path (the first against the other's straight line); 1 = arm 0, then arm 1.
+  int bimanual_rounds = 2;
   double warm_noise = 0.01;             // normalised std of the noise on poses appended to a warm start
   double nonfinite_penalty = 1.0;
   Reachability reachability = Reachability::descents;
@@ -211,6 +214,8 @@ struct PathSolverConfig {
       config::non_negative);
     v("self_collision_margin", self_collision_margin, "m, end-effector distance below which the paths collide",
       config::non_negative);
+    v("bimanual_rounds", bimanual_rounds, "two arms: rounds of alternating path solves (each vs the other's path)",
+      config::at_least(1));
     v("warm_noise", warm_noise, "normalised std of noise on poses appended to a warm start", config::non_negative);
     v("nonfinite_penalty", nonfinite_penalty, "violation charged for a NaN/inf constraint value", config::positive);
     v("reachability", reachability, "reachability cost",

@@ -379,4 +379,49 @@ PathResult PathSolver::solve(const PathProblem& p, bool from_scratch) {
   return r;
 }
 
+double min_pairwise_distance(const std::vector<math::Vec3>& a, const std::vector<math::Vec3>& b) {
+  double best = INFINITY;
+  for (const Vec3& p : a)
+    for (const Vec3& q : b) best = std::min(best, (p - q).squaredNorm());
+  return std::sqrt(best);
+}
+
+std::vector<math::Vec3> path_positions(const math::Pose& start, const std::vector<math::Pose>& path) {
+  std::vector<math::Vec3> out{start.position};
+  for (const math::Pose& q : path) out.push_back(q.position);
+  return out;
+}
+
+BimanualPathResult solve_paths_together(std::array<PathSolver*, 2> solvers, std::array<PathProblem, 2> problems,
+                                        bool from_scratch) {
+  const auto t0 = Clock::now();
+  BimanualPathResult r;
+  const PathSolverConfig& cfg = solvers[0]->config();
+  // What arm 1 is assumed to do before it is solved: its straight line, sampled as its executed path would be.
+  std::array<std::vector<math::Vec3>, 2> planned;
+  {
+    const PathProblem& b = problems[1];
+    const int m = std::max(2, math::linear_interpolation_steps(b.start, b.goal, b.dense_pos_step, b.dense_rot_step));
+    for (int k = 0; k < m; ++k) planned[1].push_back(math::interpolate(b.start, b.goal, double(k) / (m - 1)).position);
+  }
+  std::array<bool, 2> solved{false, false};
+  const int rounds = std::max(1, cfg.bimanual_rounds);
+  for (int round = 0; round < rounds; ++round) {
+    for (int a = 0; a < 2; ++a) {
+      PathProblem& p = problems[a];
+      p.other_arm_path = planned[1 - a];
+      r.arms[a] = solvers[a]->solve(p, from_scratch && !solved[a]);
+      solved[a] = true;
+      ++r.solves;
+      planned[a] = path_positions(p.start, r.arms[a].path);
+    }
+    r.min_distance = min_pairwise_distance(planned[0], planned[1]);
+    // Arm 1 was solved against arm 0's final path; arm 0 against arm 1's previous one. Apart by the margin (or
+    // no term to couple them): another round changes nothing.
+    if (r.min_distance >= cfg.self_collision_margin || cfg.self_collision_weight == 0.0) break;
+  }
+  r.wall_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  return r;
+}
+
 }  // namespace rekep::solve

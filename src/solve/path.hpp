@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -124,5 +125,26 @@ class PathSolver {
   std::vector<math::Vec3> last_dense_;
   unsigned noise_calls_ = 0;
 };
+
+// Two arms' paths solved together (paper A.9, dual arm: "self-collision ... pairwise distance between the two
+// sequences"), coupled through the self-collision term by alternating solves (block-coordinate descent): arm 0's
+// path against arm 1's straight line start → goal, arm 1's against arm 0's solution, then each again against the
+// other's newest path, for cfg.bimanual_rounds rounds or until the two paths keep the margin apart. Only the
+// first solve of each arm may be from scratch; the later ones are warm starts from that arm's previous round.
+// Each problem's other_arm_path is replaced by the other arm's planned positions (its start, its executed path).
+struct BimanualPathResult {
+  std::array<PathResult, 2> arms;
+  double min_distance = INFINITY;  // m, closest pair of the two executed paths' samples (as sets, start included)
+  int solves = 0;                  // path solves taken (2 per round at most)
+  double wall_ms = 0;
+};
+
+// Closest distance between two sets of points (m); infinity when one is empty.
+double min_pairwise_distance(const std::vector<math::Vec3>& a, const std::vector<math::Vec3>& b);
+// The positions an arm's path occupies: its start and every executed (spline) sample.
+std::vector<math::Vec3> path_positions(const math::Pose& start, const std::vector<math::Pose>& path);
+
+BimanualPathResult solve_paths_together(std::array<PathSolver*, 2> solvers, std::array<PathProblem, 2> problems,
+                                        bool from_scratch);
 
 }  // namespace rekep::solve

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -159,6 +160,61 @@ TEST(PathSolver, SecondArmsPathKeepsTheMarginFromTheFirstArmsPath) {
   const PathResult warm = solver.solve(p, false);
   EXPECT_GT(closest(warm), 0.8 * cfg.self_collision_margin);
   EXPECT_LE(warm.cost.total, first.cost.total + 1e-9);
+}
+
+TEST(PathSolver, TwoArmsPathsThatCrossAloneKeepApartWhenSolvedTogether) {
+  // No scene, no constraints: arm 0 goes along y, arm 1 along x, the two straight lines crossing at
+  // (-0.2, 0, 0.95). Solved one at a time without the other, each path is its straight line and the two meet;
+  // solved together (solve_paths_together), every sample of one keeps about the margin from every sample of the
+  // other. The distances are computed here from the executed paths, sample against sample.
+  std::array<PathProblem, 2> p;
+  p[0].start.position = {-0.2, -0.3, 0.95};
+  p[0].goal.position = {-0.2, 0.3, 0.95};
+  p[1].start.position = {-0.42, 0.0, 0.93};  // 2 cm lower: exactly coplanar lines give no side to go round by
+  p[1].goal.position = {0.02, 0.0, 0.93};
+  for (PathProblem& q : p) {
+    q.start.orientation = q.goal.orientation = math::euler_xyz_to_quat({M_PI, 0.0, 0.0});
+    q.joints = Eigen::VectorXd::Zero(7);
+  }
+  const auto positions = [](const PathProblem& q, const PathResult& r) {
+    std::vector<math::Vec3> out{q.start.position};
+    for (const math::Pose& s : r.path) out.push_back(s.position);
+    return out;
+  };
+  const auto closest = [&](const std::array<PathResult, 2>& r) {
+    double d = INFINITY;
+    for (const math::Vec3& a : positions(p[0], r[0]))
+      for (const math::Vec3& b : positions(p[1], r[1])) d = std::min(d, (a - b).norm());
+    return d;
+  };
+  PathSolverConfig cfg;
+  cfg.annealing.max_evaluations = 3000;
+  cfg.opt_pos_step_size = 0.12;  // 4 intermediate poses: room to go round
+  {
+    PathSolver s0(cfg), s1(cfg);  // alone: neither knows the other's path
+    const std::array<PathResult, 2> alone{s0.solve(p[0], true), s1.solve(p[1], true)};
+    EXPECT_TRUE(alone[0].feasible && alone[1].feasible);
+    EXPECT_LT(closest(alone), 0.5 * cfg.self_collision_margin);  // 2 cm apart where they cross
+  }
+  PathSolver s0(cfg), s1(cfg);
+  const BimanualPathResult together = solve_paths_together({&s0, &s1}, p, true);
+  const std::array<PathResult, 2> r{together.arms[0], together.arms[1]};
+  EXPECT_TRUE(r[0].feasible) << r[0].reason;
+  EXPECT_TRUE(r[1].feasible) << r[1].reason;
+  EXPECT_GE(together.solves, 2);
+  EXPECT_LE(together.solves, 2 * cfg.bimanual_rounds);
+  const double d = closest(r);
+  EXPECT_GT(d, 0.8 * cfg.self_collision_margin);
+  EXPECT_NEAR(together.min_distance, d, 1e-9);
+  // Each path still goes where it must.
+  for (int a = 0; a < 2; ++a) {
+    EXPECT_LT((r[a].path.front().position - p[a].start.position).norm(), 1e-9);
+    EXPECT_LT((r[a].path.back().position - p[a].goal.position).norm(), 1e-9);
+  }
+  // Re-planned from there (warm starts), they stay apart.
+  const BimanualPathResult warm = solve_paths_together({&s0, &s1}, p, false);
+  EXPECT_FALSE(warm.arms[0].global || warm.arms[1].global);
+  EXPECT_GT(closest({warm.arms[0], warm.arms[1]}), 0.8 * cfg.self_collision_margin);
 }
 
 TEST(PathSolver, BadInputReportsAReason) {
