@@ -173,6 +173,8 @@ struct MujocoEnv::Impl {
     double force_time = 0;                // s, when the largest contact force acted (not_disturbed)
     std::string force_pair;               // the two geoms of that contact, robot side first
     double tilt = 0;                      // upright: largest tilt since reset while away from the frame object, rad
+    double contact_time = 0;              // s, simulated time with a contact above the threshold (no_self_collision)
+    int contacts = 0;                     // physics steps with such a contact (no_self_collision)
   };
   std::vector<Monitor> monitors;          // per task.success entry
   struct Carried {
@@ -180,6 +182,7 @@ struct MujocoEnv::Impl {
   };
   std::vector<Carried> carried;           // bodies that follow their object's drawn pose at reset
   std::vector<char> arm_geom;             // per geom: part of an arm (its bodies below the arm's base)
+  std::vector<int> geom_arm;              // per geom: the index of the arm it belongs to, or -1
   std::vector<math::Pose> initial_poses;  // per object: its pose once reset() settled (waypoint `initial`)
   std::vector<Keypoint> keypoints;
   std::shared_ptr<const scene::Esdf> esdf;
@@ -282,10 +285,12 @@ struct MujocoEnv::Impl {
       objects.push_back(std::move(o));
     }
     arm_geom.assign(mm->ngeom, 0);
+    geom_arm.assign(mm->ngeom, -1);
     for (int g = 0; g < mm->ngeom; ++g) {
       const int b = mm->geom_bodyid[g];
       bool robot = false;
-      for (const Arm& arm : arms) robot = robot || in_subtree(mm, b, arm.base_body);
+      for (std::size_t a = 0; a < arms.size(); ++a)
+        if (in_subtree(mm, b, arms[a].base_body)) robot = true, geom_arm[g] = int(a);
       arm_geom[g] = robot;
       // Free bodies that are not task objects (a pour's particles) move with what holds them: not in the ESDF.
       const int root = mm->body_rootid[b];
@@ -354,7 +359,8 @@ struct MujocoEnv::Impl {
     for (Monitor& mon : monitors) {
       mon.reference.clear();
       for (int b : mon.bodies) mon.reference.push_back(body_pose(d, b));
-      mon.displacement = mon.rotation = mon.force = mon.tilt = mon.force_time = 0;
+      mon.displacement = mon.rotation = mon.force = mon.tilt = mon.force_time = mon.contact_time = 0;
+      mon.contacts = 0;
       mon.force_pair.clear();
     }
   }
@@ -364,7 +370,20 @@ struct MujocoEnv::Impl {
     const int o = geom_object[g];
     return o >= 0 && std::any_of(arms.begin(), arms.end(), [&](const Arm& a) { return a.held == o; });
   }
-  // After each physics step: the maxima of not_disturbed and upright.
+  // The arm whose side geom g is on (its own links, or the object it holds), or -1 (no_self_collision).
+  int arm_side(int g) const {
+    if (geom_arm[g] >= 0) return geom_arm[g];
+    const int o = geom_object[g];
+    if (o < 0) return -1;
+    for (std::size_t a = 0; a < arms.size(); ++a)
+      if (arms[a].held == o) return int(a);
+    return -1;
+  }
+  std::string geom_label(int g) const {  // unnamed geoms (the arm's meshes) by their body
+    const char* b = mj_id2name(m(), mjOBJ_BODY, m()->geom_bodyid[g]);
+    return geom_name(m(), g) + " (" + (b ? b : "?") + ")";
+  }
+  // After each physics step: the maxima of not_disturbed, upright and no_self_collision.
   void update_monitors() {
     for (std::size_t i = 0; i < monitors.size(); ++i) {
       Monitor& mon = monitors[i];
@@ -387,11 +406,27 @@ struct MujocoEnv::Impl {
           mon.force = fn;
           mon.force_time = d->time;
           const bool first = robot_side(g1) && mon.watched_geom[g2];
-          const auto label = [&](int g) {  // unnamed geoms (the arm's meshes) by their body
-            const char* b = mj_id2name(m(), mjOBJ_BODY, m()->geom_bodyid[g]);
-            return geom_name(m(), g) + " (" + (b ? b : "?") + ")";
-          };
-          mon.force_pair = label(first ? g1 : g2) + " on " + label(first ? g2 : g1);
+          mon.force_pair = geom_label(first ? g1 : g2) + " on " + geom_label(first ? g2 : g1);
+        }
+      } else if (c.kind == ConditionKind::no_self_collision) {
+        bool touching = false;
+        for (int k = 0; k < d->ncon; ++k) {
+          const int g1 = d->contact[k].geom1, g2 = d->contact[k].geom2;
+          const int a1 = arm_side(g1), a2 = arm_side(g2);
+          if (a1 < 0 || a2 < 0 || a1 == a2) continue;
+          mjtNum f[6];
+          mj_contactForce(m(), d, k, f);
+          const double fn = std::abs(f[0]);  // normal force (contact frame's first axis)
+          if (fn <= c.max_contact_force && !(c.max_contact_force == 0 && d->contact[k].dist <= 0)) continue;
+          touching = true;
+          if (fn < mon.force || (fn == mon.force && !mon.force_pair.empty())) continue;
+          mon.force = fn;
+          mon.force_time = d->time;
+          mon.force_pair = geom_label(a1 < a2 ? g1 : g2) + " and " + geom_label(a1 < a2 ? g2 : g1);
+        }
+        if (touching) {
+          ++mon.contacts;
+          mon.contact_time += m()->opt.timestep;
         }
       } else if (c.kind == ConditionKind::upright) {
         const math::Pose p = free_pose(c.object);
@@ -1097,6 +1132,13 @@ SuccessReport MujocoEnv::check_success() const {
         if (angle > c.max_angle) m << "at " << angle * kRadToDeg << " deg to the line (max " << c.max_angle * kRadToDeg << "); ";
         break;
       }
+      case ConditionKind::no_self_collision:
+        r.measured = {{"contact_force", mon.force}, {"contact_time_s", mon.contact_time},
+                      {"contact_steps", double(mon.contacts)}, {"contact_force_time_s", mon.force_time}};
+        if (mon.contacts > 0)
+          m << "the arms touched for " << mon.contact_time << " s, largest normal force " << mon.force << " N at "
+            << mon.force_time << " s (" << mon.force_pair << "; max " << c.max_contact_force << " N); ";
+        break;
       case ConditionKind::upright:
         r.measured = {{"max_tilt_deg", mon.tilt * kRadToDeg}};
         if (mon.tilt > c.max_tilt)

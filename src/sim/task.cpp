@@ -82,7 +82,8 @@ class Reader {
 const std::map<std::string, ConditionKind> kKinds = {
     {"upright_in_container", ConditionKind::upright_in_container}, {"inside_region", ConditionKind::inside_region},
     {"not_disturbed", ConditionKind::not_disturbed},               {"particles_in", ConditionKind::particles_in},
-    {"aligned", ConditionKind::aligned},                           {"upright", ConditionKind::upright}};
+    {"aligned", ConditionKind::aligned},                           {"upright", ConditionKind::upright},
+    {"no_self_collision", ConditionKind::no_self_collision}};
 
 // The keys each kind reads, besides kind and name.
 std::set<std::string> condition_keys(ConditionKind k) {
@@ -96,6 +97,7 @@ std::set<std::string> condition_keys(ConditionKind k) {
     case ConditionKind::aligned:
       return {"object", "points", "frame", "line_point", "line_direction", "max_distance", "max_angle_deg", "released"};
     case ConditionKind::upright: return {"object", "axis", "max_tilt_deg", "frame", "near_radius"};
+    case ConditionKind::no_self_collision: return {"max_contact_force"};
   }
   return {};
 }
@@ -207,6 +209,14 @@ SuccessCondition read_condition(const Reader& r, const Task& t, const YAML::Node
       } else if (n["near_radius"]) {
         r.fail(n["near_radius"], key("near_radius"), "needs 'frame' (the object it is measured from)");
       }
+      break;
+    case ConditionKind::no_self_collision:
+      c.max_contact_force = 0.0;
+      if (n["max_contact_force"]) {
+        c.max_contact_force = number("max_contact_force");
+        if (!(c.max_contact_force >= 0)) r.fail(n["max_contact_force"], key("max_contact_force"), "must be >= 0");
+      }
+      if (t.arms.size() != 2) r.fail(n, where, "needs two arms (the task has " + std::to_string(t.arms.size()) + ")");
       break;
   }
   return c;
