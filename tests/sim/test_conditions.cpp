@@ -161,6 +161,27 @@ TEST(Conditions, UprightCountsTiltOnlyAwayFromTheFrameObject) {
   EXPECT_NE(c.message.find("block_flat (upright): tilted up to 9"), std::string::npos) << c.message;
 }
 
+TEST(Conditions, NoSelfCollisionCountsContactsBetweenTheTwoArms) {
+  // The dual-arm platform of tasks/pack_shoes: apart at reset; then the left hand is sent to where the right one
+  // is, and the arms meet on the way.
+  auto env = make_panda_env(load_task(fs::path(REKEP_SOURCE_DIR) / "tasks" / "pack_shoes"));
+  ASSERT_EQ(env->num_arms(), 2);
+  env->sleep(0.2);
+  EXPECT_TRUE(condition(env->check_success(), "no_self_collision").passed);
+  EXPECT_EQ(condition(env->check_success(), "no_self_collision").value("contact_steps"), 0.0);
+  const agent::Observation o = env->observe();
+  agent::Action a;
+  a.targets = {o.arms[1].ee_pose, o.arms[1].ee_pose};
+  env->execute(a);
+  const ConditionReport c = condition(env->check_success(), "no_self_collision");
+  EXPECT_FALSE(c.passed);
+  EXPECT_GT(c.value("contact_time_s"), 0.0);
+  EXPECT_GT(c.value("contact_steps"), 0.0);
+  EXPECT_NE(c.message.find("the arms touched for"), std::string::npos) << c.message;
+  EXPECT_NE(c.message.find("(left_"), std::string::npos) << c.message;   // a geom of each arm, by its body
+  EXPECT_NE(c.message.find("(right_"), std::string::npos) << c.message;
+}
+
 TEST(Conditions, ErrorsNameTheFileAndKey) {
   struct Case {
     std::string from, to, expect;
@@ -173,6 +194,8 @@ TEST(Conditions, ErrorsNameTheFileAndKey) {
       {"max_angle_deg: 10", "max_angle: 10", "success[3]: unknown key 'max_angle'"},
       {"name: block_flat", "name: block_in_tray", "two conditions named 'block_in_tray'"},
       {"frame: tray\n    near_radius: 0.12", "near_radius: 0.12", "needs 'frame'"},
+      {"  - name: block_in_tray\n", "  - name: arms_apart\n    kind: no_self_collision\n  - name: block_in_tray\n",
+       "success[0]: needs two arms (the task has 1)"},
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {
     std::string e;
