@@ -57,29 +57,11 @@ std::string numbers(std::initializer_list<double> xs) {
   return s.str();
 }
 
-// Collision bits of arm k of several: its own contype bit (2, 4, 8, ...), affinity with the scene (1) and with every
-// other arm's bit, so two arms touch each other (and are measured doing so) but an arm still never touches itself.
-void set_arm_collision_bits(XMLElement* e, int k, int count) {
-  for (XMLElement* c = e->FirstChildElement(); c != nullptr; c = c->NextSiblingElement()) {
-    const char* cls = c->Attribute("class");
-    if (std::strcmp(c->Name(), "geom") == 0 && cls != nullptr &&
-        (std::strcmp(cls, "panda_collision") == 0 || std::strcmp(cls, "panda_finger") == 0)) {
-      int affinity = 1;
-      for (int j = 0; j < count; ++j)
-        if (j != k) affinity |= 2 << j;
-      c->SetAttribute("contype", 2 << k);
-      c->SetAttribute("conaffinity", affinity);
-    }
-    set_arm_collision_bits(c, k, count);
-  }
-}
-
 // Appends the arm's sections (from the arm file's root `arm`) to the scene's root `scene`.
 void add_arms(XMLDocument& out, XMLElement* scene, const XMLElement* arm, const std::string& arm_file,
               const std::vector<ArmPlacement>& arms) {
   if (const XMLElement* d = arm->FirstChildElement("default")) scene->InsertEndChild(d->DeepClone(&out));
-  for (std::size_t k = 0; k < arms.size(); ++k) {
-    const ArmPlacement& p = arms[k];
+  for (const ArmPlacement& p : arms) {
     for (const XMLElement* sec = arm->FirstChildElement(); sec != nullptr; sec = sec->NextSiblingElement()) {
       const std::string name = sec->Name();
       if (name == "compiler" || name == "option" || name == "default") continue;
@@ -91,7 +73,6 @@ void add_arms(XMLDocument& out, XMLElement* scene, const XMLElement* arm, const 
         const math::Quat& q = p.base.orientation;
         base->SetAttribute("pos", numbers({p.base.position.x(), p.base.position.y(), p.base.position.z()}).c_str());
         base->SetAttribute("quat", numbers({q.w(), q.x(), q.y(), q.z()}).c_str());
-        if (arms.size() > 1) set_arm_collision_bits(copy, int(k), int(arms.size()));
       }
       scene->InsertEndChild(copy);
     }

@@ -38,9 +38,7 @@ std::vector<ArmPlacement> dual_arm_placements(double separation = 1.1, double ba
 // `scene_xml` (a whole <mujoco> document, `scene_source` names it in errors) with the arms added: the arm's
 // defaults once, then per arm its bodies (link0 at the placement), tendon, equality, actuators and custom data,
 // every name prefixed. The scene's <compiler> gets angle="radian" autolimits="true" (a scene asking for degrees is
-// an error). With two arms or more, each arm's collision geoms get their own contype bit (2, 4, ...) and affinity
-// with the scene (1) and the other arms: the arms collide with each other (a bimanual self-collision is physical),
-// never with themselves. Throws ModelError.
+// an error). Throws ModelError.
 std::string compose_mjcf(const std::string& scene_xml, const std::string& scene_source,
                          const std::vector<ArmPlacement>& arms, const std::string& arm_file = panda_arm_file());
 // What of the arm a composed model keeps.

@@ -3,6 +3,7 @@
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -173,8 +174,9 @@ struct MujocoEnv::Impl {
     double force_time = 0;                // s, when the largest contact force acted (not_disturbed)
     std::string force_pair;               // the two geoms of that contact, robot side first
     double tilt = 0;                      // upright: largest tilt since reset while away from the frame object, rad
-    double contact_time = 0;              // s, simulated time with a contact above the threshold (no_self_collision)
-    int contacts = 0;                     // physics steps with such a contact (no_self_collision)
+    double contact_time = 0;              // s, simulated time with the arms overlapping (no_self_collision)
+    int contacts = 0;                     // physics steps with an overlap (no_self_collision)
+    double depth = 0;                     // m, deepest overlap since reset (no_self_collision)
   };
   std::vector<Monitor> monitors;          // per task.success entry
   struct Carried {
@@ -183,6 +185,7 @@ struct MujocoEnv::Impl {
   std::vector<Carried> carried;           // bodies that follow their object's drawn pose at reset
   std::vector<char> arm_geom;             // per geom: part of an arm (its bodies below the arm's base)
   std::vector<int> geom_arm;              // per geom: the index of the arm it belongs to, or -1
+  std::vector<std::vector<int>> arm_collision_geoms;  // per arm: its collision geoms (no_self_collision)
   std::vector<math::Pose> initial_poses;  // per object: its pose once reset() settled (waypoint `initial`)
   std::vector<Keypoint> keypoints;
   std::shared_ptr<const scene::Esdf> esdf;
@@ -301,6 +304,9 @@ struct MujocoEnv::Impl {
                         "': only plane, sphere, capsule, cylinder and box geoms are supported in the scene");
       static_geoms.push_back(g);
     }
+    arm_collision_geoms.assign(arms.size(), {});
+    for (int g = 0; g < mm->ngeom; ++g)
+      if (geom_arm[g] >= 0 && collides(mm, g)) arm_collision_geoms[geom_arm[g]].push_back(g);
     for (const TaskCamera& c : task.cameras) camera_ids.push_back(id(mjOBJ_CAMERA, c.name, "camera"));
     grasp_blocked.assign(objects.size(), false);
     scripted.assign(objects.size(), false);
@@ -359,7 +365,7 @@ struct MujocoEnv::Impl {
     for (Monitor& mon : monitors) {
       mon.reference.clear();
       for (int b : mon.bodies) mon.reference.push_back(body_pose(d, b));
-      mon.displacement = mon.rotation = mon.force = mon.tilt = mon.force_time = mon.contact_time = 0;
+      mon.displacement = mon.rotation = mon.force = mon.tilt = mon.force_time = mon.contact_time = mon.depth = 0;
       mon.contacts = 0;
       mon.force_pair.clear();
     }
@@ -409,24 +415,37 @@ struct MujocoEnv::Impl {
           mon.force_pair = geom_label(first ? g1 : g2) + " on " + geom_label(first ? g2 : g1);
         }
       } else if (c.kind == ConditionKind::no_self_collision) {
-        bool touching = false;
-        for (int k = 0; k < d->ncon; ++k) {
-          const int g1 = d->contact[k].geom1, g2 = d->contact[k].geom2;
-          const int a1 = arm_side(g1), a2 = arm_side(g2);
-          if (a1 < 0 || a2 < 0 || a1 == a2) continue;
-          mjtNum f[6];
-          mj_contactForce(m(), d, k, f);
-          const double fn = std::abs(f[0]);  // normal force (contact frame's first axis)
-          if (fn <= c.max_contact_force && !(c.max_contact_force == 0 && d->contact[k].dist <= 0)) continue;
-          touching = true;
-          if (fn < mon.force || (fn == mon.force && !mon.force_pair.empty())) continue;
-          mon.force = fn;
-          mon.force_time = d->time;
-          mon.force_pair = geom_label(a1 < a2 ? g1 : g2) + " and " + geom_label(a1 < a2 ? g2 : g1);
+        // The arm model's geoms do not collide with another arm's (contype 2, conaffinity 1: an arm never touches
+        // itself, so neither another arm), so overlaps are found here by MuJoCo's narrow phase, pair by pair.
+        std::array<std::vector<int>, 2> side;
+        for (int a = 0; a < 2 && a < int(arms.size()); ++a) {
+          side[a] = arm_collision_geoms[a];
+          if (arms[a].held >= 0)
+            side[a].insert(side[a].end(), objects[arms[a].held].geoms.begin(), objects[arms[a].held].geoms.end());
         }
-        if (touching) {
+        double deepest = 0;
+        int pair[2] = {-1, -1};
+        mjContact con[mjMAXCONPAIR];
+        for (int g1 : side[0])
+          for (int g2 : side[1]) {
+            const Eigen::Map<const Eigen::Vector3d> p1(d->geom_xpos + 3 * g1), p2(d->geom_xpos + 3 * g2);
+            if ((p1 - p2).norm() > m()->geom_rbound[g1] + m()->geom_rbound[g2]) continue;
+            int a = g1, b = g2;
+            if (m()->geom_type[a] > m()->geom_type[b]) std::swap(a, b);
+            const mjfCollision f = mjCOLLISIONFUNC[m()->geom_type[a]][m()->geom_type[b]];
+            if (!f) continue;
+            const int n = f(m(), d, con, a, b, 0);
+            for (int k = 0; k < n; ++k)
+              if (con[k].dist < 0 && -con[k].dist > deepest) deepest = -con[k].dist, pair[0] = g1, pair[1] = g2;
+          }
+        if (pair[0] >= 0) {
           ++mon.contacts;
           mon.contact_time += m()->opt.timestep;
+          if (deepest > mon.depth) {
+            mon.depth = deepest;
+            mon.force_time = d->time;
+            mon.force_pair = geom_label(pair[0]) + " and " + geom_label(pair[1]);
+          }
         }
       } else if (c.kind == ConditionKind::upright) {
         const math::Pose p = free_pose(c.object);
@@ -1133,11 +1152,11 @@ SuccessReport MujocoEnv::check_success() const {
         break;
       }
       case ConditionKind::no_self_collision:
-        r.measured = {{"contact_force", mon.force}, {"contact_time_s", mon.contact_time},
-                      {"contact_steps", double(mon.contacts)}, {"contact_force_time_s", mon.force_time}};
+        r.measured = {{"depth", mon.depth}, {"contact_time_s", mon.contact_time},
+                      {"contact_steps", double(mon.contacts)}, {"depth_time_s", mon.force_time}};
         if (mon.contacts > 0)
-          m << "the arms touched for " << mon.contact_time << " s, largest normal force " << mon.force << " N at "
-            << mon.force_time << " s (" << mon.force_pair << "; max " << c.max_contact_force << " N); ";
+          m << "the arms overlapped for " << mon.contact_time << " s, deepest " << mon.depth << " m at "
+            << mon.force_time << " s (" << mon.force_pair << "); ";
         break;
       case ConditionKind::upright:
         r.measured = {{"max_tilt_deg", mon.tilt * kRadToDeg}};

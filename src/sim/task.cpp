@@ -97,7 +97,7 @@ std::set<std::string> condition_keys(ConditionKind k) {
     case ConditionKind::aligned:
       return {"object", "points", "frame", "line_point", "line_direction", "max_distance", "max_angle_deg", "released"};
     case ConditionKind::upright: return {"object", "axis", "max_tilt_deg", "frame", "near_radius"};
-    case ConditionKind::no_self_collision: return {"max_contact_force"};
+    case ConditionKind::no_self_collision: return {};
   }
   return {};
 }
@@ -211,11 +211,6 @@ SuccessCondition read_condition(const Reader& r, const Task& t, const YAML::Node
       }
       break;
     case ConditionKind::no_self_collision:
-      c.max_contact_force = 0.0;
-      if (n["max_contact_force"]) {
-        c.max_contact_force = number("max_contact_force");
-        if (!(c.max_contact_force >= 0)) r.fail(n["max_contact_force"], key("max_contact_force"), "must be >= 0");
-      }
       if (t.arms.size() != 2) r.fail(n, where, "needs two arms (the task has " + std::to_string(t.arms.size()) + ")");
       break;
   }

@@ -57,10 +57,11 @@ struct TaskKeypoint {
 //    `frame`'s frame, and the direction from the first to the last point within max_angle of that line.
 //  upright: over the whole run, `object`'s axis stays within max_tilt of vertical whenever its origin is farther
 //    than near_radius (horizontal) from `frame`'s origin (it may tilt only near it: the teapot over the cup).
-//  no_self_collision (two arms): over the whole run, no contact between one arm's side and the other's, a side
-//    being the arm's links, hand and fingers and the object it holds (the paper's bimanual self-collision), with a
-//    normal force above max_contact_force (default 0: any contact fails). Measured: the largest such force, its
-//    time and geoms, and the simulated time spent in contact.
+//  no_self_collision (two arms): over the whole run, no overlap between one arm's side and the other's, a side
+//    being the arm's collision geoms (links, hand, fingers) and the object it holds (the paper's bimanual
+//    self-collision), found after every physics step by MuJoCo's narrow phase (the arm model's geoms do not
+//    collide with another arm's in the physics). Measured: the deepest overlap, its time and geoms, and the
+//    simulated time spent overlapping.
 enum class ConditionKind { upright_in_container, inside_region, not_disturbed, particles_in, aligned, upright,
                            no_self_collision };
 
@@ -82,8 +83,7 @@ struct SuccessCondition {
   std::vector<std::string> bodies;          // MJCF body names (not_disturbed)
   double max_displacement = INFINITY;       // m (not_disturbed)
   double max_rotation = INFINITY;           // rad (not_disturbed)
-  double max_contact_force = INFINITY;      // N, robot (arms, held objects) against the bodies (not_disturbed);
-                                            // one arm's side against the other's (no_self_collision, default 0)
+  double max_contact_force = INFINITY;      // N, robot (arms, held objects) against the bodies (not_disturbed)
   std::string particles;                    // name prefix of the particle bodies (particles_in)
   double min_fraction = 0.0;                // (particles_in)
   Eigen::Vector3d line_point{0, 0, 0}, line_direction{1, 0, 0};  // m / unit, frame's frame (aligned)

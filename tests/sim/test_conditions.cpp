@@ -163,7 +163,7 @@ TEST(Conditions, UprightCountsTiltOnlyAwayFromTheFrameObject) {
 
 TEST(Conditions, NoSelfCollisionCountsContactsBetweenTheTwoArms) {
   // The dual-arm platform of tasks/pack_shoes: apart at reset; then the left hand is sent to where the right one
-  // is, and the arms meet on the way.
+  // is, and the arms overlap on the way (the physics lets one arm pass through the other; the condition sees it).
   auto env = make_panda_env(load_task(fs::path(REKEP_SOURCE_DIR) / "tasks" / "pack_shoes"));
   ASSERT_EQ(env->num_arms(), 2);
   env->sleep(0.2);
@@ -176,8 +176,9 @@ TEST(Conditions, NoSelfCollisionCountsContactsBetweenTheTwoArms) {
   const ConditionReport c = condition(env->check_success(), "no_self_collision");
   EXPECT_FALSE(c.passed);
   EXPECT_GT(c.value("contact_time_s"), 0.0);
+  EXPECT_GT(c.value("depth"), 0.0);
   EXPECT_GT(c.value("contact_steps"), 0.0);
-  EXPECT_NE(c.message.find("the arms touched for"), std::string::npos) << c.message;
+  EXPECT_NE(c.message.find("the arms overlapped for"), std::string::npos) << c.message;
   EXPECT_NE(c.message.find("(left_"), std::string::npos) << c.message;   // a geom of each arm, by its body
   EXPECT_NE(c.message.find("(right_"), std::string::npos) << c.message;
 }
