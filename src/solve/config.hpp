@@ -104,9 +104,9 @@ struct SubgoalSolverConfig {
   double consistency_rot_weight = 1.5; // m/rad
   double self_collision_weight = 1.0;  // two arms: × Σ max(0, self_collision_margin − ‖a − b‖)
   // m. The points are the hand's surface (and a held object's) farthest-point sampled to max_collision_points,
-  // about 3 cm apart on a Panda hand: two hands whose samples keep 5 cm apart can still overlap between them, and
-  // since the arms collide with each other (robot/mjcf.hpp) they do (pen_two_arms seed 1 with 0.05: the hands
-  // meet above the holder and the left one stops 4-6 cm short). 0.08 leaves the sampling's gap and ~5 cm.
+  // about 3 cm apart on a Panda hand: two hands whose samples keep 5 cm apart can still overlap between them
+  // (pen_two_arms seed 1 at 0.05, in a build where the arms collided physically: the hands met above the holder
+  // and the left one stopped 4-6 cm short). 0.08 leaves the sampling's gap and about 5 cm.
   double self_collision_margin = 0.08;
   double self_collision_tolerance = 0.01;  // m, two arms' points closer than this make a solution infeasible
   double nonfinite_penalty = 1.0;      // a constraint returning NaN/inf counts as this violation

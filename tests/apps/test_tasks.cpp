@@ -32,3 +32,12 @@ TEST(Tasks, RecycleCanGoesThroughTheNarrowOpening) {
   EXPECT_TRUE(s.success) << s.failure;
   EXPECT_EQ(s.stages_visited, (std::vector<int>{1, 2}));
 }
+
+TEST(Tasks, PackShoesPutsBothShoesInTheBoxWithoutSelfCollision) {
+  // Two arms: each grasps its shoe, both carry them into their halves of the box together; the criterion
+  // includes no_self_collision (no overlap between the arms over the whole run).
+  const auto s = trial("pack_shoes", 1);
+  EXPECT_TRUE(s.completed) << s.failure;
+  EXPECT_TRUE(s.success) << s.failure;
+  EXPECT_EQ(s.stages_visited, (std::vector<int>{1, 2}));
+}
