@@ -100,6 +100,11 @@ struct Agent::Impl {
 
   const lang::ArmStage& arm_stage(int arm) const { return program.at(stage - 1, arm); }
   bool grasp_stage(int arm) const { return arm_stage(arm).grasp_keypoint >= 0; }
+  // A grasp stage this arm still has to grasp in: not when it entered the stage already holding the object of its
+  // grasp keypoint (a backtrack because the other arm lost its object), which it keeps: no opening, no standoff,
+  // no approach and closing at the stage's end.
+  bool grasping(int arm) const { return grasp_stage(arm) && !keeps_grasp[arm]; }
+  std::vector<char> keeps_grasp;  // per arm, set when a stage is entered
   bool release_stage(int arm) const { return arm_stage(arm).release_keypoint >= 0; }
 
   void progress(const std::string& s) const {
@@ -109,8 +114,13 @@ struct Agent::Impl {
   void enter_stage(int s) {
     stage = s;
     summary.stages_visited.push_back(s);
+    const Observation obs = env.observe();
+    keeps_grasp.assign(env.num_arms(), 0);
     for (int a = 0; a < env.num_arms(); ++a) {
-      if (grasp_stage(a)) env.open_gripper(a);
+      const int g = arm_stage(a).grasp_keypoint;
+      const int target = g >= 0 && g < static_cast<int>(obs.keypoint_object.size()) ? obs.keypoint_object[g] : -1;
+      keeps_grasp[a] = target >= 0 && obs.arms[a].held_object == target;
+      if (grasping(a)) env.open_gripper(a);
       // The reference keeps its warm start across stages (its quirk 3); a stage change resets it here.
       subgoal_solvers[a].reset();
       path_solvers[a].reset();
@@ -205,7 +215,7 @@ struct Agent::Impl {
       sp.joints = st.joints;
       sp.keypoints = obs.keypoints;
       sp.movable = movable_for(a, obs);
-      sp.grasp_stage = grasp_stage(a);
+      sp.grasp_stage = grasping(a);
       if (sp.grasp_stage) sp.grasp_axis = grasp_axis(a, obs);
       // Built anew each plan: the grasp state the tapes read is a snapshot of this observation.
       sp.subgoal_constraints = solve::stage_constraints(program, stage - 1, false, held, a);
@@ -311,7 +321,7 @@ struct Agent::Impl {
     double worst = -INFINITY;
     for (int a = 0; a < program.num_arms; ++a) {
       math::Vec3 ee = obs.arms[a].ee_pose.position;
-      if (grasp_stage(a)) ee += 0.5 * main.grasp_depth * (obs.arms[a].ee_pose.orientation * math::Vec3::UnitX());
+      if (grasping(a)) ee += 0.5 * main.grasp_depth * (obs.arms[a].ee_pose.orientation * math::Vec3::UnitX());
       for (const lang::Constraint& c : arm_stage(a).subgoal) {
         const double v = c.tape.value(ee.data(), obs.keypoints.data(), held, ws);
         worst = std::isnan(v) ? INFINITY : std::max(worst, v);
@@ -366,7 +376,7 @@ struct Agent::Impl {
     log.append({{"event", "stage_end"}, {"stage", stage}, {"time", obs.time}, {"ee", ees},
                 {"keypoints", points_json(obs.keypoints)}});
     for (int a = 0; a < env.num_arms(); ++a) {
-      if (grasp_stage(a)) {
+      if (grasping(a)) {
         // Move in by the grasp depth along the approach axis (+x), then close (the reference's grasp action).
         Action in;
         for (int b = 0; b < env.num_arms(); ++b) {
