@@ -57,7 +57,7 @@ def main():
         bodies,
         # The VLM camera looks from the far end of the table over the whole workspace (both shoes' ranges, the box);
         # the record camera from the side, the top camera straight down.
-        {"vlm": ([0.45, 0.0, 1.60], [-0.20, 0.0, 0.70], 65), "record": ([0.30, -1.15, 1.45], [-0.30, 0.0, 0.80], 60),
+        {"vlm": ([0.30, 0.0, 1.50], [-0.20, 0.0, 0.70], 62), "record": ([0.30, -1.15, 1.45], [-0.30, 0.0, 0.80], 60),
          "top": ([-0.22, 0.0, 1.95], [-0.22, 0.001, 0.70], 55)}))
 
 

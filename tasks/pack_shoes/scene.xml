@@ -50,7 +50,7 @@
       <geom name="right_shoe_heel" class="shoe" type="box" size="0.04 0.03 0.03" pos="-0.055 0 0.046" material="right_shoe"/>
       <geom name="right_shoe_collar" type="box" size="0.03 0.022 0.001" pos="-0.055 0 0.0765" material="collar" contype="0" conaffinity="0" group="1" mass="0"/>
     </body>
-    <camera name="vlm" pos="0.45 0 1.6" xyaxes="0 1 -0 -0.810679 0 0.585491" fovy="65"/>
+    <camera name="vlm" pos="0.3 0 1.5" xyaxes="0 1 -0 -0.847998 0 0.529999" fovy="62"/>
     <camera name="record" pos="0.3 -1.15 1.45" xyaxes="0.886585 0.462566 -0 -0.207234 0.397199 0.894029" fovy="60"/>
     <camera name="top" pos="-0.22 0 1.95" xyaxes="1 -0 0 0 1 0.0008" fovy="55"/>
   </worldbody>

@@ -10,6 +10,26 @@
 # counter; no meshes in the project's scenes); the shoe box is an open box of box geoms. The box is wider (0.44 m
 # inner, across the arms) than a shoe box for one pair: a Panda hand is 0.20 m across its finger-closing axis, so
 # two shoes taken across their width lie side by side only with their grasp points >= 0.22 m apart.
+# Self-collision: the Panda model's collision geoms (contype 2, conaffinity 1) never touch another arm's in the
+# physics, so `no_self_collision` finds overlaps itself with MuJoCo's narrow phase after every physics step (an
+# overlap is a failed trial; the arms do not push each other away). With arm-arm contacts made physical (tried),
+# this task scored 10/10 and 9/10 disturbed, but pen_two_arms lost seeds 1 and 3 (its right gripper blocks the left
+# one over the holder).
+# What made trials fail while this task was built (seeds 0-9), and what changed:
+# - the shoes were carried pitched toe-down (the sub-goal fixed the shoe's middle and its yaw only; pitch was
+#   free) and landed on their toes, sliding out of their half or onto a wall: the program's flatness constraint
+#   (collar 1.6-3.6 cm above the toe cap);
+# - a shoe carried on its side (roll about its length is invisible to keypoints on its centre line; seed 9):
+#   keypoints 2 and 5 off the centre line and a level constraint (first on the collar's edge, 3 cm from the
+#   collar's keypoint, where the overlay's marks hid each other; now on the toe cap's top, 6 cm from both);
+# - shoes resting on the box's end walls (inner 0.26 m for a 0.20 m shoe, targets 2-3 cm off): the box is 0.30 m;
+# - seed 6: stage 2's first (annealing) sub-goal turned both hands about 160 deg about the vertical ("along the
+#   box" was symmetric), infeasible by 1e-4 so every iteration solved from scratch again and turned back; on the
+#   way the left wrist (link7) went through the right forearm (link5): the direction constraint is signed (toe to
+#   the box's far side) and the position has 1 cm of slack, so warm starts follow;
+# - seed 4 --disturb (the right shoe taken from its gripper): the backtrack to the grasp stage opened both
+#   grippers, the left shoe fell 24 cm onto the box's wall and the re-grasp closed on the wall, welding the box: the
+#   loop now lets an arm that already holds its grasp target keep it (src/agent/agent.cpp).
 # Figures: docs/benchmarks.md, section Tasks.
 name: pack_shoes
 instruction: (bimanual) put the two shoes into the shoe box side by side, the left arm taking the left shoe and the right arm the right shoe
@@ -40,10 +60,10 @@ min_object_separation: 0.30   # m: the shoes' ranges lie 0.36 m or more from the
 keypoints:                    # the program's keypoints, in the objects' own frames
   - {object: left_shoe, position: [-0.055, 0, 0.076]}     # 0: left shoe's collar (top of the heel counter), middle
   - {object: left_shoe, position: [0.09, 0, 0.05]}        # 1: left shoe's toe cap
-  - {object: left_shoe, position: [-0.055, 0.03, 0.076]}  # 2: edge of the left shoe's collar (its +y side)
+  - {object: left_shoe, position: [0.0, 0.03, 0.05]}      # 2: rear corner of the left toe cap's top (+y side)
   - {object: right_shoe, position: [-0.055, 0, 0.076]}    # 3-5: the same on the right shoe
   - {object: right_shoe, position: [0.09, 0, 0.05]}
-  - {object: right_shoe, position: [-0.055, 0.03, 0.076]}
+  - {object: right_shoe, position: [0.0, 0.03, 0.05]}
   - {object: shoe_box, position: [0, 0, 0.01]}            # 6: centre of the box's bottom
   - {object: shoe_box, position: [0, 0.225, 0.07]}        # 7: top of the box's left wall (world +y side), middle
   - {object: shoe_box, position: [0, -0.225, 0.07]}       # 8: top of the box's right wall, middle
