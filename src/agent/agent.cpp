@@ -106,6 +106,11 @@ struct Agent::Impl {
 
   const lang::ArmStage& arm_stage(int arm) const { return program.at(stage - 1, arm); }
   bool grasp_stage(int arm) const { return arm_stage(arm).grasp_keypoint >= 0; }
+  // A grasp stage this arm still has to grasp in: not when it entered the stage already holding the object of its
+  // grasp keypoint (a backtrack because the other arm lost its object), which it keeps: no opening, no standoff,
+  // no approach and closing at the stage's end.
+  bool grasping(int arm) const { return grasp_stage(arm) && !keeps_grasp[arm]; }
+  std::vector<char> keeps_grasp;  // per arm, set when a stage is entered
   bool release_stage(int arm) const { return arm_stage(arm).release_keypoint >= 0; }
 
   void progress(const std::string& s) const {
@@ -115,8 +120,13 @@ struct Agent::Impl {
   void enter_stage(int s) {
     stage = s;
     summary.stages_visited.push_back(s);
+    const Observation obs = env.observe();
+    keeps_grasp.assign(env.num_arms(), 0);
     for (int a = 0; a < env.num_arms(); ++a) {
-      if (grasp_stage(a)) env.open_gripper(a);
+      const int g = arm_stage(a).grasp_keypoint;
+      const int target = g >= 0 && g < static_cast<int>(obs.keypoint_object.size()) ? obs.keypoint_object[g] : -1;
+      keeps_grasp[a] = target >= 0 && obs.arms[a].held_object == target;
+      if (grasping(a)) env.open_gripper(a);
       // The reference keeps its warm start across stages (its quirk 3); a stage change resets it here.
       subgoal_solvers[a].reset();
       path_solvers[a].reset();
@@ -211,7 +221,7 @@ struct Agent::Impl {
       sp.joints = st.joints;
       sp.keypoints = obs.keypoints;
       sp.movable = movable_for(a, obs);
-      sp.grasp_stage = grasp_stage(a);
+      sp.grasp_stage = grasping(a);
       if (sp.grasp_stage) sp.grasp_axis = grasp_axis(a, obs);
       // Built anew each plan: the grasp state the tapes read is a snapshot of this observation.
       sp.subgoal_constraints = solve::stage_constraints(program, stage - 1, false, held, a);
@@ -244,30 +254,41 @@ struct Agent::Impl {
         subgoal_ms[a] = ms_since(ts);
       }
     }
+    // Paths (A.9): one arm alone; two arms together, coupled by the self-collision term (solve::solve_paths_together).
+    std::vector<solve::PathProblem> path_problems(arms);
     for (int a = 0; a < arms; ++a) {
       const solve::SubgoalProblem& sp = problems[a];
-      const solve::SubgoalResult& sg = subgoals[a];
-      math::Pose goal = sg.pose;
+      math::Pose goal = subgoals[a].pose;
       if (sp.grasp_stage)  // pre-grasp standoff: back off half the grasp depth along the approach axis (−x)
         goal.position -= 0.5 * main.grasp_depth * (goal.orientation * Eigen::Vector3d::UnitX());
       last_subgoal[a] = goal;
-
-      solve::PathProblem pp = solve::path_problem_to(sp, goal);
-      pp.dense_pos_step = main.interpolate_pos_step_size;
-      pp.dense_rot_step = main.interpolate_rot_step_size;
-      // Two arms: the paths are solved one after the other, each later arm keeping away from the positions the
-      // earlier ones will pass (paper A.9's pairwise distance between the two sequences).
-      for (int b = 0; b < a; ++b) {
-        pp.other_arm_path.push_back(obs.arms[b].ee_pose.position);
-        for (const math::Pose& q : paths[b]) pp.other_arm_path.push_back(q.position);
+      path_problems[a] = solve::path_problem_to(sp, goal);
+      path_problems[a].dense_pos_step = main.interpolate_pos_step_size;
+      path_problems[a].dense_rot_step = main.interpolate_rot_step_size;
+    }
+    std::vector<solve::PathResult> path_results(arms);
+    std::vector<double> path_ms(arms, 0.0);
+    if (arms == 2) {
+      const solve::BimanualPathResult br = solve::solve_paths_together(
+          {&path_solvers[0], &path_solvers[1]}, {path_problems[0], path_problems[1]}, first_iter);
+      path_results = {br.arms[0], br.arms[1]};
+      path_ms.assign(2, br.wall_ms);
+      bimanual["path_min_distance"] = br.min_distance;
+      bimanual["path_solves"] = br.solves;
+    } else {
+      for (int a = 0; a < arms; ++a) {
+        const auto tp = Clock::now();
+        path_results[a] = path_solvers[a].solve(path_problems[a], first_iter);
+        path_ms[a] = ms_since(tp);
       }
-      const auto tp = Clock::now();
-      const solve::PathResult pr = path_solvers[a].solve(pp, first_iter);
-      const double path_ms = ms_since(tp);
+    }
+    for (int a = 0; a < arms; ++a) {
+      const solve::SubgoalResult& sg = subgoals[a];
+      const solve::PathResult& pr = path_results[a];
       // The executed path starts at the current pose: its first sample is not an action.
       if (pr.path.size() > 1) paths[a].assign(pr.path.begin() + 1, pr.path.end());
 
-      arm_recs.push_back({{"subgoal", pose_json(goal)},
+      arm_recs.push_back({{"subgoal", pose_json(last_subgoal[a])},
                           {"subgoal_feasible", sg.feasible},
                           {"subgoal_reason", sg.reason},
                           {"subgoal_cost", sg.cost.total},
@@ -280,7 +301,7 @@ struct Agent::Impl {
                           {"path_cost", pr.cost.total},
                           {"path_self_collision", pr.cost.self_collision},
                           {"path_evals", pr.evaluations},
-                          {"path_ms", path_ms},
+                          {"path_ms", path_ms[a]},
                           {"path_ik_ms", pr.ik_ms},
                           {"path_actions", paths[a].size()}});
     }
@@ -306,7 +327,7 @@ struct Agent::Impl {
     double worst = -INFINITY;
     for (int a = 0; a < program.num_arms; ++a) {
       math::Vec3 ee = obs.arms[a].ee_pose.position;
-      if (grasp_stage(a)) ee += 0.5 * main.grasp_depth * (obs.arms[a].ee_pose.orientation * math::Vec3::UnitX());
+      if (grasping(a)) ee += 0.5 * main.grasp_depth * (obs.arms[a].ee_pose.orientation * math::Vec3::UnitX());
       for (const lang::Constraint& c : arm_stage(a).subgoal) {
         const double v = c.tape.value(ee.data(), obs.keypoints.data(), held, ws);
         worst = std::isnan(v) ? INFINITY : std::max(worst, v);
@@ -361,7 +382,7 @@ struct Agent::Impl {
     log.append({{"event", "stage_end"}, {"stage", stage}, {"time", obs.time}, {"ee", ees},
                 {"keypoints", points_json(obs.keypoints)}});
     for (int a = 0; a < env.num_arms(); ++a) {
-      if (grasp_stage(a)) {
+      if (grasping(a)) {
         // Move in by the grasp depth along the approach axis (+x), then close (the reference's grasp action).
         Action in;
         for (int b = 0; b < env.num_arms(); ++b) {

@@ -3,6 +3,7 @@
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -173,6 +174,9 @@ struct MujocoEnv::Impl {
     double force_time = 0;                // s, when the largest contact force acted (not_disturbed)
     std::string force_pair;               // the two geoms of that contact, robot side first
     double tilt = 0;                      // upright: largest tilt since reset while away from the frame object, rad
+    double contact_time = 0;              // s, simulated time with the arms overlapping (no_self_collision)
+    int contacts = 0;                     // physics steps with an overlap (no_self_collision)
+    double depth = 0;                     // m, deepest overlap since reset (no_self_collision)
   };
   std::vector<Monitor> monitors;          // per task.success entry
   struct Carried {
@@ -180,6 +184,8 @@ struct MujocoEnv::Impl {
   };
   std::vector<Carried> carried;           // bodies that follow their object's drawn pose at reset
   std::vector<char> arm_geom;             // per geom: part of an arm (its bodies below the arm's base)
+  std::vector<int> geom_arm;              // per geom: the index of the arm it belongs to, or -1
+  std::vector<std::vector<int>> arm_collision_geoms;  // per arm: its collision geoms (no_self_collision)
   std::vector<math::Pose> initial_poses;  // per object: its pose once reset() settled (waypoint `initial`)
   std::vector<Keypoint> keypoints;
   std::shared_ptr<const scene::Esdf> esdf;
@@ -282,10 +288,12 @@ struct MujocoEnv::Impl {
       objects.push_back(std::move(o));
     }
     arm_geom.assign(mm->ngeom, 0);
+    geom_arm.assign(mm->ngeom, -1);
     for (int g = 0; g < mm->ngeom; ++g) {
       const int b = mm->geom_bodyid[g];
       bool robot = false;
-      for (const Arm& arm : arms) robot = robot || in_subtree(mm, b, arm.base_body);
+      for (std::size_t a = 0; a < arms.size(); ++a)
+        if (in_subtree(mm, b, arms[a].base_body)) robot = true, geom_arm[g] = int(a);
       arm_geom[g] = robot;
       // Free bodies that are not task objects (a pour's particles) move with what holds them: not in the ESDF.
       const int root = mm->body_rootid[b];
@@ -296,6 +304,9 @@ struct MujocoEnv::Impl {
                         "': only plane, sphere, capsule, cylinder and box geoms are supported in the scene");
       static_geoms.push_back(g);
     }
+    arm_collision_geoms.assign(arms.size(), {});
+    for (int g = 0; g < mm->ngeom; ++g)
+      if (geom_arm[g] >= 0 && collides(mm, g)) arm_collision_geoms[geom_arm[g]].push_back(g);
     for (const TaskCamera& c : task.cameras) camera_ids.push_back(id(mjOBJ_CAMERA, c.name, "camera"));
     grasp_blocked.assign(objects.size(), false);
     scripted.assign(objects.size(), false);
@@ -354,7 +365,8 @@ struct MujocoEnv::Impl {
     for (Monitor& mon : monitors) {
       mon.reference.clear();
       for (int b : mon.bodies) mon.reference.push_back(body_pose(d, b));
-      mon.displacement = mon.rotation = mon.force = mon.tilt = mon.force_time = 0;
+      mon.displacement = mon.rotation = mon.force = mon.tilt = mon.force_time = mon.contact_time = mon.depth = 0;
+      mon.contacts = 0;
       mon.force_pair.clear();
     }
   }
@@ -364,7 +376,20 @@ struct MujocoEnv::Impl {
     const int o = geom_object[g];
     return o >= 0 && std::any_of(arms.begin(), arms.end(), [&](const Arm& a) { return a.held == o; });
   }
-  // After each physics step: the maxima of not_disturbed and upright.
+  // The arm whose side geom g is on (its own links, or the object it holds), or -1 (no_self_collision).
+  int arm_side(int g) const {
+    if (geom_arm[g] >= 0) return geom_arm[g];
+    const int o = geom_object[g];
+    if (o < 0) return -1;
+    for (std::size_t a = 0; a < arms.size(); ++a)
+      if (arms[a].held == o) return int(a);
+    return -1;
+  }
+  std::string geom_label(int g) const {  // unnamed geoms (the arm's meshes) by their body
+    const char* b = mj_id2name(m(), mjOBJ_BODY, m()->geom_bodyid[g]);
+    return geom_name(m(), g) + " (" + (b ? b : "?") + ")";
+  }
+  // After each physics step: the maxima of not_disturbed, upright and no_self_collision.
   void update_monitors() {
     for (std::size_t i = 0; i < monitors.size(); ++i) {
       Monitor& mon = monitors[i];
@@ -387,11 +412,40 @@ struct MujocoEnv::Impl {
           mon.force = fn;
           mon.force_time = d->time;
           const bool first = robot_side(g1) && mon.watched_geom[g2];
-          const auto label = [&](int g) {  // unnamed geoms (the arm's meshes) by their body
-            const char* b = mj_id2name(m(), mjOBJ_BODY, m()->geom_bodyid[g]);
-            return geom_name(m(), g) + " (" + (b ? b : "?") + ")";
-          };
-          mon.force_pair = label(first ? g1 : g2) + " on " + label(first ? g2 : g1);
+          mon.force_pair = geom_label(first ? g1 : g2) + " on " + geom_label(first ? g2 : g1);
+        }
+      } else if (c.kind == ConditionKind::no_self_collision) {
+        // The arm model's geoms do not collide with another arm's (contype 2, conaffinity 1: an arm never touches
+        // itself, so neither another arm), so overlaps are found here by MuJoCo's narrow phase, pair by pair.
+        std::array<std::vector<int>, 2> side;
+        for (int a = 0; a < 2 && a < int(arms.size()); ++a) {
+          side[a] = arm_collision_geoms[a];
+          if (arms[a].held >= 0)
+            side[a].insert(side[a].end(), objects[arms[a].held].geoms.begin(), objects[arms[a].held].geoms.end());
+        }
+        double deepest = 0;
+        int pair[2] = {-1, -1};
+        mjContact con[mjMAXCONPAIR];
+        for (int g1 : side[0])
+          for (int g2 : side[1]) {
+            const Eigen::Map<const Eigen::Vector3d> p1(d->geom_xpos + 3 * g1), p2(d->geom_xpos + 3 * g2);
+            if ((p1 - p2).norm() > m()->geom_rbound[g1] + m()->geom_rbound[g2]) continue;
+            int a = g1, b = g2;
+            if (m()->geom_type[a] > m()->geom_type[b]) std::swap(a, b);
+            const mjfCollision f = mjCOLLISIONFUNC[m()->geom_type[a]][m()->geom_type[b]];
+            if (!f) continue;
+            const int n = f(m(), d, con, a, b, 0);
+            for (int k = 0; k < n; ++k)
+              if (con[k].dist < 0 && -con[k].dist > deepest) deepest = -con[k].dist, pair[0] = g1, pair[1] = g2;
+          }
+        if (pair[0] >= 0) {
+          ++mon.contacts;
+          mon.contact_time += m()->opt.timestep;
+          if (deepest > mon.depth) {
+            mon.depth = deepest;
+            mon.force_time = d->time;
+            mon.force_pair = geom_label(pair[0]) + " and " + geom_label(pair[1]);
+          }
         }
       } else if (c.kind == ConditionKind::upright) {
         const math::Pose p = free_pose(c.object);
@@ -1097,6 +1151,13 @@ SuccessReport MujocoEnv::check_success() const {
         if (angle > c.max_angle) m << "at " << angle * kRadToDeg << " deg to the line (max " << c.max_angle * kRadToDeg << "); ";
         break;
       }
+      case ConditionKind::no_self_collision:
+        r.measured = {{"depth", mon.depth}, {"contact_time_s", mon.contact_time},
+                      {"contact_steps", double(mon.contacts)}, {"depth_time_s", mon.force_time}};
+        if (mon.contacts > 0)
+          m << "the arms overlapped for " << mon.contact_time << " s, deepest " << mon.depth << " m at "
+            << mon.force_time << " s (" << mon.force_pair << "); ";
+        break;
       case ConditionKind::upright:
         r.measured = {{"max_tilt_deg", mon.tilt * kRadToDeg}};
         if (mon.tilt > c.max_tilt)

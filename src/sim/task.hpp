@@ -57,7 +57,13 @@ struct TaskKeypoint {
 //    `frame`'s frame, and the direction from the first to the last point within max_angle of that line.
 //  upright: over the whole run, `object`'s axis stays within max_tilt of vertical whenever its origin is farther
 //    than near_radius (horizontal) from `frame`'s origin (it may tilt only near it: the teapot over the cup).
-enum class ConditionKind { upright_in_container, inside_region, not_disturbed, particles_in, aligned, upright };
+//  no_self_collision (two arms): over the whole run, no overlap between one arm's side and the other's, a side
+//    being the arm's collision geoms (links, hand, fingers) and the object it holds (the paper's bimanual
+//    self-collision), found after every physics step by MuJoCo's narrow phase (the arm model's geoms do not
+//    collide with another arm's in the physics). Measured: the deepest overlap, its time and geoms, and the
+//    simulated time spent overlapping.
+enum class ConditionKind { upright_in_container, inside_region, not_disturbed, particles_in, aligned, upright,
+                           no_self_collision };
 
 const char* kind_name(ConditionKind k);
 

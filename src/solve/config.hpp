@@ -103,7 +103,11 @@ struct SubgoalSolverConfig {
   double consistency_weight = 0.0;     // paper A.8: × distance to the previous solution (reference: absent)
   double consistency_rot_weight = 1.5; // m/rad
   double self_collision_weight = 1.0;  // two arms: × Σ max(0, self_collision_margin − ‖a − b‖)
-  double self_collision_margin = 0.05; // m
+  // m. The points are the hand's surface (and a held object's) farthest-point sampled to max_collision_points,
+  // about 3 cm apart on a Panda hand: two hands whose samples keep 5 cm apart can still overlap between them
+  // (pen_two_arms seed 1 at 0.05, in a build where the arms collided physically: the hands met above the holder
+  // and the left one stopped 4-6 cm short). 0.08 leaves the sampling's gap and about 5 cm.
+  double self_collision_margin = 0.08;
   double self_collision_tolerance = 0.01;  // m, two arms' points closer than this make a solution infeasible
   double nonfinite_penalty = 1.0;      // a constraint returning NaN/inf counts as this violation
   Reachability reachability = Reachability::descents;
@@ -173,6 +177,9 @@ struct PathSolverConfig {
   // margin is a gripper's width (the sub-goal's 5 cm is between the arms' collision points).
   double self_collision_weight = 1.0;
   double self_collision_margin = 0.10;  // m
+  // Two arms' paths solved together (solve_paths_together, path.hpp): rounds of alternating solves, each arm
+  // against the other's latest path (the first against the other's straight line); 1 = arm 0, then arm 1.
+  int bimanual_rounds = 2;
   double warm_noise = 0.01;             // normalised std of the noise on poses appended to a warm start
   double nonfinite_penalty = 1.0;
   Reachability reachability = Reachability::descents;
@@ -211,6 +218,8 @@ struct PathSolverConfig {
       config::non_negative);
     v("self_collision_margin", self_collision_margin, "m, end-effector distance below which the paths collide",
       config::non_negative);
+    v("bimanual_rounds", bimanual_rounds, "two arms: rounds of alternating path solves (each vs the other's path)",
+      config::at_least(1));
     v("warm_noise", warm_noise, "normalised std of noise on poses appended to a warm start", config::non_negative);
     v("nonfinite_penalty", nonfinite_penalty, "violation charged for a NaN/inf constraint value", config::positive);
     v("reachability", reachability, "reachability cost",
