@@ -25,3 +25,5 @@ rekep_add_cli_test(test_range_checks_cli SOURCES test_range_checks_cli.cpp)
 rekep_add_cli_test(test_release_cli SOURCES test_release_cli.cpp DEPS nlohmann_json::nlohmann_json LABELS integration)
 # Every variant pen program of tests/data/programs/pen by `rekep eval` over 10 seeds (minutes).
 rekep_add_cli_test(test_pen_programs SOURCES test_pen_programs.cpp DEPS nlohmann_json::nlohmann_json LABELS long)
+# The tape-box task by `rekep eval` over 10 seeds, plain and disturbed (minutes).
+rekep_add_cli_test(test_tape_box_eval SOURCES test_tape_box_eval.cpp DEPS nlohmann_json::nlohmann_json LABELS long)

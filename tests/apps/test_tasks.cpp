@@ -32,3 +32,11 @@ TEST(Tasks, RecycleCanGoesThroughTheNarrowOpening) {
   EXPECT_TRUE(s.success) << s.failure;
   EXPECT_EQ(s.stages_visited, (std::vector<int>{1, 2}));
 }
+
+TEST(Tasks, TapeBoxTapeLaidAlongTheSeam) {
+  // The tape is grasped by its dispenser, carried over the box and laid along the seam of its top, then released.
+  const auto s = trial("tape_box", 1);
+  EXPECT_TRUE(s.completed) << s.failure;
+  EXPECT_TRUE(s.success) << s.failure;
+  EXPECT_EQ(s.stages_visited, (std::vector<int>{1, 2}));
+}
