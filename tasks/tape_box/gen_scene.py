@@ -25,7 +25,9 @@ def box_body():
     lx, ly, h = BOX[0] / 2, BOX[1] / 2, BOX[2]
     vis = 'contype="0" conaffinity="0" group="1" mass="0"'
     wrap = 0.06  # how far the bottom's tape reaches up each end face
-    return f"""    <body name="box" pos="-0.24 0.17 {TABLE_TOP}">
+    # 0.5 mm above the table: a box spawned flush on it is now and then launched by MuJoCo 2.2.2's box-box contact
+    # (24 of 3000 drawn poses, at yaws near +-32 and -57 deg, flew up to 0.8 m; none of 3000 with the gap).
+    return f"""    <body name="box" pos="-0.24 0.17 {TABLE_TOP + 0.0005}">
       <freejoint/>
       <!-- One solid box (the flaps are closed; the human who squeezes them shut is the disturbances' hand). -->
       <geom name="box_body" type="box" size="{f([lx, ly, h / 2])}" pos="{f([0, 0, h / 2])}" material="cardboard"

@@ -28,7 +28,7 @@
     <body name="table" pos="-0.25 0 0.3425">
       <geom name="table_top" type="box" size="0.6 0.6 0.3425" material="table" friction="0.8 0.01 0.001"/>
     </body>
-    <body name="box" pos="-0.24 0.17 0.685">
+    <body name="box" pos="-0.24 0.17 0.6855">
       <freejoint/>
       <!-- One solid box (the flaps are closed; the human who squeezes them shut is the disturbances' hand). -->
       <geom name="box_body" type="box" size="0.17 0.12 0.075" pos="0 0 0.075" material="cardboard"
