@@ -42,7 +42,7 @@ objects:                      # free bodies of scene.xml; `eval` draws poses fro
   - name: tape                # the dispenser towards the arm (-x) within 45 deg either way
     pose_range: {x: [-0.22, -0.10], y: [-0.32, -0.20], yaw_deg: [-45, 45]}
 min_object_separation: 0.42   # m: the box turned reaches 0.21 m from its centre, the tape 0.21 m from its origin;
-                              # with 0.42 no drawn pair overlaps (20 000 draws checked by a polygon test)
+                              # with 0.42 no drawn pair overlapped in a polygon test (20 000 draws, 13 000 accepted)
 keypoints:                    # the program's keypoints, in the objects' own frames
   - {object: tape, position: [0.13, 0, 0.003]}    # 0: the tape's free end (the strip's front edge)
   - {object: tape, position: [-0.12, 0, 0.003]}   # 1: the tape where it leaves the dispenser
