@@ -23,5 +23,6 @@ rekep_add_cli_test(test_eval_cli SOURCES test_eval_cli.cpp DEPS nlohmann_json::n
 rekep_add_cli_test(test_range_checks_cli SOURCES test_range_checks_cli.cpp)
 # The release descent in one run of a variant pen program (seconds).
 rekep_add_cli_test(test_release_cli SOURCES test_release_cli.cpp DEPS nlohmann_json::nlohmann_json LABELS integration)
-# Every program of tests/data/programs/<task>/ by `rekep eval` over 10 seeds (minutes each).
-rekep_add_cli_test(test_task_programs SOURCES test_task_programs.cpp DEPS nlohmann_json::nlohmann_json LABELS long)
+# Every task under tasks/, plain and disturbed, and every program of tests/data/programs/<task>/, by `rekep eval`
+# over 10 seeds (minutes each).
+rekep_add_cli_test(test_task_programs SOURCES test_task_programs.cpp DEPS rekep::sim nlohmann_json::nlohmann_json LABELS long)

@@ -1,8 +1,11 @@
-// Programs a VLM might write for a task instead of tasks/<task>/program.md (tests/data/programs/<task>/*.md: other
-// keypoints, other formulas for "upright"/"above"/"aligned", other stage splits; each file's head says how it
-// differs), each run by `rekep eval` over seeds 0-9 as a user runs it: at least 8 of 10 trials meet the task's
-// criterion (issue 22, item 4). One ctest entry a program, found in the folder when the tests are listed. Label
-// `long`: 10 closed-loop trials each, minutes on the 2-core VM (figures in docs/benchmarks.md).
+// The tasks' targets (issues 22 and 23), each run by `rekep eval` over seeds 0-9 as a user runs it:
+// - every task under tasks/ with its own program: at least 9 of 10 trials meet its criterion, 8 of 10 with one
+//   disturbance a trial (--disturb, where the task defines disturbances); two-arm tasks 8 and 7;
+// - programs a VLM might write instead of tasks/<task>/program.md (tests/data/programs/<task>/*.md: other
+//   keypoints, other formulas for "upright"/"above"/"aligned", other stage splits; each file's head says how it
+//   differs): at least 8 of 10.
+// One ctest entry a task or program, found in the folders when the tests are listed. Label `long`: 10 or 20
+// closed-loop trials each, minutes on the 2-core VM (figures in docs/benchmarks.md).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
+#include "sim/task.hpp"
 
 namespace rekep::app {
 namespace {
@@ -55,13 +59,40 @@ INSTANTIATE_TEST_SUITE_P(Programs, TaskPrograms, ::testing::ValuesIn(task_progra
                            return name;
                          });
 
-TEST(TaskProgramsFolder, EveryTaskWithProgramsHasAtLeastTwo) {
+std::vector<std::string> task_names() {
+  std::vector<std::string> names;
+  for (const fs::directory_entry& t : fs::directory_iterator(fs::path(REKEP_SOURCE_DIR) / "tasks"))
+    if (fs::exists(t.path() / "task.yaml")) names.push_back(t.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+class TaskEvals : public vlm::testing::CliTest, public ::testing::WithParamInterface<std::string> {};
+
+TEST_P(TaskEvals, MeetsItsTargetsPlainAndDisturbed) {
+  const sim::Task task = sim::load_task(fs::path(REKEP_SOURCE_DIR) / "tasks" / GetParam());
+  const bool two_arms = task.arms.size() == 2;
+  for (bool disturb : {false, true}) {
+    if (disturb && task.disturbances.empty()) continue;
+    const std::string out = (dir / (disturb ? "disturbed" : "plain")).string();
+    ASSERT_EQ(rekep("eval --task " + GetParam() + " --trials 10 --jobs 2 --out " + out + (disturb ? " --disturb" : "")), 0)
+        << read(dir / "stderr");
+    const nlohmann::json r = nlohmann::json::parse(read(fs::path(out) / "results.json"));
+    EXPECT_GE(r["successes"].get<int>(), (two_arms ? 8 : 9) - (disturb ? 1 : 0)) << read(dir / "stdout");
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Tasks, TaskEvals, ::testing::ValuesIn(task_names()),
+                         [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
+
+TEST(TaskProgramsFolder, EverySingleArmTaskHasTwoOtherProgramsAndEveryTwoArmTaskOne) {
   std::map<std::string, int> per_task;
   for (const TaskProgram& p : task_programs()) ++per_task[p.task];
   EXPECT_FALSE(per_task.empty());
   for (const auto& [task, n] : per_task) {
-    EXPECT_GE(n, 2) << "tests/data/programs/" << task;
-    EXPECT_TRUE(fs::exists(fs::path(REKEP_SOURCE_DIR) / "tasks" / task / "task.yaml")) << task << " is not a task";
+    const fs::path dir = fs::path(REKEP_SOURCE_DIR) / "tasks" / task;
+    ASSERT_TRUE(fs::exists(dir / "task.yaml")) << task << " is not a task";
+    EXPECT_GE(n, sim::load_task(dir).arms.size() == 2 ? 1 : 2) << "tests/data/programs/" << task;
   }
 }
 
