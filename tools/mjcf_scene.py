@@ -35,9 +35,11 @@ def open_box(prefix, inner_x, inner_y, height, wall, cls, z0=0.0):
     return g
 
 
-def world(model, comment, materials, defaults, bodies, cameras, option=""):
+def world(model, comment, materials, defaults, bodies, cameras, option="", size=""):
     """The whole MJCF document: `materials` (name -> rgba), `defaults` (class -> geom attributes), `bodies`
-    (MJCF text of the task's bodies), `cameras` ({name: (pos, target, fovy)}). `option` adds <option> attributes."""
+    (MJCF text of the task's bodies), `cameras` ({name: (pos, target, fovy)}). `option` adds <option> attributes;
+    `size`, if given, a <size> element with these attributes (MuJoCo 2.2.2's contact buffer, nconmax, is 100
+    contacts unless a scene raises it)."""
     mats = "\n".join(f'    <material name="{n}" rgba="{f(c)}"/>' for n, c in materials.items())
     defs = "\n".join(f'    <default class="{n}"><geom {a}/></default>' for n, a in defaults.items())
     cams = "\n".join(f'    <camera name="{n}" {look_at(p, t)} fovy="{fov}"/>' for n, (p, t, fov) in cameras.items())
@@ -45,7 +47,7 @@ def world(model, comment, materials, defaults, bodies, cameras, option=""):
 <mujoco model="{model}">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="0.002" integrator="implicit" cone="elliptic" impratio="5" {option}/>
-  <visual>
+{f"  <size {size}/>" + chr(10) if size else ""}  <visual>
     <global offwidth="1280" offheight="960"/>
     <quality shadowsize="2048" offsamples="0"/>
     <map znear="0.01" zfar="20"/>

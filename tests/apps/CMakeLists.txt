@@ -25,3 +25,6 @@ rekep_add_cli_test(test_range_checks_cli SOURCES test_range_checks_cli.cpp)
 rekep_add_cli_test(test_release_cli SOURCES test_release_cli.cpp DEPS nlohmann_json::nlohmann_json LABELS integration)
 # Every variant pen program of tests/data/programs/pen by `rekep eval` over 10 seeds (minutes).
 rekep_add_cli_test(test_pen_programs SOURCES test_pen_programs.cpp DEPS nlohmann_json::nlohmann_json LABELS long)
+# tasks/pour_tea by `rekep eval` over 10 seeds: its program plain and disturbed, each of tests/data/programs/pour_tea
+# (many minutes).
+rekep_add_cli_test(test_pour_tea_eval SOURCES test_pour_tea_eval.cpp DEPS nlohmann_json::nlohmann_json LABELS long)

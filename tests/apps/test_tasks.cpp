@@ -32,3 +32,12 @@ TEST(Tasks, RecycleCanGoesThroughTheNarrowOpening) {
   EXPECT_TRUE(s.success) << s.failure;
   EXPECT_EQ(s.stages_visited, (std::vector<int>{1, 2}));
 }
+
+TEST(Tasks, PourTeaPoursMostOfTheTeaIntoTheCup) {
+  // The teapot is grasped by its handle, carried upright until its spout is over the cup and tilted: most of
+  // its 40 spheres (the tea) end in the cup, and it was upright wherever it was away from the cup.
+  const auto s = trial("pour_tea", 1);
+  EXPECT_TRUE(s.completed) << s.failure;
+  EXPECT_TRUE(s.success) << s.failure;
+  EXPECT_EQ(s.stages_visited, (std::vector<int>{1, 2, 3}));
+}
