@@ -28,16 +28,29 @@ HANDLE_OUT = 0.045                        # handle: gap between the pot's back w
 HANDLE_Z = (0.015, 0.105)                 # handle: bottom and top of the outer bar
 FUNNEL_T = 0.004                          # funnel plates: thickness
 KNOB = 0.015                              # lid knob: side (a cube)
+# Feet: four spheres under each of the teapot's and the cup's corners, reaching FOOT_DROP below their bottom
+# plates. MuJoCo 2.2.2's box-box contact between a thin plate and the table's box, coplanar at some yaws, makes a
+# spurious contact ~0.7 m deep that launches the body (the teapot at yaw 55 deg, seed 6, lay on its side before
+# the run began); sphere-box contacts have no such case.
+FOOT_R, FOOT_DROP = 0.004, 0.002
 # Tea.
 N_TEA, TEA_R, TEA_MASS = 30, 0.007, 0.0015
 # Cup: an open box.
 CUP_IN, CUP_H = 0.09, 0.08
 
 
+def feet(prefix, cls, half):
+    """Four sphere feet at the corners of a body's bottom plate (half width `half`)."""
+    c = half - FOOT_R
+    return [f'<geom name="{prefix}_foot{i}" class="{cls}" type="sphere" size="{FOOT_R}" pos="{f([sx * c, sy * c, FOOT_R - FOOT_DROP])}"/>'
+            for i, (sx, sy) in enumerate(((1, 1), (1, -1), (-1, 1), (-1, -1)))]
+
+
 def teapot_geoms():
     h, t = POT_IN / 2, WALL
     out = h + t
     g = [f'<geom name="pot_bottom" class="pot" type="box" size="{f([out, out, t / 2])}" pos="{f([0, 0, t / 2])}"/>']
+    g += feet("pot", "pot", out)
     hz, zc = (POT_H - t) / 2, t + (POT_H - t) / 2
     # Back (-x) and side walls stand on the bottom plate, as tools/mjcf_scene.open_box's.
     g.append(f'<geom name="pot_wall_nx" class="pot" type="box" size="{f([t / 2, out, hz])}" pos="{f([-h - t / 2, 0, zc])}"/>')
@@ -110,18 +123,18 @@ def tea_positions():
 
 
 def main():
-    pot_pos = np.array([-0.30, -0.18, TABLE_TOP])
+    pot_pos = np.array([-0.30, -0.18, TABLE_TOP + FOOT_DROP])
     geoms = "\n".join("      " + g for g in teapot_geoms())
     tea = "\n".join(
         f'    <body name="tea{i:02d}" pos="{f(pot_pos + p)}"><freejoint/>'
         f'<geom class="tea" type="sphere" size="{TEA_R}" mass="{TEA_MASS}"/></body>'
         for i, p in enumerate(tea_positions()))
-    cup = "\n".join("      " + g for g in open_box("cup", CUP_IN, CUP_IN, CUP_H, WALL, "cup"))
+    cup = "\n".join("      " + g for g in open_box("cup", CUP_IN, CUP_IN, CUP_H, WALL, "cup") + feet("cup", "cup", CUP_IN / 2 + WALL))
     bodies = f"""    <body name="teapot" pos="{f(pot_pos)}">
       <freejoint/>
 {geoms}
     </body>
-    <body name="cup" pos="{f([-0.22, 0.16, TABLE_TOP])}">
+    <body name="cup" pos="{f([-0.22, 0.16, TABLE_TOP + FOOT_DROP])}">
       <freejoint/>
 {cup}
     </body>
