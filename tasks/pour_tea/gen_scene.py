@@ -35,6 +35,7 @@ KNOB = 0.015                              # lid knob: side (a cube)
 FOOT_R, FOOT_DROP = 0.004, 0.002
 # Tea.
 N_TEA, TEA_R, TEA_MASS = 30, 0.007, 0.0015
+TEA_DAMPING = 0.02  # N s/m on each sphere's free joint: a viscous drag (time constant 75 ms), see main()
 # Cup: an open box.
 CUP_IN, CUP_H = 0.09, 0.08
 
@@ -125,8 +126,12 @@ def tea_positions():
 def main():
     pot_pos = np.array([-0.30, -0.18, TABLE_TOP + FOOT_DROP])
     geoms = "\n".join("      " + g for g in teapot_geoms())
+    # The tea's viscosity: damping on the spheres' free joints. Frictionless and undamped, the spheres slide down
+    # the tilted pot's floor like ice and leave the lip at ~1.3 m/s, landing ~20 cm beyond it, past the cup (seeds 0,
+    # 2, 4, 5, 6, 8 of the first eval: 9-14 of 30 in the cup); damped, they leave at a few dm/s and fall into it.
+    # The price: they fall at most at m g / c = 0.74 m/s (real tea falls freely).
     tea = "\n".join(
-        f'    <body name="tea{i:02d}" pos="{f(pot_pos + p)}"><freejoint/>'
+        f'    <body name="tea{i:02d}" pos="{f(pot_pos + p)}"><joint type="free" damping="{TEA_DAMPING}"/>'
         f'<geom class="tea" type="sphere" size="{TEA_R}" mass="{TEA_MASS}"/></body>'
         for i, p in enumerate(tea_positions()))
     cup = "\n".join("      " + g for g in open_box("cup", CUP_IN, CUP_IN, CUP_H, WALL, "cup") + feet("cup", "cup", CUP_IN / 2 + WALL))

@@ -67,36 +67,36 @@
       <geom name="cup_foot2" class="cup" type="sphere" size="0.004" pos="-0.046 0.046 0.002"/>
       <geom name="cup_foot3" class="cup" type="sphere" size="0.004" pos="-0.046 -0.046 0.002"/>
     </body>
-    <body name="tea00" pos="-0.337 -0.217 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea01" pos="-0.337 -0.202 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea02" pos="-0.337 -0.187 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea03" pos="-0.337 -0.172 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea04" pos="-0.337 -0.157 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea05" pos="-0.322 -0.217 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea06" pos="-0.322 -0.202 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea07" pos="-0.322 -0.187 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea08" pos="-0.322 -0.172 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea09" pos="-0.322 -0.157 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea10" pos="-0.307 -0.217 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea11" pos="-0.307 -0.202 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea12" pos="-0.307 -0.187 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea13" pos="-0.307 -0.172 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea14" pos="-0.307 -0.157 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea15" pos="-0.292 -0.217 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea16" pos="-0.292 -0.202 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea17" pos="-0.292 -0.187 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea18" pos="-0.292 -0.172 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea19" pos="-0.292 -0.157 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea20" pos="-0.277 -0.202 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea21" pos="-0.277 -0.187 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea22" pos="-0.277 -0.172 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea23" pos="-0.277 -0.157 0.7"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea24" pos="-0.337 -0.217 0.715"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea25" pos="-0.337 -0.202 0.715"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea26" pos="-0.337 -0.187 0.715"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea27" pos="-0.337 -0.172 0.715"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea28" pos="-0.337 -0.157 0.715"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
-    <body name="tea29" pos="-0.322 -0.217 0.715"><freejoint/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea00" pos="-0.337 -0.217 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea01" pos="-0.337 -0.202 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea02" pos="-0.337 -0.187 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea03" pos="-0.337 -0.172 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea04" pos="-0.337 -0.157 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea05" pos="-0.322 -0.217 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea06" pos="-0.322 -0.202 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea07" pos="-0.322 -0.187 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea08" pos="-0.322 -0.172 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea09" pos="-0.322 -0.157 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea10" pos="-0.307 -0.217 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea11" pos="-0.307 -0.202 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea12" pos="-0.307 -0.187 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea13" pos="-0.307 -0.172 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea14" pos="-0.307 -0.157 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea15" pos="-0.292 -0.217 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea16" pos="-0.292 -0.202 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea17" pos="-0.292 -0.187 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea18" pos="-0.292 -0.172 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea19" pos="-0.292 -0.157 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea20" pos="-0.277 -0.202 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea21" pos="-0.277 -0.187 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea22" pos="-0.277 -0.172 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea23" pos="-0.277 -0.157 0.7"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea24" pos="-0.337 -0.217 0.715"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea25" pos="-0.337 -0.202 0.715"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea26" pos="-0.337 -0.187 0.715"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea27" pos="-0.337 -0.172 0.715"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea28" pos="-0.337 -0.157 0.715"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
+    <body name="tea29" pos="-0.322 -0.217 0.715"><joint type="free" damping="0.02"/><geom class="tea" type="sphere" size="0.007" mass="0.0015"/></body>
     <camera name="vlm" pos="0.4 0 1.55" xyaxes="0 1 -0 -0.819696 0 0.572799" fovy="60"/>
     <camera name="record" pos="0.4 -1.05 1.45" xyaxes="0.850265 0.526355 -0 -0.230024 0.371578 0.899455" fovy="55"/>
     <camera name="top" pos="-0.2 0 1.75" xyaxes="1 -0 0 0 1 0.000952381" fovy="50"/>
