@@ -3,19 +3,23 @@
 # degrees where the key says _deg.
 # MuJoCo 2.2.2 has no fluid. Stand-ins: the tea is 30 free spheres (radius 7 mm, 1.5 g, bodies tea00..tea29),
 # frictionless (condim 1 through their geom priority) so they flow instead of piling, each contact one constraint
-# row. The teapot is a square box of box geoms with a fixed lid (the tea stays in while it is carried, turned or
-# taken out of the hand), a hole at the bottom of its front wall (+x), two funnel plates inside that narrow the
-# front to the hole (without them a tilted square pot keeps the spheres in its front corners: 26 of 40 poured on
-# seed 0, with them all), and the spout: a closed square tube of four plates, 3.2 cm inside (2.3 sphere diameters,
-# so the spheres do not jam), rising at 45 degrees from the hole to its lip. Upright, the lip is above the tea;
-# tilted forward by more than ~45 degrees the tube runs downhill and the tea pours. The handle (-x) is a loop of
-# three boxes with a vertical outer bar, grasped from above (the fingers close across it, the principal axis of the
-# teapot's keypoints being the spout-handle line). The cup is an open square box, 9 cm inside, 8 cm tall.
-# Cost: 30 spheres at rest in the pot make ~50-75 contacts (the scene raises nconmax to 600 from 2.2.2's 100);
-# the implicit integrator's dense factorisation over 190 free-body dofs makes a physics step ~1.5 ms (40 spheres:
+# row, and damped on their free joints (0.02 N s/m, a 75 ms time constant) as a viscous liquid: undamped they slid
+# down the tilted pot like ice and shot ~20 cm past the lip and the cup (4/10); the price is a fall no faster than
+# 0.74 m/s. The teapot is a square box of box geoms with a fixed lid (the tea stays in while it is carried, turned
+# or taken out of the hand), a hole at the bottom of its front wall (+x), two funnel plates inside that narrow the
+# front to the hole (without them a tilted square pot keeps spheres in its front corners: 26 of 40 poured on seed
+# 0, with them all), and the spout: a closed square tube of four plates, 3.2 cm inside (2.3 sphere diameters, so
+# the spheres do not jam), rising at 45 deg from the hole to its lip. Upright, the lip is above the tea; tilted
+# forward past 45 deg the tube runs downhill and the tea pours (at 45 exactly, level, it poured on some seeds and
+# not on others). The handle (-x) is a loop of three boxes with a vertical outer bar, grasped from above (the
+# fingers close across it: the principal axis of the teapot's keypoints is the spout-handle line). The cup is an
+# open square box, 9 cm inside, 8 cm tall. Both stand on four sphere feet: MuJoCo 2.2.2's box-box contact of a
+# thin bottom plate with the table made a 0.69 m deep contact at yaw 55 deg that threw the teapot on its side.
+# Cost: 30 spheres at rest in the pot make 50-75 contacts (the scene raises nconmax to 600 from 2.2.2's 100); the
+# implicit integrator's dense factorisation over ~190 free-body dofs makes a physics step ~0.7-1.5 ms (40 spheres:
 # 3.4 ms, why there are 30).
-# Yaw ranges: the teapot any yaw in [-90, 90] deg, its spout from away from the arm (+x) to sideways, so the handle
-# faces the arm or the side and the top-down grasp keeps the hand and wrist off the lid; the cup is square, so a
+# Yaw ranges: the teapot any yaw in [-90, 90] deg, its spout from away from the arm (+x) to either side, so the
+# handle faces the arm or a side; the disturbance that turns it adds 40 deg (up to 130). The cup is square: a
 # quarter turn is its whole range.
 # Figures: docs/benchmarks.md, section Tasks.
 name: pour_tea
@@ -59,9 +63,9 @@ success:                      # the paper's "upright until the pouring stage", a
     frame: cup
     near_radius: 0.20
   - name: tea_in_cup          # at the end (after the 2 s final wait) at least half of the spheres inside the cup's
-    kind: particles_in        # inner box, below its rim. 0.5: "most of the tea"; a pour aimed beside the cup or
-                              # stopped before the spout runs downhill leaves ~0 in, a good one 0.9-1.0 (some
-                              # spheres bounce off the far rim); the spheres are counted, not weighed
+    kind: particles_in        # inner box, below its rim. 0.5: "most of the tea". Measured: a good pour puts 30
+                              # of 30 in; the spout left level poured 0 (seed 3), a jet overshooting the cup 9-14;
+                              # 0.5 tells these apart with room for a few spheres bouncing off the rim
     particles: tea
     frame: cup
     min: [-0.045, -0.045, 0.0]
