@@ -18,9 +18,10 @@
 # Cost: 30 spheres at rest in the pot make 50-75 contacts (the scene raises nconmax to 600 from 2.2.2's 100); the
 # implicit integrator's dense factorisation over ~190 free-body dofs makes a physics step ~0.7-1.5 ms (40 spheres:
 # 3.4 ms, why there are 30).
-# Yaw ranges: the teapot any yaw in [-90, 90] deg, its spout from away from the arm (+x) to either side, so the
-# handle faces the arm or a side; the disturbance that turns it adds 40 deg (up to 130). The cup is square: a
-# quarter turn is its whole range.
+# Yaw ranges: the teapot any yaw (the full turn). The handle is graspable from above at every yaw: facing the
+# arm, a side or away (the hand then reaches over the handle beyond the pot; with the yaw range [135, 225] deg alone
+# seeds 0-2 (yaw 137-176) poured 3/3); the Panda's wrist turns the hand to any closing direction. The cup is
+# square: a quarter turn is its whole range.
 # Figures: docs/benchmarks.md, section Tasks.
 name: pour_tea
 instruction: pour the tea from the teapot into the cup
@@ -41,7 +42,7 @@ record_camera: record
 objects:                      # free bodies of scene.xml; `eval` draws poses from the ranges (seeded)
   - name: teapot
     carries: tea              # the tea spheres (bodies tea00..) move with the teapot's drawn pose
-    pose_range: {x: [-0.36, -0.24], y: [-0.26, -0.14], yaw_deg: [-90, 90]}
+    pose_range: {x: [-0.36, -0.24], y: [-0.26, -0.14], yaw_deg: [-180, 180]}
   - name: cup
     pose_range: {x: [-0.30, -0.18], y: [0.10, 0.22], yaw_deg: [-45, 45]}
 min_object_separation: 0.30
