@@ -2,9 +2,10 @@
 """Generates tasks/pour_tea/scene.xml (the committed file): a teapot with a handle, a spout and a lid, holding
 "tea" (small free spheres), and a cup on the table.
 MuJoCo 2.2.2 has no fluid: the tea is N_TEA frictionless spheres (condim 1 through their geom priority, so they
-flow rather than pile, and each contact costs one constraint row), damped on their free joints (a viscous liquid). The pot is a square box of box geoms with a fixed
-lid (the spheres stay in while it is carried and tilted) and a hole at the bottom of its front wall (+x) that opens
-into the spout: a closed square tube of four plates rising at 45 degrees, 2.3 sphere diameters wide inside, so the
+flow rather than pile, and each contact costs one constraint row), damped on their free joints (a viscous
+liquid). The pot is a square box of box geoms with a fixed lid (the spheres stay in while it is carried and tilted),
+a hole at the bottom of its front wall (+x) and two funnel plates inside that narrow its front to the hole, which
+opens into the spout: a closed square tube of four plates rising at 45 degrees, 2.3 sphere diameters wide inside, so the
 spheres do not jam. Upright, the spout's lip is above the tea; tilted forward by more than ~45 degrees, the tube
 runs downhill and the tea pours out of it. The handle (-x) is a loop of three boxes whose outer bar is vertical,
 grasped from above. The cup is an open square box. Both stand on sphere feet (see FOOT_R).
