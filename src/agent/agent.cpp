@@ -194,6 +194,7 @@ struct Agent::Impl {
     const auto t0 = Clock::now();
     const int arms = env.num_arms();
     std::vector<std::vector<math::Pose>> paths(arms);
+    std::vector<std::vector<std::vector<math::Pose>>> vias(arms);  // per arm, per sample of paths[a]
     nlohmann::json arm_recs = nlohmann::json::array();
     // Sub-goals (A.8): one pose per arm; two arms are solved together (self-collision couples them).
     std::vector<solve::SubgoalProblem> problems(arms);
@@ -260,6 +261,7 @@ struct Agent::Impl {
       const double path_ms = ms_since(tp);
       // The executed path starts at the current pose: its first sample is not an action.
       if (pr.path.size() > 1) paths[a].assign(pr.path.begin() + 1, pr.path.end());
+      if (pr.via.size() == pr.path.size() && pr.path.size() > 1) vias[a].assign(pr.via.begin() + 1, pr.via.end());
 
       arm_recs.push_back({{"subgoal", pose_json(goal)},
                           {"subgoal_feasible", sg.feasible},
@@ -273,6 +275,7 @@ struct Agent::Impl {
                           {"path_reason", pr.reason},
                           {"path_cost", pr.cost.total},
                           {"path_self_collision", pr.cost.self_collision},
+                          {"path_penetration", pr.cost.penetration},
                           {"path_evals", pr.evaluations},
                           {"path_ms", path_ms},
                           {"path_ik_ms", pr.ik_ms},
@@ -285,6 +288,11 @@ struct Agent::Impl {
     for (std::size_t i = 0; i < n; ++i) {
       Action act;
       for (int a = 0; a < arms; ++a) act.targets.push_back(paths[a].empty() ? obs.arms[a].ee_pose : paths[a][std::min(i, paths[a].size() - 1)]);
+      bool any_via = false;
+      for (int a = 0; a < arms; ++a) any_via = any_via || (i < vias[a].size() && !vias[a][i].empty());
+      if (any_via)  // the motion to each target along the planned curve (PathSolverConfig::executed_path)
+        for (int a = 0; a < arms; ++a)
+          act.via.push_back(i < vias[a].size() ? vias[a][i] : std::vector<math::Pose>{});
       queue.push_back(std::move(act));
     }
     first_iter = false;

@@ -38,6 +38,10 @@ enum class Gripper { keep, open, close };
 
 struct Action {
   std::vector<math::Pose> targets;  // one end-effector target per arm (world); clipped to bounds() by the env
+  // Empty, or one list per arm: poses (world) the controller passes through, in order, on its way to the
+  // target, so that the motion follows a curve (the planned path between two of its samples) instead of the
+  // straight line from the current pose. Clipped to bounds() as the targets.
+  std::vector<std::vector<math::Pose>> via;
   Gripper gripper = Gripper::keep;  // applied to every arm (per-arm control: execute per arm)
   bool precise = false;             // the last action of a path: track to tight tolerances
   bool reconfigure = true;          // false: an arm whose motion would need another IK branch stops where its

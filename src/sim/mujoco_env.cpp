@@ -882,20 +882,49 @@ agent::ActionReport MujocoEnv::execute(const agent::Action& action) {
       s.arms[a].grip_cmd = kOpenWidth;
       s.arms[a].closing_since = -1;
     }
+  if (!action.via.empty() && action.via.size() != targets.size())
+    throw std::invalid_argument("execute: " + std::to_string(action.via.size()) + " via lists for " +
+                                std::to_string(num_arms()) + " arms");
   mj_forward(s.m(), s.d);
-  std::vector<math::Pose> start;
+  // Each arm's chain: its current pose, the via poses, the target; each leg interpolated at the controller's
+  // steps (paper A.2). All arms advance together: step k of n is the same fraction of every arm's steps.
+  std::vector<std::vector<math::Pose>> chain(s.arms.size());
+  std::vector<std::vector<double>> leg_steps(s.arms.size());
+  std::vector<double> total_steps(s.arms.size(), 0.0);
   int n = 1;
   for (std::size_t a = 0; a < s.arms.size(); ++a) {
-    start.push_back(s.ee(int(a)));
-    const double dp = (targets[a].position - start[a].position).norm();
-    const double dr = math::rotation_distance(targets[a].orientation, start[a].orientation);
-    n = std::max({n, int(std::ceil(dp / s.cfg.interpolate_pos_step - 1e-9)), int(std::ceil(dr / s.cfg.interpolate_rot_step - 1e-9))});
+    chain[a].push_back(s.ee(int(a)));
+    if (!action.via.empty())
+      for (math::Pose v : action.via[a]) {
+        if (!v.position.allFinite() || !v.orientation.coeffs().allFinite() || v.orientation.norm() < 1e-9) continue;
+        v.orientation.normalize();
+        v.position = v.position.cwiseMax(s.task.workspace_min).cwiseMin(s.task.workspace_max);
+        chain[a].push_back(v);
+      }
+    chain[a].push_back(targets[a]);
+    for (std::size_t j = 0; j + 1 < chain[a].size(); ++j) {
+      const double dp = (chain[a][j + 1].position - chain[a][j].position).norm();
+      const double dr = math::rotation_distance(chain[a][j + 1].orientation, chain[a][j].orientation);
+      leg_steps[a].push_back(std::max({dp / s.cfg.interpolate_pos_step, dr / s.cfg.interpolate_rot_step, 1e-9}));
+      total_steps[a] += leg_steps[a].back();
+    }
+    n = std::max(n, int(std::ceil(total_steps[a] - 1e-9)));
   }
+  const auto along = [&](std::size_t a, double fraction) {  // the pose `fraction` of the way along arm a's chain
+    if (leg_steps[a].size() == 1) return math::interpolate(chain[a][0], chain[a][1], fraction);
+    double rest = fraction * total_steps[a];
+    for (std::size_t j = 0; j < leg_steps[a].size(); ++j) {
+      if (rest <= leg_steps[a][j] || j + 1 == leg_steps[a].size())
+        return math::interpolate(chain[a][j], chain[a][j + 1], std::clamp(rest / leg_steps[a][j], 0.0, 1.0));
+      rest -= leg_steps[a][j];
+    }
+    return chain[a].back();
+  };
   std::vector<std::string> ik_failure(s.arms.size());
   for (int k = 1; k <= n; ++k) {
     for (std::size_t a = 0; a < s.arms.size(); ++a) {
       Impl::Arm& arm = s.arms[a];
-      const math::Pose p = math::interpolate(start[a], targets[a], double(k) / n);
+      const math::Pose p = k == n ? targets[a] : along(a, double(k) / n);
       const robot::IkResult r = arm.ik->solve(p, arm.q_cmd);
       const bool valid = r.q.size() == kArmDof && r.q.allFinite();
       bool near = valid && (r.q - arm.q_cmd).cwiseAbs().maxCoeff() <= s.cfg.max_joint_jump;

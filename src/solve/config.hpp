@@ -12,6 +12,14 @@ namespace rekep::solve {
 // "disable the reachability cost" advice, `--no-reachability`).
 enum class Reachability { descents, none };
 
+// The executed path the path solver returns. `spline`: the reference's (_process_path): the position and rotation
+// splines through the control poses sampled at linear_interpolation_steps(start, goal) parameters, a count from
+// the straight start–goal distance, so a path that detours gets samples far apart, and the controller moves
+// straight between them. `dense_spline`: the same splines sampled so that consecutive samples are at most the
+// dense step apart along the spline (arc length and turned angle). `polyline`: the path the objective checked,
+// lerp/slerp between the control poses, sampled at the dense step.
+enum class ExecutedPath { spline, dense_spline, polyline };
+
 // Dual annealing (SciPy's generalised simulated annealing, Xiang et al. 1997) with SLSQP local searches.
 struct AnnealingConfig {
   int max_evaluations = 5000;        // objective calls in one global solve (SciPy maxfun; local searches count)
@@ -159,6 +167,16 @@ struct PathSolverConfig {
   double collision_weight = 0.5;
   double collision_margin = 0.20;       // m
   double collision_ignore_radius = 0.0; // m, paper: 0.05 (skip samples this close to start/goal); reference: 0
+  // Not in the reference: × Σ max(0, ESDF + penetration_clearance) over the same samples and points, a steep
+  // term for points (hand and held object) inside the scene or within the clearance of it. The collision term's
+  // 0.20 m margin charges a path through a thin wall about as much as one passing beside it; this one does not.
+  // With the samples opt_interpolate_pos_step_size apart, a wall thicker than that step less twice the clearance
+  // cannot be skipped between two samples (0.02 − 2 · 0.03 < 0: any wall). 0 = the reference (the default).
+  // Within penetration_ramp of the start or the goal (end-effector distance), where the hand or the held object
+  // is necessarily near what it grasps or is placed on, the clearance shrinks linearly to 0 at the end pose.
+  double penetration_weight = 0.0;      // the reference's; the stow_book task asks for 20
+  double penetration_clearance = 0.03;  // m
+  double penetration_ramp = 0.0;        // m
   double length_weight = 4.0;
   double length_rot_weight = 1.0;       // m/rad
   double reachability_weight = 1.0;     // × IK descents per control point (start and goal included)
@@ -176,6 +194,7 @@ struct PathSolverConfig {
   double warm_noise = 0.01;             // normalised std of the noise on poses appended to a warm start
   double nonfinite_penalty = 1.0;
   Reachability reachability = Reachability::descents;
+  ExecutedPath executed_path = ExecutedPath::spline;  // the reference's; the stow_book task asks for polyline
 
   template <class V>
   void visit(V& v) {
@@ -197,6 +216,12 @@ struct PathSolverConfig {
     v("collision_margin", collision_margin, "m, margin added to the ESDF", config::non_negative);
     v("collision_ignore_radius", collision_ignore_radius, "m, samples this close to start/goal skip collision",
       config::non_negative);
+    v("penetration_weight", penetration_weight,
+      "weight of points inside the scene or within penetration_clearance of it (0 = reference)", config::non_negative);
+    v("penetration_clearance", penetration_clearance, "m, distance from the scene the penetration term starts at",
+      config::non_negative);
+    v("penetration_ramp", penetration_ramp, "m, end-effector distance from start/goal over which that clearance "
+      "grows from 0", config::non_negative);
     v("length_weight", length_weight, "path length weight", config::non_negative);
     v("length_rot_weight", length_rot_weight, "m/rad, rotation part of the length", config::non_negative);
     v("reachability_weight", reachability_weight, "weight of the IK descent count per control point",
@@ -215,6 +240,12 @@ struct PathSolverConfig {
     v("nonfinite_penalty", nonfinite_penalty, "violation charged for a NaN/inf constraint value", config::positive);
     v("reachability", reachability, "reachability cost",
       config::Choices<Reachability>{{Reachability::descents, "descents"}, {Reachability::none, "none"}});
+    v("executed_path", executed_path,
+      "the path executed: the checked lerp/slerp segments (polyline), the splines through the control poses "
+      "sampled densely along them (dense_spline), or at the start-goal distance's count (spline, the reference)",
+      config::Choices<ExecutedPath>{{ExecutedPath::spline, "spline"},
+                                    {ExecutedPath::dense_spline, "dense_spline"},
+                                    {ExecutedPath::polyline, "polyline"}});
   }
   template <class C>
   void check(C& c) const {

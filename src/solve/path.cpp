@@ -32,6 +32,52 @@ int segment_samples(const Vec3& pa, const Vec3& pb, double angle, const PathSolv
   return std::max({np, nr, 2});
 }
 
+// The executed path through the control poses (PathSolverConfig::executed_path): the reference's number of
+// samples (linear_interpolation_steps(start, goal) at the executed steps, start and goal included) and, unless
+// `spline`, the poses between consecutive samples at the checking steps (via[i]: those before sample i).
+void executed_path(const std::vector<math::Pose>& control, double pos_step, double rot_step,
+                   const PathSolverConfig& cfg, std::vector<math::Pose>& path,
+                   std::vector<std::vector<math::Pose>>& via) {
+  path = math::spline_path(control, pos_step, rot_step);
+  via.assign(path.size(), {});
+  if (cfg.executed_path == ExecutedPath::spline || control.size() < 2 || path.size() < 2) return;
+  const int n = int(path.size());
+  std::vector<math::Pose> fine;  // the curve at the checking steps; sample i of the path is fine[index[i]]
+  std::vector<std::size_t> index(std::size_t(n), 0);
+  if (cfg.executed_path == ExecutedPath::dense_spline) {
+    // Uniform spline parameters, r per interval of the path's: enough that the fine samples are at most the
+    // checking steps apart (measured on an 8-per-interval sampling; chord-length parameters keep them even).
+    const std::vector<math::Pose> probe = math::spline_interpolate_poses(control, 8 * (n - 1) + 1);
+    double widest = 0, widest_turn = 0;
+    for (std::size_t i = 1; i < probe.size(); ++i) {
+      widest = std::max(widest, (probe[i].position - probe[i - 1].position).norm());
+      widest_turn = std::max(widest_turn, math::rotation_distance(probe[i - 1].orientation, probe[i].orientation));
+    }
+    const int r = std::max(1, int(std::ceil(8 * std::max(widest / cfg.opt_interpolate_pos_step_size,
+                                                             widest_turn / cfg.opt_interpolate_rot_step_size))));
+    fine = math::spline_interpolate_poses(control, r * (n - 1) + 1);
+    for (int i = 0; i < n; ++i) index[std::size_t(i)] = std::size_t(i) * std::size_t(r);
+  } else {
+    // polyline: the lerp/slerp segments the objective checked, at its checking steps; the path's samples at
+    // equal shares of the fine samples (each at most a checking step long).
+    fine.push_back(control.front());
+    for (std::size_t i = 0; i + 1 < control.size(); ++i) {
+      const int m = segment_samples(control[i].position, control[i + 1].position,
+                                    math::rotation_distance(control[i].orientation, control[i + 1].orientation), cfg) -
+                    1;
+      for (int k = 1; k <= m; ++k) fine.push_back(math::interpolate(control[i], control[i + 1], double(k) / m));
+    }
+    for (int i = 0; i < n; ++i)
+      index[std::size_t(i)] = std::size_t(std::lround(double(i) * double(fine.size() - 1) / double(n - 1)));
+  }
+  for (int i = 0; i < n; ++i) {
+    path[std::size_t(i)] = fine[index[std::size_t(i)]];
+    if (i > 0)
+      via[std::size_t(i)].assign(fine.begin() + std::ptrdiff_t(index[std::size_t(i) - 1] + 1),
+                                 fine.begin() + std::ptrdiff_t(index[std::size_t(i)]));
+  }
+}
+
 }  // namespace
 
 PathObjective::PathObjective(const PathProblem& p, const PathSolverConfig& cfg, int intermediate,
@@ -48,7 +94,7 @@ PathObjective::PathObjective(const PathProblem& p, const PathSolverConfig& cfg, 
                                                      descents_at(*p.ik, p.goal, p.joints, cfg.ik_max_descents));
   for (double w : {cfg.collision_weight, cfg.length_weight, cfg.length_rot_weight, cfg.reachability_weight,
                    cfg.constraint_weight, cfg.consistency_weight, cfg.table_clearance_weight,
-                   cfg.self_collision_weight})
+                   cfg.self_collision_weight, cfg.penetration_weight})
     nonnegative_ = nonnegative_ && w >= 0.0;
   if (previous_dense) previous_ = *previous_dense;
   values_.assign(p.path_constraints.size(), 0.0);
@@ -137,7 +183,8 @@ double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, do
   c.samples = total_samples;
   // The terms summed so far but reachability (lazy rejection's running total).
   auto summed = [&] {
-    return c.collision + c.length + c.path_constraints + c.consistency + c.table_clearance + c.self_collision;
+    return c.collision + c.penetration + c.length + c.path_constraints + c.consistency + c.table_clearance +
+           c.self_collision;
   };
   const bool self_collision = !p_.other_arm_path.empty() && cfg_.self_collision_weight != 0.0;
   const double inv_m = previous_.empty() ? 0.0 : 1.0 / total_samples;
@@ -179,6 +226,16 @@ double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, do
                                                                   g ? &cb : nullptr);
           gt += cfg_.collision_weight * ct;
           gb += cfg_.collision_weight * cb;
+        }
+        if (!near_end && cfg_.penetration_weight != 0.0) {
+          Vec3 ct = Vec3::Zero(), cb = Vec3::Zero();
+          const double end = std::min((ps - pos_.front()).norm(), (ps - pos_.back()).norm());
+          const double clearance =
+              cfg_.penetration_clearance * (cfg_.penetration_ramp > 0 ? std::min(1.0, end / cfg_.penetration_ramp) : 1.0);
+          c.penetration += cfg_.penetration_weight * terms_.collision(Rs, ps, clearance, g ? &ct : nullptr,
+                                                                      g ? &cb : nullptr);
+          gt += cfg_.penetration_weight * ct;
+          gb += cfg_.penetration_weight * cb;
         }
         if (self_collision) {  // paper A.9 (two arms): away from the other arm's planned positions
           const double m = cfg_.self_collision_margin;
@@ -254,7 +311,7 @@ double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, do
     }
     ik_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   }
-  c.total = c.collision + c.length + c.reachability + c.path_constraints + c.consistency + c.table_clearance +
+  c.total = c.collision + c.penetration + c.length + c.reachability + c.path_constraints + c.consistency + c.table_clearance +
             c.self_collision;
   if (!std::isfinite(c.total)) c.total = 1e30;
   if (g)
@@ -369,7 +426,7 @@ PathResult PathSolver::solve(const PathProblem& p, bool from_scratch) {
   r.reason = why.str();
   if (!r.reason.empty()) r.reason.resize(r.reason.size() - 2);
   r.feasible = r.reason.empty();
-  r.path = math::spline_path(r.control, p.dense_pos_step, p.dense_rot_step);
+  executed_path(r.control, p.dense_pos_step, p.dense_rot_step, cfg_, r.path, r.via);
   if (r.feasible) {
     has_last_ = true;
     last_x_ = r.x;

@@ -50,6 +50,7 @@ PathProblem path_problem_to(const SubgoalProblem& from, const math::Pose& goal);
 struct PathCost {
   double collision = 0, length = 0, reachability = 0, path_constraints = 0, consistency = 0, table_clearance = 0;
   double self_collision = 0;
+  double penetration = 0;  // PathSolverConfig::penetration_weight's term
   double total = 0;
   int nonfinite = 0;
   int samples = 0;  // dense samples of this candidate
@@ -58,6 +59,9 @@ struct PathCost {
 struct PathResult {
   std::vector<math::Pose> control;          // start, the N − 2 solved poses, goal
   std::vector<math::Pose> path;             // the executed path (splines), from start to goal
+  // Per sample of `path`: the poses the motion passes between the previous sample and this one (world), on the
+  // curve PathSolverConfig::executed_path names; all empty for `spline` (the reference: straight between them).
+  std::vector<std::vector<math::Pose>> via;
   Eigen::VectorXd x;                        // normalised variables (warm start of the next solve)
   PathCost cost;
   std::vector<double> max_violations;       // per path constraint, largest raw value over interior samples
