@@ -1,19 +1,37 @@
 # Stow book (paper A.4.1): grasp a book standing on a side table and stow it upright in the 15 cm gap among the
 # books on a shelf, without pushing the shelf or the placed books. Two stages. Read by sim::load_task
 # (src/sim/task.hpp). Lengths in metres, angles in degrees where the key says _deg.
-# STATUS (2026-12-18): work in progress, 6/10 on seeds 0-9 (rekep eval --task stow_book --trials 10 --jobs 2);
-# the failures: the arm or the held book pushes the shelf's books with 38-77 N while lowering into the gap
-# (seeds 0, 2, 7), and the book released leaning (seeds 2, 9). Not yet at the 9/10 target.
-# Re-measured 2026-12-18 18:50 with the contact's time and geoms in the failure (not_disturbed): 7/10 (fails 2,
-# 4, 7). Seeds 2 and 7: the held book hits shelf_side_ny (the side wall towards the side table) at 11.0 / 11.7 s,
-# in the path's last segment, which comes in diagonally (11 cm in x, 5 cm in y and 14 cm down in one 5 cm-step
-# sample pair) with the book's bottom (0.85 m) below the side wall's top (0.925 m); seed 2's leaning release
-# follows from that push. Seed 4: the hand hits the shelf's back at 43 s after a long stage 2. Tried and reverted:
-# (a) side walls only as tall as the tallest placed book: 5/10, the same sideways sweep then hits placed_book1;
-# (b) in the loop, the release path ending 10 or 20 cm over the sub-goal and lowering straight: 2/10, the path
-# solver's spline to the raised point detours away from the shelf (collision margin 0.20 m) with samples up to
-# 40 cm apart that the controller cannot follow, and the book swings into the shelf. The fix still needed is in
-# the path (collision of the held book's lower edge checked between sparse samples), not in the program.
+# STATUS (2026-12-18 21:30 UTC): WORK IN PROGRESS, below issue 22's targets. 8/10 on seeds 0-9 (target 9/10;
+# `rekep eval --task stow_book --trials 10`), disturbed 8/10 (target 8/10), the two variant programs of
+# tests/data/programs/stow_book 5/10 (between_placed_books) and 2/10 (three_stages_lift_lower; target 8/10 each). Failures, from the logs (docs/benchmarks.md,
+# section Tasks, has them per seed):
+# - seeds 4 and 7: the path climbs over the shelf's back (the end-effector up to 8 cm behind the back board) and
+#   comes down diagonally towards the gap; the held book's back end lands on the back board (80-180 N) and the
+#   controller's last targets are not reached. Near the goal the book is 8 mm from the back board, so the
+#   penetration term (below) pays there whatever the path, and does not steer the last stretch.
+# - the book let go 5-18 deg tilted about its top edge (disturbed seed 3, the variants): the hand rolls while
+#   carrying and no program can constrain that roll (every keypoint lies on the top edge); it leans 30-37 deg
+#   against a placed book. three_stages_lift_lower: the wrist turns 52-70 deg over in the 45 cm lift and the
+#   forearm hits the side wall while lowering.
+# What this round changed (general options, off by default, on here; docs/departures.md): before it, 7/10 (fails 2,
+# 4, 7): seeds 2 and 7 the book's lower edge cut the side wall shelf_side_ny in the path's last segment, between
+# two spline samples 18 cm apart (the reference samples the spline at the start-goal distance's count, 5 cm
+# steps, and the path had detoured), with the book's bottom below the wall's top. Now (a) the arm moves along
+# the segments the path cost checked, at its 2 cm steps (path_solver.executed_path: polyline); (b) a steep cost
+# on points within 3 cm of the scene (path_solver.penetration_weight 100): the 0.20 m collision margin alone
+# charged a path through the 1.2 cm wall about as much as one over it; (c) control poses 0.12 m apart (as the pen
+# task): with the reference's 0.20 m the 0.4 m carry got one intermediate pose, and up-over-down needs two.
+# Seed 2 passes now and seed 7 fails on the back board instead of the side wall; (a) alone and (a) with (b) at
+# weight 20 without (c) left both failing; (a)+(b)+(c) at weight 20: 7/10 (fails 4, 5 on the back board, 9 leaning).
+# Tried and reverted this round: (d) a release approach in the loop (the path ending above the sub-goal where the
+# held book keeps 5 cm from the scene, 26-27 cm up, then straight down to the sub-goal): 4/10: the path to the
+# raised point still crosses the side wall low (penetration cost 86-115 accepted by the annealing), and the
+# shelf, knocked, fails the sub-goal re-check; (e) the penetration clearance shrinking to 0 within 10 cm of the
+# start and goal: 6/10. Earlier rounds tried side walls only as tall as the tallest placed book (5/10) and a
+# release path ending 10-20 cm over the sub-goal without (a) (2/10: the controller cut the spline's corners).
+# Not yet understood: why the annealing accepts paths low over the side wall or behind the back board when one
+# over the middle of the shelf costs only a little more length; the next thing to look at is the reachability
+# term (IK descents) of high intermediate poses, and the 0.20 m margin term's pull away from the shelf.
 # Stand-ins: a one-level shelf, open at the top (a top board would leave no room above the books for a top-down
 # placing motion at the Panda's reach), its placed books fixed to it (bodies of the shelf's subtree), so what the
 # robot must not push is the shelf object: its displacement and the contact force of the arm and the held book
@@ -99,3 +117,12 @@ disturbances:                 # a human's hand moving things
     duration_s: 0.5
     waypoints:
       - {offset: [0.0, 0.05, 0], yaw_deg: 10}
+config:                       # this task's settings over the defaults (a user's --config file goes over these)
+  path_solver:
+    executed_path: polyline   # the arm moves along the lerp/slerp segments the path cost checked (via poses at
+                              # its 2 cm steps), not straight between spline samples up to 18 cm apart
+    penetration_weight: 100   # a steep cost for the hand or the held book within 3 cm of the scene: the 0.20 m
+    penetration_clearance: 0.03  # collision margin alone charges a path through the 1.2 cm side wall about as
+                              # much as one over it
+    opt_pos_step_size: 0.12   # denser control poses (as the pen task): with the reference's 0.20 m the 0.4 m
+    opt_rot_step_size: 0.45   # carry gets one intermediate pose, and up, over the wall and down needs two

@@ -25,3 +25,5 @@ rekep_add_cli_test(test_range_checks_cli SOURCES test_range_checks_cli.cpp)
 rekep_add_cli_test(test_release_cli SOURCES test_release_cli.cpp DEPS nlohmann_json::nlohmann_json LABELS integration)
 # Every variant pen program of tests/data/programs/pen by `rekep eval` over 10 seeds (minutes).
 rekep_add_cli_test(test_pen_programs SOURCES test_pen_programs.cpp DEPS nlohmann_json::nlohmann_json LABELS long)
+# The stow_book task's program and each of tests/data/programs/stow_book by `rekep eval` over 10 seeds (minutes).
+rekep_add_cli_test(test_stow_book SOURCES test_stow_book.cpp DEPS nlohmann_json::nlohmann_json LABELS long)

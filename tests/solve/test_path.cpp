@@ -183,3 +183,58 @@ TEST(PathSolver, BadInputReportsAReason) {
     for (const math::Pose& q : r.path) EXPECT_TRUE(q.position.allFinite());
   }
 }
+
+TEST(PathSolver, PolylineExecutionFollowsTheCheckedSegmentsAtTheirSteps) {
+  // path_solver.executed_path: the reference's number of samples, and between them via poses on the lerp/slerp
+  // segments the objective checked, at most its checking steps apart; `spline` leaves them empty.
+  const scene::Esdf esdf = ball_scene();
+  const PathProblem p = carry_problem(esdf);
+  PathSolverConfig cfg;
+  const PathResult reference = PathSolver(cfg).solve(p, true);
+  EXPECT_EQ(reference.via.size(), reference.path.size());
+  for (const auto& v : reference.via) EXPECT_TRUE(v.empty());
+  cfg.executed_path = ExecutedPath::polyline;
+  const PathResult r = PathSolver(cfg).solve(p, true);
+  ASSERT_EQ(r.via.size(), r.path.size());
+  EXPECT_EQ(r.path.size(), std::size_t(math::linear_interpolation_steps(p.start, p.goal, 0.05, 0.34)));
+  EXPECT_TRUE(r.via.front().empty());
+  EXPECT_LT((r.path.back().position - p.goal.position).norm(), 1e-9);
+  std::vector<math::Pose> chain{r.path.front()};
+  for (std::size_t i = 1; i < r.path.size(); ++i) {
+    chain.insert(chain.end(), r.via[i].begin(), r.via[i].end());
+    chain.push_back(r.path[i]);
+  }
+  // The poses passed are the objective's own dense samples (each segment's junction once), in order.
+  PathObjective obj(p, cfg, int(r.control.size()) - 2);
+  std::vector<Eigen::Vector3d> dense;
+  for (const Eigen::Vector3d& q : obj.dense_positions(r.x.data()))
+    if (dense.empty() || (q - dense.back()).norm() > 1e-12) dense.push_back(q);
+  ASSERT_EQ(chain.size(), dense.size());
+  for (std::size_t i = 0; i < chain.size(); ++i) EXPECT_LT((chain[i].position - dense[i]).norm(), 1e-9) << i;
+  // Consecutive ones at most twice the checking step apart (⌈Δp / step⌉ samples a segment, both ends included).
+  for (std::size_t i = 1; i < chain.size(); ++i)
+    EXPECT_LE((chain[i].position - chain[i - 1].position).norm(), 2 * cfg.opt_interpolate_pos_step_size + 1e-9);
+}
+
+TEST(PathObjective, PenetrationTermChargesPointsNearTheScene) {
+  // path_solver.penetration_weight: 0 (the reference) adds nothing; on, it charges the samples whose collision
+  // points come within the clearance of the ball, and a path kept away from it pays nothing.
+  const scene::Esdf esdf = ball_scene();
+  PathProblem p = carry_problem(esdf);
+  PathSolverConfig cfg;
+  PathObjective off(p, cfg, 1);
+  Eigen::VectorXd x = off.normalise(math::interpolate(p.start, p.goal, 0.5));  // through the ball
+  PathCost c;
+  off.evaluate(x.data(), nullptr, &c);
+  EXPECT_EQ(c.penetration, 0.0);
+  cfg.penetration_weight = 100;
+  PathObjective on(p, cfg, 1);
+  on.evaluate(x.data(), nullptr, &c);
+  EXPECT_GT(c.penetration, 0.0);
+  math::Pose high = math::interpolate(p.start, p.goal, 0.5);
+  high.position.z() = 1.15;  // over the ball (top at 0.98)
+  const Eigen::VectorXd y = on.normalise(high);
+  PathCost h;
+  on.evaluate(y.data(), nullptr, &h);
+  EXPECT_LT(h.penetration, c.penetration);
+}
