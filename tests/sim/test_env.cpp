@@ -67,6 +67,32 @@ TEST(Env, ReachesTargetsInFreeSpace) {
   }
 }
 
+TEST(Env, ViaPosesAreFollowedOnTheWayToTheTarget) {
+  // agent::Action::via: the controller steps along start, via poses, target (5 mm steps), not the straight line:
+  // a detour 20 cm up and back takes as many more control periods as its length needs, and ends at the target.
+  auto env = pen_env();
+  ASSERT_TRUE(env->execute(action({-0.30, -0.10, 0.85}, top_down(), agent::Gripper::keep, true)).reached);
+  const double t0 = env->observe().time;
+  ASSERT_TRUE(env->execute(action({-0.30, 0.00, 0.85}, top_down())).reached);  // 10 cm straight
+  const double straight = env->observe().time - t0;
+  agent::Action detour = action({-0.30, 0.10, 0.85}, top_down());
+  math::Pose up;
+  up.position = {-0.30, 0.05, 1.05};
+  up.orientation = top_down();
+  detour.via = {{up}};
+  const double t1 = env->observe().time;
+  const agent::ActionReport r = env->execute(detour);
+  const double curved = env->observe().time - t1;
+  EXPECT_TRUE(r.reached) << r.message;
+  EXPECT_LE((env->observe().arms[0].ee_pose.position - Eigen::Vector3d(-0.30, 0.10, 0.85)).norm(),
+            env->config().position_tolerance);
+  // Simulated time (control periods, deterministic): 2 × 20.6 cm of 5 mm steps against 10 cm, 4.1 times as many;
+  // with the via pose ignored it would be the same 10 cm.
+  EXPECT_GT(curved, 3.0 * straight) << curved << " s against " << straight << " s";
+  detour.via = {{up}, {up}};          // one list per arm or none
+  EXPECT_THROW(env->execute(detour), std::invalid_argument);
+}
+
 TEST(Env, ReconfiguresToAnotherIkBranchThroughTheResetPosture) {
   // From a pose on the right, a half-turned gripper ahead is on another IK branch: the controller's IK cannot
   // follow the interpolated poses (joint 7's limit), so the arm re-configures through joint space, reports it,
