@@ -29,6 +29,8 @@
 # shelf, knocked, fails the sub-goal re-check; (e) the penetration clearance shrinking to 0 within 10 cm of the
 # start and goal: 6/10. Earlier rounds tried side walls only as tall as the tallest placed book (5/10) and a
 # release path ending 10-20 cm over the sub-goal without (a) (2/10: the controller cut the spline's corners).
+# path_solver.collision_weight (the 0.20 m margin term) swept over this config: 0.1 gives 10/10, disturbed 4/10,
+# variants 7/10 and 6/10; 0.25 gives 5/10 and 4/10 disturbed; the default 0.5 is kept (docs/benchmarks.md).
 # Not yet understood: why the annealing accepts paths low over the side wall or behind the back board when one
 # over the middle of the shelf costs only a little more length; the next thing to look at is the reachability
 # term (IK descents) of high intermediate poses, and the 0.20 m margin term's pull away from the shelf.
