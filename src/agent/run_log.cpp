@@ -19,6 +19,7 @@ nlohmann::json Summary::to_json() const {
           {"task", task},
           {"instruction", instruction},
           {"criterion", criterion}};
+  if (peak_rss_mb > 0) j["peak_rss_mb"] = peak_rss_mb;
   if (!video.empty()) j["video"] = {{"file", video}, {"codec", video_codec}, {"note", video_note}};
   if (!tracking.is_null()) j["tracking"] = tracking;
   return j;

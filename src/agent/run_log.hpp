@@ -20,6 +20,7 @@ struct Summary {
   double sim_s = 0;               // s, environment time (simulated time in simulation)
   double planning_ms_p50 = 0;     // ms, per-iteration planning time (sub-goal + path solve), median
   double planning_ms_p95 = 0;     // ms, 95th percentile
+  double peak_rss_mb = 0;         // MiB, the process's peak resident memory when the run ended (0: not measured)
   nlohmann::json tracking;        // the vision tracker's error report (PerceivedEnvironment::tracking_report), or null
   // Set by the runner of a simulated task: the task's name and instruction, the criterion's conditions as
   // measured at the end (each: name, kind, passed, measured {key: value}, message), and the recording (file

@@ -1,5 +1,7 @@
 #include "runner/trial.hpp"
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -215,6 +217,8 @@ agent::Summary run_trial(const TrialRequest& request) {
     s.video_codec = video.codec;
     s.video_note = video.note;
   }
+  rusage usage{};
+  if (getrusage(RUSAGE_SELF, &usage) == 0) s.peak_rss_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;  // KiB on Linux
   log.write_summary(s);
   report::write_run_report(r.out);
   return s;

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "config/config.hpp"
 #include "runner/trial.hpp"
 
 namespace fs = std::filesystem;
@@ -152,7 +153,9 @@ TEST(ClosedLoop, TwoArmsSolveTogetherAndKeepApart) {
     closest = std::min(closest, l["bimanual"]["min_distance"].get<double>());
   }
   EXPECT_EQ(joint, s.iterations);  // every plan was one 12-variable solve
-  EXPECT_GE(closest, 0.01);        // subgoal_solver.self_collision_tolerance
-  EXPECT_LT(closest, 0.05);        // and the term was needed: the grippers came within its margin
+  const rekep::Config defaults;
+  EXPECT_GE(closest, defaults.subgoal_solver.self_collision_tolerance);
+  EXPECT_LT(closest, defaults.subgoal_solver.self_collision_margin);  // and the term was needed: the grippers
+                                                                     // came within its margin
   fs::remove_all(r.out);
 }

@@ -101,7 +101,7 @@ nlohmann::json trial_record(int seed, const std::string& dir) {
     t["error"] = e.size() > 500 ? e.substr(e.size() - 500) : e;
     return t;
   }
-  for (const char* k : {"success", "stages_visited", "backtracks", "wall_s", "failure", "planning_ms_p50", "planning_ms_p95"})
+  for (const char* k : {"success", "stages_visited", "backtracks", "wall_s", "failure", "planning_ms_p50", "planning_ms_p95", "peak_rss_mb"})
     if (s.contains(k)) t[k] = s[k];
   return t;
 }
