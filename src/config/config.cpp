@@ -25,6 +25,8 @@ Config load_yaml(const std::string& text, const std::string& source, Config base
     c.visit(v);
   } catch (const ConfigError& e) {
     throw ConfigError(source + ": " + e.what());
+  } catch (const YAML::Exception& e) {  // a conversion the checks did not foresee: still the file's fault
+    throw ConfigError(source + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   return c;
 }

@@ -137,6 +137,9 @@ class YamlReader {
   void reject_unknown() const {
     if (!node_ || !node_.IsMap()) return;
     for (const auto& kv : node_) {
+      if (!kv.first.IsScalar())
+        throw ConfigError(where() + " (line " + std::to_string(kv.first.Mark().line + 1) +
+                          "): a key must be a name, not empty, a list or a mapping");
       const std::string k = kv.first.as<std::string>();
       if (!known_.count(k)) {
         std::string known;

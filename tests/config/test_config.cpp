@@ -34,6 +34,19 @@ TEST(Config, DumpLoadsBackToTheSameBytes) {
   EXPECT_EQ(cfg::dump_yaml(back), once);
 }
 
+TEST(Config, KeyThatIsNotANameIsAnErrorNotACrash) {
+  // Found by fuzz_config: an empty key ("? \n  :") threw yaml-cpp's bad conversion past the loader's checks.
+  for (const std::string text : {"? \n  :", "main:\n  ? [a, b]\n  : 1\n"}) {
+    try {
+      cfg::load_yaml(text, "bad.yaml");
+      ADD_FAILURE() << "no error for " << text;
+    } catch (const cfg::ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("bad.yaml"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("a key must be a name"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(Config, PartialFileKeepsOtherDefaults) {
   const Config c = cfg::load_yaml("main:\n  grasp_depth: 0.2\n", "t.yaml");
   EXPECT_DOUBLE_EQ(c.main.grasp_depth, 0.2);
