@@ -31,6 +31,18 @@ Eigen::Isometry3d kabsch(const std::vector<Eigen::Vector3d>& a, const std::vecto
   return t;
 }
 
+// Calls fn(frame, u, v, p) for every `stride`-th pixel (both ways) of every frame that has a depth reading; p is
+// its world point.
+template <class F>
+void for_each_depth_point(const std::vector<const CameraFrame*>& frames, int stride, F&& fn) {
+  for (const CameraFrame* f : frames)
+    for (int v = 0; v < f->intrinsics.height; v += stride)
+      for (int u = 0; u < f->intrinsics.width; u += stride) {
+        const float z = f->depth_at(u, v);
+        if (z > 0.0f) fn(*f, u, v, f->back_project(u, v, z));
+      }
+}
+
 }  // namespace
 
 const char* to_string(TrackStatus s) {
@@ -77,20 +89,13 @@ void RigidTracker::scene_cloud(const std::vector<const CameraFrame*>& frames) {
   scene_.clear();
   scene_colour_.clear();
   const double floor = support_z_ + config_.support_margin;
-  for (const CameraFrame* f : frames) {
-    const int s = config_.pixel_stride;
-    for (int v = 0; v < f->intrinsics.height; v += s)
-      for (int u = 0; u < f->intrinsics.width; u += s) {
-        const float z = f->depth_at(u, v);
-        if (z <= 0.0f) continue;
-        const Eigen::Vector3d p = f->back_project(u, v, z);
-        if (p.z() < floor || !region_.contains(p)) continue;
-        const Eigen::Vector3f pf = p.cast<float>();
-        if (in_hand(pf)) continue;
-        scene_.push_back(pf);
-        scene_colour_.push_back(pixel_colour(*f, u, v));
-      }
-  }
+  for_each_depth_point(frames, config_.pixel_stride, [&](const CameraFrame& f, int u, int v, const Eigen::Vector3d& p) {
+    if (p.z() < floor || !region_.contains(p)) return;
+    const Eigen::Vector3f pf = p.cast<float>();
+    if (in_hand(pf)) return;
+    scene_.push_back(pf);
+    scene_colour_.push_back(pixel_colour(f, u, v));
+  });
   // Held objects' points leave the cloud (they move with the hand; free objects must not fit to them).
   std::vector<char> drop(scene_.size(), 0);
   for (const Model& m : models_) {
@@ -308,16 +313,11 @@ int RigidTracker::initialize(const math::Points3& keypoints, const std::vector<i
   }
   // Support plane: the most common world z (1 mm bins) of the depth points in the region.
   std::map<long, int> histogram;
-  for (const CameraFrame* f : frames)
-    for (int v = 0; v < f->intrinsics.height; v += config_.pixel_stride)
-      for (int u = 0; u < f->intrinsics.width; u += config_.pixel_stride) {
-        const float z = f->depth_at(u, v);
-        if (z <= 0.0f) continue;
-        const Eigen::Vector3d p = f->back_project(u, v, z);
-        const Eigen::Vector3d lo = region_.min(), hi = region_.max();
-        if (p.x() < lo.x() || p.y() < lo.y() || p.x() > hi.x() || p.y() > hi.y()) continue;
-        ++histogram[long(std::floor(p.z() / 0.001))];
-      }
+  const Eigen::Vector3d lo = region_.min(), hi = region_.max();
+  for_each_depth_point(frames, config_.pixel_stride, [&](const CameraFrame&, int, int, const Eigen::Vector3d& p) {
+    if (p.x() < lo.x() || p.y() < lo.y() || p.x() > hi.x() || p.y() > hi.y()) return;
+    ++histogram[long(std::floor(p.z() / 0.001))];
+  });
   if (histogram.empty())
     throw std::invalid_argument("rigid tracker: no depth point of any camera lies in the region (no support plane)");
   set_arms(arms);
@@ -337,19 +337,13 @@ int RigidTracker::initialize(const math::Points3& keypoints, const std::vector<i
   auto key = [](const Eigen::Vector3i& c) {
     return ((long long)(c.x() + 1048576) << 42) | ((long long)(c.y() + 1048576) << 21) | (long long)(c.z() + 1048576);
   };
-  for (const CameraFrame* f : frames)
-    for (int v = 0; v < f->intrinsics.height; v += config_.pixel_stride)
-      for (int u = 0; u < f->intrinsics.width; u += config_.pixel_stride) {
-        const float z = f->depth_at(u, v);
-        if (z <= 0.0f) continue;
-        const Eigen::Vector3d p = f->back_project(u, v, z);
-        if (p.z() < support_z_ + config_.support_margin || !region_.contains(p) || in_hand(p.cast<float>()))
-          continue;
-        Voxel& vx = voxels[key((p / vs).array().floor().cast<int>())];
-        vx.sum += p;
-        vx.colour += pixel_colour(*f, u, v).cast<double>();
-        ++vx.n;
-      }
+  for_each_depth_point(frames, config_.pixel_stride, [&](const CameraFrame& f, int u, int v, const Eigen::Vector3d& p) {
+    if (p.z() < support_z_ + config_.support_margin || !region_.contains(p) || in_hand(p.cast<float>())) return;
+    Voxel& vx = voxels[key((p / vs).array().floor().cast<int>())];
+    vx.sum += p;
+    vx.colour += pixel_colour(f, u, v).cast<double>();
+    ++vx.n;
+  });
   std::vector<int> ids;
   for (int g : groups)
     if (g >= 0 && std::find(ids.begin(), ids.end(), g) == ids.end()) ids.push_back(g);
