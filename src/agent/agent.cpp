@@ -438,9 +438,11 @@ struct Agent::Impl {
       checked_esdf = obs.esdf;
       esdf_fault.clear();
       const std::vector<double>& v = obs.esdf->values();
-      const long bad = std::count_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); });
-      if (bad > 0) {
-        const long first = std::find_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }) - v.begin();
+      const auto non_finite = [](double x) { return !std::isfinite(x); };
+      const auto first_bad = std::find_if(v.begin(), v.end(), non_finite);
+      if (first_bad != v.end()) {
+        const long bad = std::count_if(first_bad, v.end(), non_finite);
+        const long first = first_bad - v.begin();
         const Eigen::Vector3i n = obs.esdf->spec().shape;
         const int i = static_cast<int>(first / (long(n.y()) * n.z())), j = static_cast<int>(first / n.z() % n.y()),
                   k = static_cast<int>(first % n.z());
