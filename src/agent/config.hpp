@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 
 #include "config/fields.hpp"
+#include "math/bounds.hpp"
 
 namespace rekep::agent {
 
@@ -20,8 +21,8 @@ struct AgentConfig {
   double interpolate_rot_step_size = 0.34;  // rad, dense path step
   double grasp_depth = 0.10;                // m, forward motion along the approach axis while closing
   double constraint_tolerance = 0.10;       // path-constraint value above which the loop backtracks
-  Eigen::Vector3d bounds_min{-0.45, -0.75, 0.698};  // m, workspace (world frame); tasks override
-  Eigen::Vector3d bounds_max{0.10, 0.60, 1.2};      // m
+  Eigen::Vector3d bounds_min = math::kReferenceBoundsMin;  // m, workspace (world frame); tasks override
+  Eigen::Vector3d bounds_max = math::kReferenceBoundsMax;  // m
   double sdf_voxel_size = 0.01;             // m
   int action_steps_per_iter = 5;            // m of Algorithm 1: actions executed between re-plans
   int seed = 0;

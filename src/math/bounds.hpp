@@ -6,6 +6,11 @@
 
 namespace rekep::math {
 
+// The reference's workspace (its config.yaml main.bounds_min / bounds_max), m, world frame: the default of every
+// part that needs one (the loop's settings, the solvers' problems) until a task gives its own.
+inline const Eigen::Vector3d kReferenceBoundsMin{-0.45, -0.75, 0.698};
+inline const Eigen::Vector3d kReferenceBoundsMax{0.10, 0.60, 1.2};
+
 enum class NormalRange { symmetric /* [−1, 1], the reference */, unit /* [0, 1], the paper */ };
 
 struct Bounds {

@@ -170,12 +170,15 @@ Pose interpolate(const Pose& a, const Pose& b, double t) {
   return p;
 }
 
-int linear_interpolation_steps(const Pose& a, const Pose& b, double pos_step, double rot_step) {
-  const double dpos = (a.position - b.position).norm();
-  const double drot = rotation_distance(a.orientation, b.orientation);
-  const int n_pos = static_cast<int>(std::ceil(dpos / pos_step));
-  const int n_rot = static_cast<int>(std::ceil(drot / rot_step));
+int interpolation_steps(double distance, double angle, double pos_step, double rot_step) {
+  const int n_pos = static_cast<int>(std::ceil(distance / pos_step));
+  const int n_rot = static_cast<int>(std::ceil(angle / rot_step));
   return std::max({n_pos, n_rot, 2});
+}
+
+int linear_interpolation_steps(const Pose& a, const Pose& b, double pos_step, double rot_step) {
+  return interpolation_steps((a.position - b.position).norm(), rotation_distance(a.orientation, b.orientation),
+                             pos_step, rot_step);
 }
 
 }  // namespace rekep::math

@@ -57,5 +57,7 @@ Pose interpolate(const Pose& a, const Pose& b, double t);
 // The reference's get_linear_interpolation_steps: max(ceil(|pa − pb| / pos_step), ceil(angle / rot_step), 2).
 // Only the end poses count. pos_step in metres, rot_step in radians.
 int linear_interpolation_steps(const Pose& a, const Pose& b, double pos_step, double rot_step);
+// The same from a segment's length (m) and angle (rad) computed elsewhere.
+int interpolation_steps(double distance, double angle, double pos_step, double rot_step);
 
 }  // namespace rekep::math

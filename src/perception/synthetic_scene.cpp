@@ -72,26 +72,19 @@ double intersect(const Primitive& s, const Eigen::Vector3d& o, const Eigen::Vect
 
 }  // namespace
 
-double Primitive::signed_distance(const Eigen::Vector3d& pw) const {
-  const Eigen::Vector3d p = world_from_local.inverse() * pw;
-  double outside = 0;  // standard SDF, negative inside
+scene::Primitive Primitive::geometry() const {
+  scene::Primitive g;
   switch (shape) {
-    case Shape::box: {
-      const Eigen::Vector3d q = p.cwiseAbs() - size;
-      outside = q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
-      break;
-    }
-    case Shape::sphere:
-      outside = p.norm() - size.x();
-      break;
-    case Shape::cylinder: {
-      const Eigen::Vector2d q(std::hypot(p.x(), p.y()) - size.x(), std::abs(p.z()) - size.z());
-      outside = q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
-      break;
-    }
+    case Shape::box: g.shape = scene::Shape::box, g.size = size; break;
+    case Shape::sphere: g.shape = scene::Shape::sphere, g.size = size; break;
+    case Shape::cylinder: g.shape = scene::Shape::cylinder, g.size = Eigen::Vector3d(size.x(), size.z(), 0); break;
   }
-  return -outside;
+  g.world_R = world_from_local.rotation();
+  g.world_t = world_from_local.translation();
+  return g;
 }
+
+double Primitive::signed_distance(const Eigen::Vector3d& pw) const { return scene::signed_distance(geometry(), pw); }
 
 double SyntheticScene::signed_distance(const Eigen::Vector3d& p, const std::vector<int>& excluded) const {
   double d = -1e3;

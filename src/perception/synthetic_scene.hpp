@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "perception/camera.hpp"
+#include "scene/primitive.hpp"
 
 namespace rekep::perception {
 
@@ -22,7 +23,9 @@ struct Primitive {
   cv::Vec3b stripe_colour{0, 0, 0};  // RGB of stripes across local z (texture), when stripe_period > 0
   double stripe_period = 0.0;        // m
 
-  // Signed distance of a world point (m), POSITIVE INSIDE (the ESDF convention), exact for each shape.
+  // The shape as scene::Primitive (MuJoCo's size semantics), and the signed distance of a world point to it (m),
+  // POSITIVE INSIDE (the ESDF convention), exact for each shape.
+  scene::Primitive geometry() const;
   double signed_distance(const Eigen::Vector3d& p) const;
 };
 

@@ -1,3 +1,3 @@
 rekep_add_part(scene
-  SOURCES esdf.cpp
+  SOURCES esdf.cpp primitive.cpp
   DEPS rekep::math Eigen3::Eigen)

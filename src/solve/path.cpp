@@ -25,11 +25,10 @@ double descents_at(const robot::InverseKinematics& ik, const math::Pose& target,
   return descents(r.success, r.restarts, max_descents);
 }
 
+// The objective's lerp/slerp samples of one segment (pa to pb, turning `angle` rad), both ends included.
 int segment_samples(const Vec3& pa, const Vec3& pb, double angle, const PathSolverConfig& cfg) {
-  const double dpos = (pb - pa).norm();
-  const int np = int(std::ceil(dpos / cfg.opt_interpolate_pos_step_size));
-  const int nr = int(std::ceil(angle / cfg.opt_interpolate_rot_step_size));
-  return std::max({np, nr, 2});
+  return math::interpolation_steps((pb - pa).norm(), angle, cfg.opt_interpolate_pos_step_size,
+                                   cfg.opt_interpolate_rot_step_size);
 }
 
 // The executed path through the control poses (PathSolverConfig::executed_path): the reference's number of
@@ -85,10 +84,7 @@ PathObjective::PathObjective(const PathProblem& p, const PathSolverConfig& cfg, 
     : p_(p), cfg_(cfg), n_(intermediate),
       terms_(p.start, p.keypoints, p.movable, sample_collision_points(p.collision_points, cfg.max_collision_points),
              p.esdf),
-      memo_(memo) {
-  lo_ << p.bounds_min, -M_PI, -M_PI, -M_PI;
-  hi_ << p.bounds_max, M_PI, M_PI, M_PI;
-  scale_ = (hi_ - lo_) / 2;
+      box_(p.bounds_min, p.bounds_max), memo_(memo) {
   if (p.ik && cfg.reachability == Reachability::descents)
     fixed_reachability_ = cfg.reachability_weight * (descents_at(*p.ik, p.start, p.joints, cfg.ik_max_descents) +
                                                      descents_at(*p.ik, p.goal, p.joints, cfg.ik_max_descents));
@@ -113,22 +109,13 @@ PathObjective::PathObjective(const PathProblem& p, const PathSolverConfig& cfg, 
 std::vector<math::Pose> PathObjective::control(const double* x) const {
   std::vector<math::Pose> out{p_.start};
   for (int j = 0; j < n_; ++j) {
-    const Eigen::Map<const Eigen::Matrix<double, 6, 1>> u(x + 6 * j);
-    const Eigen::Matrix<double, 6, 1> v = lo_ + (u.array() + 1.0).matrix().cwiseProduct(scale_);
-    math::Pose c;
-    c.position = v.head<3>();
-    c.orientation = math::Quat(so3::EulerMap(v.tail<3>()).R);
-    out.push_back(c);
+    out.push_back(box_.pose(x + 6 * j));
   }
   out.push_back(p_.goal);
   return out;
 }
 
-Eigen::VectorXd PathObjective::normalise(const math::Pose& p) const {
-  Eigen::Matrix<double, 6, 1> v;
-  v << p.position, math::quat_to_euler_xyz(p.orientation);
-  return ((v - lo_).cwiseQuotient(scale_).array() - 1.0).cwiseMax(-1.0).cwiseMin(1.0).matrix();
-}
+Eigen::VectorXd PathObjective::normalise(const math::Pose& p) const { return box_.normalise(p); }
 
 std::vector<math::Vec3> PathObjective::dense_positions(const double* x) const {
   const std::vector<math::Pose> c = control(x);
@@ -160,8 +147,7 @@ double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, do
   const bool lazy = bound < INFINITY && !g && !cost && !max_values && nonnegative_;
   const double reach_floor = reachability ? fixed_reachability_ + n_ * cfg_.reachability_weight : 0.0;
   for (int j = 0; j < n_; ++j) {
-    const Eigen::Map<const Eigen::Matrix<double, 6, 1>> u(x + 6 * j);
-    const Eigen::Matrix<double, 6, 1> v = lo_ + (u.array() + 1.0).matrix().cwiseProduct(scale_);
+    const Vec6 v = box_.value(x + 6 * j);
     const so3::EulerMap em(v.tail<3>());
     pos_[j + 1] = v.head<3>();
     rot_[j + 1] = em.R;
@@ -313,12 +299,12 @@ double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, do
   }
   c.total = c.collision + c.penetration + c.length + c.reachability + c.path_constraints + c.consistency + c.table_clearance +
             c.self_collision;
-  if (!std::isfinite(c.total)) c.total = 1e30;
+  if (!std::isfinite(c.total)) c.total = kNonFiniteCost;
   if (g)
     for (int j = 0; j < n_; ++j) {
       Eigen::Matrix<double, 6, 1> gv;
       gv << gp_[j + 1], E_[j + 1].transpose() * gd_[j + 1];
-      gv = gv.cwiseProduct(scale_);
+      gv = gv.cwiseProduct(box_.scale);
       for (int q = 0; q < 6; ++q) grad[6 * j + q] = std::isfinite(gv[q]) ? gv[q] : 0.0;
     }
   if (cost) *cost = c;

@@ -12,12 +12,14 @@
 #include <string>
 #include <vector>
 
+#include "math/bounds.hpp"
 #include "math/pose.hpp"
 #include "math/sampling.hpp"
 #include "robot/ik.hpp"
 #include "scene/esdf.hpp"
 #include "solve/config.hpp"
 #include "solve/constraint.hpp"
+#include "solve/pose_box.hpp"
 #include "solve/subgoal.hpp"
 #include "solve/terms.hpp"
 
@@ -32,8 +34,8 @@ struct PathProblem {
   ConstraintList path_constraints;
   const scene::Esdf* esdf = nullptr;
   math::Points3 collision_points;     // N × 3 world points at the start pose (FPS to the config's max)
-  Eigen::Vector3d bounds_min{-0.45, -0.75, 0.698};  // m, workspace
-  Eigen::Vector3d bounds_max{0.10, 0.60, 1.2};
+  Eigen::Vector3d bounds_min = math::kReferenceBoundsMin;  // m, workspace
+  Eigen::Vector3d bounds_max = math::kReferenceBoundsMax;
   const robot::InverseKinematics* ik = nullptr;  // null: no reachability term
   double dense_pos_step = 0.05;       // m, executed path sampling (the agent's interpolate_pos_step_size)
   double dense_rot_step = 0.34;       // rad
@@ -100,7 +102,7 @@ class PathObjective {
   const PathSolverConfig& cfg_;
   int n_;
   PoseTerms terms_;
-  Eigen::Matrix<double, 6, 1> lo_, hi_, scale_;
+  PoseBox box_;
   double fixed_reachability_ = 0;  // start and goal: constant, computed once
   bool nonnegative_ = true;        // every weight ≥ 0, so partial sums bound the total from below
   IkMemo* memo_;

@@ -27,10 +27,7 @@ SubgoalObjective::SubgoalObjective(const SubgoalProblem& p, const SubgoalSolverC
     : p_(p), cfg_(cfg),
       terms_(p.ee_pose, p.keypoints, p.movable, sample_collision_points(p.collision_points, cfg.max_collision_points),
              p.esdf, other_arm ? &other_arm->ee_pose : nullptr, other_arm ? &other_arm->movable : nullptr),
-      memo_(memo) {
-  lo_ << p.bounds_min, -M_PI, -M_PI, -M_PI;
-  hi_ << p.bounds_max, M_PI, M_PI, M_PI;
-  scale_ = (hi_ - lo_) / 2;
+      box_(p.bounds_min, p.bounds_max), memo_(memo) {
   R_ee_ = p.ee_pose.rotation();
   for (double w : {cfg.collision_weight, cfg.init_pose_weight, cfg.consistency_weight, cfg.grasp_weight,
                    cfg.grasp_axis_weight, cfg.constraint_weight, cfg.reachability_weight, cfg.reset_weight})
@@ -42,25 +39,13 @@ SubgoalObjective::SubgoalObjective(const SubgoalProblem& p, const SubgoalSolverC
   }
 }
 
-math::Pose SubgoalObjective::pose(const double* x) const {
-  const Eigen::Map<const Eigen::Matrix<double, 6, 1>> u(x);
-  const Eigen::Matrix<double, 6, 1> v = lo_ + (u.array() + 1.0).matrix().cwiseProduct(scale_);
-  math::Pose out;
-  out.position = v.head<3>();
-  out.orientation = math::Quat(so3::EulerMap(v.tail<3>()).R);
-  return out;
-}
+math::Pose SubgoalObjective::pose(const double* x) const { return box_.pose(x); }
 
-Eigen::Matrix<double, 6, 1> SubgoalObjective::normalise(const math::Pose& p) const {
-  Eigen::Matrix<double, 6, 1> v;
-  v << p.position, math::quat_to_euler_xyz(p.orientation);
-  return ((v - lo_).cwiseQuotient(scale_).array() - 1.0).cwiseMax(-1.0).cwiseMin(1.0).matrix();
-}
+Eigen::Matrix<double, 6, 1> SubgoalObjective::normalise(const math::Pose& p) const { return box_.normalise(p); }
 
 double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* cost, double bound,
                                   PoseTerms::Carrier* other) {
-  const Eigen::Map<const Eigen::Matrix<double, 6, 1>> u(x);
-  const Eigen::Matrix<double, 6, 1> v = lo_ + (u.array() + 1.0).matrix().cwiseProduct(scale_);
+  const Vec6 v = box_.value(x);
   const Vec3 t = v.head<3>();
   const so3::EulerMap em(v.tail<3>());
   const Mat3& R = em.R;
@@ -156,7 +141,7 @@ double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* co
   }
   c.total = c.collision + c.init_pose + c.reachability + c.reset + c.grasp + c.grasp_axis + c.subgoal_constraints +
             c.path_constraints + c.consistency;
-  if (!std::isfinite(c.total)) c.total = 1e30;  // NaN poses (never from the optimiser's own points)
+  if (!std::isfinite(c.total)) c.total = kNonFiniteCost;  // NaN poses (never from the optimiser's own points)
   if (g) {
     for (int i = 0; i < 6; ++i) grad[i] = reset_grad[i];
     add_gradient(em.E, gt, gb, grad);
@@ -187,14 +172,13 @@ void SubgoalObjective::reset_gradient(const double* x, int restarts, double rese
 void SubgoalObjective::add_gradient(const Mat3& E, const Vec3& g_t, const Vec3& g_body, double* grad) const {
   Eigen::Matrix<double, 6, 1> gv;
   gv << g_t, E.transpose() * g_body;
-  gv = gv.cwiseProduct(scale_);
+  gv = gv.cwiseProduct(box_.scale);
   for (int i = 0; i < 6; ++i)
     if (std::isfinite(gv[i])) grad[i] += gv[i];
 }
 
 void SubgoalObjective::add_pose_gradient(const double* x, const Vec3& g_t, const Vec3& g_body, double* grad) const {
-  const Eigen::Map<const Eigen::Matrix<double, 6, 1>> u(x);
-  const Eigen::Matrix<double, 6, 1> v = lo_ + (u.array() + 1.0).matrix().cwiseProduct(scale_);
+  const Vec6 v = box_.value(x);
   add_gradient(so3::EulerMap(v.tail<3>()).E, g_t, g_body, grad);
 }
 
@@ -237,11 +221,12 @@ SubgoalResult describe(const SubgoalProblem& p, SubgoalObjective& obj, const Sub
                     nullptr, carrier);
   terms.constraints(p.path_constraints, R, r.pose.position, 0.0, r.path_violations.data(), nullptr, nullptr, nullptr,
                     carrier);
-  r.max_penetration = -1e30;
-  if (p.esdf)
+  if (p.esdf && terms.collision_local().rows() > 0) {  // else 0: nothing to collide
+    r.max_penetration = -INFINITY;
     for (Eigen::Index i = 0; i < terms.collision_local().rows(); ++i)
       r.max_penetration = std::max(
           r.max_penetration, p.esdf->value(R * terms.collision_local().row(i).transpose() + r.pose.position));
+  }
 
   std::ostringstream why;
   auto check = [&](const std::vector<double>& vals, const ConstraintList& cs, const char* kind) {
@@ -409,7 +394,7 @@ double BimanualSubgoalObjective::evaluate(const double* x, double* grad, Bimanua
   }
   c.self_collision = self_collision(x, grad, cost ? &c.min_distance : nullptr);
   c.total += c.self_collision;
-  if (!std::isfinite(c.total)) c.total = 1e30;
+  if (!std::isfinite(c.total)) c.total = kNonFiniteCost;
   if (cost) *cost = c;
   return c.total;
 }

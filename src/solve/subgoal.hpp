@@ -13,12 +13,14 @@
 #include <string>
 #include <vector>
 
+#include "math/bounds.hpp"
 #include "math/pose.hpp"
 #include "math/sampling.hpp"
 #include "robot/ik.hpp"
 #include "scene/esdf.hpp"
 #include "solve/config.hpp"
 #include "solve/constraint.hpp"
+#include "solve/pose_box.hpp"
 #include "solve/terms.hpp"
 
 namespace rekep::solve {
@@ -36,8 +38,8 @@ struct SubgoalProblem {
   ConstraintList path_constraints;    // also imposed at the sub-goal, as the reference
   const scene::Esdf* esdf = nullptr;  // null: no scene collision term
   math::Points3 collision_points;     // N × 3 world points of gripper + grasped object (FPS to the config's max)
-  Eigen::Vector3d bounds_min{-0.45, -0.75, 0.698};  // m, workspace (world)
-  Eigen::Vector3d bounds_max{0.10, 0.60, 1.2};
+  Eigen::Vector3d bounds_min = math::kReferenceBoundsMin;  // m, workspace (world)
+  Eigen::Vector3d bounds_max = math::kReferenceBoundsMax;
   const robot::InverseKinematics* ik = nullptr;  // null: no reachability terms
 };
 
@@ -107,7 +109,7 @@ class SubgoalObjective {
   const SubgoalProblem& p_;
   const SubgoalSolverConfig& cfg_;
   PoseTerms terms_;
-  Eigen::Matrix<double, 6, 1> lo_, hi_, scale_;
+  PoseBox box_;
   math::Mat3 R_ee_;
   bool has_previous_ = false;
   math::Pose previous_;

@@ -1,1 +1,1 @@
-rekep_add_test(test_scene SOURCES test_esdf.cpp DEPS rekep::scene)
+rekep_add_test(test_scene SOURCES test_esdf.cpp test_primitive.cpp DEPS rekep::scene)

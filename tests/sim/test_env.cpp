@@ -8,7 +8,7 @@
 #include <fstream>
 #include <opencv2/videoio.hpp>
 
-#include "sim/geometry.hpp"
+#include "scene/primitive.hpp"
 #include "sim/mujoco_env.hpp"
 #include "sim/renderer.hpp"
 
@@ -217,12 +217,12 @@ TEST(Env, EsdfIsTheExactSignedDistanceAndIsCached) {
   // Independent reference: the pen's and the holder's geoms and the table, every one evaluated.
   const mjModel* m = env->model();
   const mjData* d = env->data();
-  std::vector<Primitive> prims;
+  std::vector<scene::Primitive> prims;
   for (int gi = 0; gi < m->ngeom; ++gi) {
     const std::string name = mj_id2name(m, mjOBJ_GEOM, gi) ? mj_id2name(m, mjOBJ_GEOM, gi) : "";
     if (!(name == "table_top" || name == "pen_body" || name.rfind("holder_", 0) == 0)) continue;
-    Primitive p;
-    p.shape = m->geom_type[gi] == mjGEOM_BOX ? Shape::box : Shape::cylinder;
+    scene::Primitive p;
+    p.shape = m->geom_type[gi] == mjGEOM_BOX ? scene::Shape::box : scene::Shape::cylinder;
     p.size = Eigen::Vector3d(m->geom_size[3 * gi], m->geom_size[3 * gi + 1], m->geom_size[3 * gi + 2]);
     for (int k = 0; k < 9; ++k) p.world_R(k / 3, k % 3) = d->geom_xmat[9 * gi + k];
     p.world_t = Eigen::Vector3d(d->geom_xpos[3 * gi], d->geom_xpos[3 * gi + 1], d->geom_xpos[3 * gi + 2]);
@@ -235,7 +235,7 @@ TEST(Env, EsdfIsTheExactSignedDistanceAndIsCached) {
       for (int k = 0; k < g.shape.z(); k += 1) {
         const Eigen::Vector3d p = g.point(i, j, k);
         double ref = -1e9;
-        for (const auto& pr : prims) ref = std::max(ref, signed_distance(pr, p));
+        for (const auto& pr : prims) ref = std::max(ref, scene::signed_distance(pr, p));
         ASSERT_NEAR(o.esdf->values()[g.index(i, j, k)], ref, 1e-9) << p.transpose();
         inside += ref > 0;
       }

@@ -6,7 +6,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "sim/geometry.hpp"
+#include "scene/primitive.hpp"
 #include "sim/mujoco_env.hpp"
 #include "sim/renderer.hpp"
 
@@ -32,15 +32,15 @@ TEST(Render, DepthBackProjectsOntoTheTableAndObjects) {
     EXPECT_EQ(f.rgb.rows, 480);
     // Every pixel with a return, back-projected, lies on the surface of the geom the segmentation... or of any
     // collision/visual primitive: the nearest |sdf| over the scene's primitive geoms must be ≤ 2 mm.
-    std::vector<Primitive> prims;
+    std::vector<scene::Primitive> prims;
     for (int g = 0; g < m->ngeom; ++g) {
       if (m->geom_type[g] == mjGEOM_PLANE) continue;
       if (m->geom_type[g] != mjGEOM_BOX && m->geom_type[g] != mjGEOM_CYLINDER && m->geom_type[g] != mjGEOM_CAPSULE &&
           m->geom_type[g] != mjGEOM_SPHERE)
         continue;
-      Primitive p;
-      p.shape = m->geom_type[g] == mjGEOM_BOX ? Shape::box : m->geom_type[g] == mjGEOM_CYLINDER ? Shape::cylinder
-              : m->geom_type[g] == mjGEOM_CAPSULE ? Shape::capsule : Shape::sphere;
+      scene::Primitive p;
+      p.shape = m->geom_type[g] == mjGEOM_BOX ? scene::Shape::box : m->geom_type[g] == mjGEOM_CYLINDER ? scene::Shape::cylinder
+              : m->geom_type[g] == mjGEOM_CAPSULE ? scene::Shape::capsule : scene::Shape::sphere;
       p.size = Eigen::Vector3d(m->geom_size[3 * g], m->geom_size[3 * g + 1], m->geom_size[3 * g + 2]);
       for (int i = 0; i < 9; ++i) p.world_R(i / 3, i % 3) = d->geom_xmat[9 * g + i];
       p.world_t = Eigen::Vector3d(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
@@ -55,7 +55,7 @@ TEST(Render, DepthBackProjectsOntoTheTableAndObjects) {
         const Eigen::Vector3d p = f.back_project(u, v, z);
         if (p.z() < 0.01) continue;  // the floor plane
         double best = 1e9;
-        for (const auto& g : prims) best = std::min(best, std::abs(signed_distance(g, p)));
+        for (const auto& g : prims) best = std::min(best, std::abs(scene::signed_distance(g, p)));
         // Silhouette edges mix two depths: skip pixels whose neighbours disagree by > 1 cm.
         const float zl = f.depth_at(u - 1, v), zr = f.depth_at(u + 1, v), zu = f.depth_at(u, v - 1), zd = f.depth_at(u, v + 1);
         if (std::max({std::abs(zl - z), std::abs(zr - z), std::abs(zu - z), std::abs(zd - z)}) > 0.01f) continue;

@@ -14,6 +14,7 @@
 
 #include "bench.hpp"
 #include "commands.hpp"
+#include "math/bounds.hpp"
 #include "perception/depth_fusion.hpp"
 #include "perception/features.hpp"
 #include "perception/proposal.hpp"
@@ -149,7 +150,7 @@ void add_perception_bench(BenchRegistry& r) {
     const perception::SyntheticScene scene = bench_scene();
     const Eigen::Isometry3d front = perception::look_at({0.35, 0.0, 1.35}, {-0.25, 0.0, 0.70});
     const Eigen::Isometry3d side = perception::look_at({-0.25, 0.75, 1.25}, {-0.25, 0.0, 0.72});
-    const Eigen::AlignedBox3d workspace(Eigen::Vector3d(-0.45, -0.75, 0.698), Eigen::Vector3d(0.10, 0.60, 1.2));
+    const Eigen::AlignedBox3d workspace(math::kReferenceBoundsMin, math::kReferenceBoundsMax);
     const int n = std::max(1, *reps);
 
     // Proposal on the 640×480 VLM view, robot masked out, with built-in and with DINOv2-shaped features.

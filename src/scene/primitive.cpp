@@ -1,10 +1,10 @@
-#include "sim/geometry.hpp"
+#include "scene/primitive.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-namespace rekep::sim {
+namespace rekep::scene {
 
 namespace {
 
@@ -120,4 +120,4 @@ std::vector<Vector3d> surface_samples(const Primitive& g, int count) {
   return out;
 }
 
-}  // namespace rekep::sim
+}  // namespace rekep::scene

@@ -1,5 +1,6 @@
 // Exact signed distances and closest surface points of MuJoCo's primitive geoms (sphere, capsule, cylinder,
-// box), the ground truth behind the scene ESDF, keypoint snapping and assisted grasping. No Debian library
+// box): the ground truth behind the simulator's ESDF, keypoint snapping and assisted grasping (src/sim), and the
+// synthetic scenes perception is measured on (perception/synthetic_scene.hpp). No Debian library
 // offers these for MuJoCo 2.2.2 (it has no mj_geomDistance), so they are written here.
 // Sign convention of scene::Esdf: POSITIVE INSIDE, negative outside, metres.
 #pragma once
@@ -8,7 +9,7 @@
 #include <Eigen/Geometry>
 #include <vector>
 
-namespace rekep::sim {
+namespace rekep::scene {
 
 enum class Shape { sphere, capsule, cylinder, box };
 
@@ -34,4 +35,4 @@ double union_signed_distance(const std::vector<Primitive>& gs, const Eigen::Vect
 // `count` points spread over the primitive's surface (Fibonacci sphere projected onto it), world frame.
 std::vector<Eigen::Vector3d> surface_samples(const Primitive& g, int count);
 
-}  // namespace rekep::sim
+}  // namespace rekep::scene

@@ -5,9 +5,9 @@
 
 #include <random>
 
-#include "sim/geometry.hpp"
+#include "scene/primitive.hpp"
 
-namespace rekep::sim {
+namespace rekep::scene {
 namespace {
 
 Primitive make(Shape s, Eigen::Vector3d size, unsigned seed) {
@@ -88,4 +88,4 @@ TEST(Geometry, UnionIsMaxAndPruningIsExact) {
 }
 
 }  // namespace
-}  // namespace rekep::sim
+}  // namespace rekep::scene
