@@ -77,8 +77,11 @@ scene::Primitive primitive(const mjModel* m, const mjData* d, int g) {
 }
 
 std::string geom_name(const mjModel* m, int g) {
-  const char* n = mj_id2name(m, mjOBJ_GEOM, g);
-  return n ? n : "#" + std::to_string(g);
+  if (const char* n = mj_id2name(m, mjOBJ_GEOM, g)) return n;
+  // Appended, not "#" + to_string(g): GCC 12 warns a false -Wrestrict on that operator+ once it is inlined here.
+  std::string id = "#";
+  id += std::to_string(g);
+  return id;
 }
 
 bool collides(const mjModel* m, int g) { return m->geom_contype[g] != 0 || m->geom_conaffinity[g] != 0; }
