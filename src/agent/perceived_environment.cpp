@@ -38,6 +38,7 @@ PerceivedEnvironment::Views PerceivedEnvironment::views(bool with_features) cons
 
 math::Points3 PerceivedEnvironment::register_keypoints(const math::Points3& keypoints) {
   const math::Points3 snapped = inner_.register_keypoints(keypoints);
+  if (fusion_) fusion_->forget();  // a new scene: what an earlier run saw free says nothing
   if (tracker_) tracker_->initialize(snapped, views(true).tracked);
   if (rigid_) {
     const Observation truth = inner_.observe();

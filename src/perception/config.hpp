@@ -158,6 +158,10 @@ struct FusionConfig {
   double surface_band = 0.005;   // m, a voxel centre this close in front of a measured surface is not carved free
   double max_depth = 0.0;        // m, returns farther than this are ignored; 0 = no limit
   bool carve = true;             // occupy the space hidden behind surfaces unless some camera sees it free
+  // A voxel some camera saw free stays free while the robot or what it holds hides it from view (and no surface
+  // is measured in it), instead of being carved: the arm over a container hides its inside from the camera that
+  // saw it empty, and the other cameras see only its walls.
+  bool remember_free = true;
   // m, the fused grid reaches this far past the workspace on every side, so that surfaces just outside it (the
   // table top under a workspace that starts above it) are obstacles the distances inside account for.
   double grid_padding = 0.05;
@@ -168,6 +172,7 @@ struct FusionConfig {
       config::non_negative);
     v("max_depth", max_depth, "m, ignore depth beyond this (0 = no limit)", config::non_negative);
     v("carve", carve, "fill space behind surfaces that no camera sees free (else surfaces only)");
+    v("remember_free", remember_free, "space seen free stays free while the robot hides it (no surface in it)");
     v("grid_padding", grid_padding, "m, fused grid margin beyond the workspace (surfaces just outside count)",
       config::non_negative);
   }

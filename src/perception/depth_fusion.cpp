@@ -8,7 +8,8 @@
 namespace rekep::perception {
 
 namespace {
-enum : unsigned char { kFree = 1, kBehind = 2, kHit = 4 };
+// Per voxel and fuse: seen free, hidden behind a surface, hidden behind excluded pixels, a surface in it.
+enum : unsigned char { kFree = 1, kBehind = 2, kHit = 4, kOccluded = 8 };
 }
 
 DepthFusion::DepthFusion(scene::GridSpec grid, FusionConfig config) : grid_(std::move(grid)), config_(config) {
@@ -67,8 +68,8 @@ const std::vector<unsigned char>& DepthFusion::fuse(const std::vector<const Came
           if (!(d > 0.0f && d <= max_depth)) continue;  // no return: unknown
           if (c.z() < d - band)
             st[k] |= kFree;
-          else if (!excluded_pixels_[std::size_t(v) * W + u])
-            st[k] |= kBehind;
+          else
+            st[k] |= excluded_pixels_[std::size_t(v) * W + u] ? kOccluded : kBehind;
         }
       }
     // Measured surface points occupy their voxel.
@@ -83,9 +84,12 @@ const std::vector<unsigned char>& DepthFusion::fuse(const std::vector<const Came
       }
   }
   occupied_.resize(state_.size());
+  if (seen_free_.size() != state_.size()) seen_free_.assign(state_.size(), 0);
   for (std::size_t i = 0; i < state_.size(); ++i) {
     const unsigned char s = state_[i];
-    occupied_[i] = (s & kHit) || (config_.carve && (s & kBehind) && !(s & kFree)) ? 1 : 0;
+    const bool hit = s & kHit, remembered = config_.remember_free && seen_free_[i] && (s & kOccluded);
+    occupied_[i] = hit || (config_.carve && (s & kBehind) && !(s & kFree) && !remembered) ? 1 : 0;
+    seen_free_[i] = !hit && ((s & kFree) || remembered);
   }
   return occupied_;
 }
