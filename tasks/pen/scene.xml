@@ -4,7 +4,7 @@
      height 0.11 m), lights and cameras. The arm(s) and grasp welds are added by sim::compose_scene. -->
 <mujoco model="pen_in_holder">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.002" integrator="implicit" cone="elliptic" impratio="5"/>
+  <option timestep="0.002" integrator="implicit" cone="elliptic" impratio="5" />
   <visual>
     <global offwidth="1280" offheight="960"/>
     <quality shadowsize="2048" offsamples="0"/>
@@ -14,14 +14,12 @@
     <texture name="grid" type="2d" builtin="checker" rgb1=".25 .28 .32" rgb2=".2 .22 .25" width="256" height="256"/>
     <material name="floor" texture="grid" texrepeat="8 8"/>
     <material name="table" rgba=".62 .5 .38 1"/>
-    <material name="pen" rgba=".96 .96 .96 1"/>
-    <material name="pen_cap" rgba=".55 .55 .6 1"/>
-    <material name="holder" rgba=".05 .05 .05 1"/>
+    <material name="pen" rgba="0.96 0.96 0.96 1"/>
+    <material name="pen_cap" rgba="0.55 0.55 0.6 1"/>
+    <material name="holder" rgba="0.05 0.05 0.05 1"/>
   </asset>
   <default>
-    <default class="holder">
-      <geom material="holder" friction="0.8 0.01 0.001" mass="0.03"/>
-    </default>
+    <default class="holder"><geom material="holder" friction="0.8 0.01 0.001" mass="0.03"/></default>
   </default>
   <worldbody>
     <light name="key" pos="0.4 -0.4 2.4" dir="-0.3 0.3 -1" diffuse=".8 .8 .8" castshadow="true"/>
