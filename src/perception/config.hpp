@@ -93,6 +93,9 @@ struct RigidTrackerConfig {
   int icp_iterations = 12;           // ICP iterations at most
   double colour_weight = 0.02;       // m per unit of RGB distance (RGB in [0, 1]) in a correspondence's distance
   double min_fitness = 0.6;          // inlier fraction of the visible model points for a pose to be accepted
+  double stay_distance = 0.0005;     // m, a free object keeps its last pose while that pose's mean inlier distance
+                                     // is within this of the new fit's (fitness within 0.01); 0 = always move
+  double stay_hand_distance = 0.10;  // m, … unless an end-effector is this close to the object's model (+ its radius)
   double min_visible = 0.15;         // fraction of the model a camera must see; fewer = occluded
   double occlusion_band = 0.015;     // m, a model point this far behind the measured depth is hidden (occluded)
   int reacquire_yaws = 12;           // yaw hypotheses about world z per candidate cluster when re-acquiring
@@ -116,6 +119,10 @@ struct RigidTrackerConfig {
     v("colour_weight", colour_weight, "m per unit RGB distance in a correspondence's distance", config::non_negative);
     v("min_fitness", min_fitness, "inlier fraction of the visible model for a pose to be accepted",
       config::unit_interval);
+    v("stay_distance", stay_distance, "m, keep the last pose while it fits within this of the new fit",
+      config::non_negative);
+    v("stay_hand_distance", stay_hand_distance, "m, no keeping the last pose with an end-effector this near",
+      config::non_negative);
     v("min_visible", min_visible, "fraction of the model that must be visible (fewer = occluded)",
       config::unit_interval);
     v("occlusion_band", occlusion_band, "m, behind the measured depth by more than this = occluded",

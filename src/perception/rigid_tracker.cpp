@@ -171,6 +171,7 @@ RigidTracker::Fit RigidTracker::evaluate(const Model& m, const Eigen::Isometry3d
   f.pose = pose;
   visible_.assign(m.points.size(), 0);
   int inliers = 0;
+  double inlier_distance = 0;
   const Eigen::Isometry3f t = pose.cast<float>();
   camera_from_world_.clear();
   for (const CameraFrame* fr : frames) camera_from_world_.push_back(fr->world_from_camera.inverse().cast<float>());
@@ -194,9 +195,10 @@ RigidTracker::Fit RigidTracker::evaluate(const Model& m, const Eigen::Isometry3d
     visible_[i] = 1;
     ++f.visible;
     float dist = 0;
-    if (nearest(p, m.colours[i], float(config_.fit_distance), dist) >= 0) ++inliers;
+    if (nearest(p, m.colours[i], float(config_.fit_distance), dist) >= 0) ++inliers, inlier_distance += dist;
   }
   f.fitness = f.visible > 0 ? double(inliers) / f.visible : 0.0;
+  f.residual = inliers > 0 ? inlier_distance / inliers : 0.0;
   return f;
 }
 
@@ -445,7 +447,19 @@ const RigidTrackResult& RigidTracker::update(const std::vector<const CameraFrame
     } else {
       Fit f = icp(m, m.pose, frames);
       if (f.fitness >= config_.min_fitness && f.visible >= need) {
-        m.pose = f.pose;
+        // Away from the hands, the last pose stays unless the new fit explains the depth better: an object
+        // symmetric about an axis (the holder) fits as well turned about it, and what each frame shows of it (the
+        // arm passing, the model's few stray points) would otherwise slide its fit round, update after update,
+        // with its keypoints. Near a hand it may be moving a little at a time (pushed by the closing fingers).
+        const Eigen::Vector3d centre = m.pose * m.centroid.cast<double>();
+        bool near_hand = !(config_.stay_distance > 0);  // 0: always move
+        for (const ArmPrior& a : arms)
+          near_hand = near_hand || (a.ee.translation() - centre).norm() < m.radius + config_.stay_hand_distance;
+        const Fit still = near_hand ? Fit{} : evaluate(m, m.pose, frames);
+        if (!near_hand && still.fitness >= f.fitness - 0.01 && still.residual <= f.residual + config_.stay_distance)
+          f = still;
+        else
+          m.pose = f.pose;
         g.status = TrackStatus::tracked;
       } else {
         Fit best;

@@ -11,7 +11,8 @@
 //             - free: colour-weighted point-to-point ICP from the last pose with a shrinking gate (a robust rigid
 //               fit: correspondences past the gate are outliers); the fit is accepted when the inlier fraction
 //               of the model points a camera can see (projected in front of the measured depth) is at least
-//               min_fitness; too few visible = occluded (hold the last pose); a poor fit = lost → re-acquire:
+//               min_fitness, and taken only if the last pose fits worse (stay_distance); too few visible =
+//               occluded (hold the last pose); a poor fit = lost → re-acquire:
 //               each connected foreground cluster of a plausible size is tried with yaw hypotheses about world z
 //               (model rotation kept or reset to the registration one), ICP refined, the best fit accepted.
 //   keypoint i = T_group · its registration position.
@@ -84,6 +85,7 @@ class RigidTracker {
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
     double fitness = 0;
     int visible = 0;
+    double residual = 0;  // m, mean (colour-weighted) distance of the inliers to their scene points
   };
   void scene_cloud(const std::vector<const CameraFrame*>& frames);
   void set_arms(const std::vector<ArmPrior>& arms);  // the hand boxes of this update
