@@ -146,17 +146,39 @@ struct Agent::Impl {
     }
   }
 
+  // A constraint's value on the observed keypoints with the end-effector at `ee` (NaN kept).
+  double value_of(const lang::Constraint& c, const math::Vec3& ee, const Observation& obs) {
+    return c.tape.value(ee.data(), obs.keypoints.data(), held, ws);
+  }
+
+  // Where arm a's end-effector stands for the stage's sub-goal constraints on `obs`: where its sub-goal puts it
+  // (grasp stages: half the grasp depth ahead of the pre-grasp standoff the path ends at).
+  math::Vec3 subgoal_ee(int a, const Observation& obs) const {
+    math::Vec3 ee = obs.arms[a].ee_pose.position;
+    if (grasping(a)) ee += 0.5 * main.grasp_depth * (obs.arms[a].ee_pose.orientation * math::Vec3::UnitX());
+    return ee;
+  }
+
   // Largest value of the stage's path constraints (all arms) on the observed keypoints; -inf if there are none.
   double worst_path_violation(int s, const Observation& obs) {
     double worst = -INFINITY;
-    for (int a = 0; a < program.num_arms; ++a) {
-      const double* ee = obs.arms[a].ee_pose.position.data();
+    for (int a = 0; a < program.num_arms; ++a)
       for (const lang::Constraint& c : program.at(s - 1, a).path) {
-        const double v = c.tape.value(ee, obs.keypoints.data(), held, ws);
+        const double v = value_of(c, obs.arms[a].ee_pose.position, obs);
         worst = std::isnan(v) ? INFINITY : std::max(worst, v);
       }
-    }
     return worst;
+  }
+
+  // The current stage's constraints on `obs` by name, for the log (docs/run-log.md): {"subgoal": {name: value},
+  // "path": {name: value}}, sub-goal ones at subgoal_ee, path ones at the observed end-effector. Reads only.
+  nlohmann::json constraint_values(const Observation& obs) {
+    nlohmann::json subgoal = nlohmann::json::object(), path = nlohmann::json::object();
+    for (int a = 0; a < program.num_arms; ++a) {
+      for (const lang::Constraint& c : arm_stage(a).subgoal) subgoal[c.name] = value_of(c, subgoal_ee(a, obs), obs);
+      for (const lang::Constraint& c : arm_stage(a).path) path[c.name] = value_of(c, obs.arms[a].ee_pose.position, obs);
+    }
+    return {{"subgoal", std::move(subgoal)}, {"path", std::move(path)}};
   }
 
   // Backtracking (reference §1.3 step 2): to the latest earlier stage whose path constraints hold.
@@ -329,18 +351,14 @@ struct Agent::Impl {
     return ms_since(t0);
   }
 
-  // Largest sub-goal constraint of the stage on `obs`, each arm's end-effector taken where its sub-goal puts it
-  // (grasp stages: half the grasp depth ahead of the pre-grasp standoff).
+  // Largest sub-goal constraint of the stage on `obs`, each arm's end-effector at subgoal_ee.
   double worst_subgoal_violation(const Observation& obs) {
     double worst = -INFINITY;
-    for (int a = 0; a < program.num_arms; ++a) {
-      math::Vec3 ee = obs.arms[a].ee_pose.position;
-      if (grasping(a)) ee += 0.5 * main.grasp_depth * (obs.arms[a].ee_pose.orientation * math::Vec3::UnitX());
+    for (int a = 0; a < program.num_arms; ++a)
       for (const lang::Constraint& c : arm_stage(a).subgoal) {
-        const double v = c.tape.value(ee.data(), obs.keypoints.data(), held, ws);
+        const double v = value_of(c, subgoal_ee(a, obs), obs);
         worst = std::isnan(v) ? INFINITY : std::max(worst, v);
       }
-    }
     return worst;
   }
 
@@ -388,7 +406,7 @@ struct Agent::Impl {
     nlohmann::json ees = nlohmann::json::array();
     for (const ArmState& a : obs.arms) ees.push_back(pose_json(a.ee_pose));
     log.append({{"event", "stage_end"}, {"stage", stage}, {"time", obs.time}, {"ee", ees},
-                {"keypoints", points_json(obs.keypoints)}});
+                {"keypoints", points_json(obs.keypoints)}, {"constraints", constraint_values(obs)}});
     for (int a = 0; a < env.num_arms(); ++a) {
       if (grasping(a)) {
         // Move in by the grasp depth along the approach axis (+x), then close (the reference's grasp action).
@@ -508,6 +526,7 @@ struct Agent::Impl {
       nlohmann::json ees = nlohmann::json::array();
       for (const ArmState& a : obs.arms) ees.push_back(pose_json(a.ee_pose));
       rec["ee"] = ees;
+      rec["constraints"] = constraint_values(obs);  // before a backtrack leaves the stage
       ++iter;
       if (maybe_backtrack(obs, rec)) {
         log.append(rec);

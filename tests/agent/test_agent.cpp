@@ -117,6 +117,39 @@ TEST(Agent, GraspStageEndsWithTheGraspAndReleaseStageWithOpening) {
   EXPECT_EQ(r.log.back()["event"], "end");
 }
 
+TEST(Agent, LogsEachConstraintsValueAtEveryIterationAndStageEnd) {
+  // carry_block.md's constraints computed here from each logged line's end-effector and keypoints: stage 1's
+  // sub-goal with the end-effector where the sub-goal puts it (half the grasp depth ahead along the approach
+  // axis, +x of the gripper), stage 2's on the keypoints alone.
+  FakeEnvironment env = one_arm_world();
+  const Config cfg;
+  const Outcome r = carry_block(env, cfg);
+  ASSERT_TRUE(r.summary.completed) << r.summary.failure;
+  int lines = 0;
+  for (const auto& l : r.log) {
+    if (!l.contains("iteration") && l.value("event", "") != "stage_end") continue;
+    ASSERT_TRUE(l.contains("constraints")) << l.dump();
+    ++lines;
+    const std::vector<double> ee = l["ee"][0], k0 = l["keypoints"][0], k1 = l["keypoints"][1];
+    const Vec3 p(ee[0], ee[1], ee[2]), block(k0[0], k0[1], k0[2]), pad(k1[0], k1[1], k1[2]);
+    const Eigen::Quaterniond q(ee[6], ee[3], ee[4], ee[5]);
+    const auto& c = l["constraints"];
+    if (l["stage"] == 1) {
+      const Vec3 at = p + 0.5 * cfg.main.grasp_depth * (q * Vec3::UnitX());
+      EXPECT_NEAR(c["subgoal"]["stage1_subgoal_constraint1"].get<double>(), (at - block).norm(), 1e-12);
+      EXPECT_TRUE(c["path"].empty());
+    } else {
+      EXPECT_NEAR(c["subgoal"]["stage2_subgoal_constraint1"].get<double>(), (block - pad - Vec3(0, 0, 0.10)).norm(), 1e-12);
+      EXPECT_EQ(c["path"]["stage2_path_constraint1"], 0.0);  // held all along
+    }
+  }
+  EXPECT_EQ(lines, r.summary.iterations + 2);  // and the two stage ends
+  // At stage 2's end the block is where its sub-goal asks.
+  const auto end = std::find_if(r.log.rbegin(), r.log.rend(), [](const auto& l) { return l.value("event", "") == "stage_end"; });
+  ASSERT_NE(end, r.log.rend());
+  EXPECT_LT((*end)["constraints"]["subgoal"]["stage2_subgoal_constraint1"].get<double>(), 0.02);
+}
+
 TEST(Agent, BacktracksWhenTheGraspedObjectIsDroppedMidStage) {
   // The block slips out of the gripper after the first action of stage 2: the path constraint (keep holding
   // keypoint 0) breaks, the loop goes back to the grasp stage, grasps again and finishes.
@@ -139,6 +172,7 @@ TEST(Agent, BacktracksWhenTheGraspedObjectIsDroppedMidStage) {
       EXPECT_EQ(l["stage"], 2);
       EXPECT_EQ(l["to_stage"], 1);
       EXPECT_GT(l["violation"].get<double>(), 0.1);  // main.constraint_tolerance
+      EXPECT_EQ(l["constraints"]["path"]["stage2_path_constraint1"], l["violation"]);  // the one that broke
     }
   const auto closes = env.events_of(Event::close);
   ASSERT_EQ(closes.size(), 2u);
