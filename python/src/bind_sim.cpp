@@ -1,4 +1,5 @@
 // rekep.Env and rekep.run_trial: a task's MuJoCo world (the runner's make_world) and one closed-loop run.
+#include <cmath>
 #include <opencv2/core.hpp>
 
 #include "common.hpp"
@@ -129,6 +130,14 @@ class PyEnv {
       cd["passed"] = c.passed;
       for (const auto& [key, value] : c.measured) measured[py::str(key)] = value;
       cd["measured"] = measured;
+      py::dict limits;  // {key: {"min": .., "max": ..}}, an unbounded side left out (as summary.json)
+      for (const sim::Limit& l : c.limits) {
+        py::dict bound;
+        if (std::isfinite(l.min)) bound["min"] = l.min;
+        if (std::isfinite(l.max)) bound["max"] = l.max;
+        if (!bound.empty()) limits[py::str(l.key)] = bound;
+      }
+      cd["limits"] = limits;
       cd["message"] = c.message;
       conditions.append(cd);
     }

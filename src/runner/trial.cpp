@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -195,10 +196,27 @@ agent::Summary run_trial(const TrialRequest& request) {
       std::cerr << "rekep: video " << video.path.string() << ": " << video.note << "\n";
   }
 
+  // Stills of the record camera at the stage boundaries (each stage entered, and the end) for the report's strip
+  // of frames: frames/<n>.jpg at half the video's size, each with a "still" line in the log. Rendered from a copy
+  // of the state, so they leave the run as it is; one that cannot be written is said and the run goes on.
+  int stills = 0;
+  const auto still = [&](int stage, const std::string& at) {
+    const std::string file = "frames/" + std::to_string(++stills) + ".jpg";
+    try {
+      env.save_still(fs::path(r.out) / file, std::max(1, cfg.env.video_width / 2), std::max(1, cfg.env.video_height / 2));
+      log.append({{"event", "still"}, {"stage", stage}, {"time", env.time()}, {"file", file}, {"at", at}});
+    } catch (const std::exception& e) {
+      std::cerr << "rekep: no still at " << at << ": " << e.what() << "\n";
+    }
+  };
   agent::Agent agent(perceived, program, world.planner_ik, cfg);
-  agent.on_stage = [&env](int s) { env.set_stage(s); };
+  agent.on_stage = [&env, &still](int s) {
+    env.set_stage(s);
+    still(s, "stage " + std::to_string(s));
+  };
   if (!r.quiet) agent.on_progress = [](const std::string& line) { std::cerr << "rekep: " << line << "\n"; };
   agent::Summary s = agent.run(log);
+  still(s.stages_visited.empty() ? 0 : s.stages_visited.back(), "end");
   if (r.video) env.stop_video();
   const sim::SuccessReport sr = env.check_success();
   s.success = s.completed && sr.success;
@@ -209,8 +227,15 @@ agent::Summary run_trial(const TrialRequest& request) {
   for (const sim::ConditionReport& c : sr.conditions) {
     nlohmann::json measured = nlohmann::json::object();
     for (const auto& [key, value] : c.measured) measured[key] = value;
+    nlohmann::json limits = nlohmann::json::object();  // {key: {min, max}}, an unbounded side left out
+    for (const sim::Limit& l : c.limits) {
+      nlohmann::json& j = limits[l.key] = nlohmann::json::object();
+      if (std::isfinite(l.min)) j["min"] = l.min;
+      if (std::isfinite(l.max)) j["max"] = l.max;
+      if (j.empty()) limits.erase(l.key);
+    }
     s.criterion.push_back({{"name", c.name}, {"kind", c.kind}, {"passed", c.passed}, {"measured", measured},
-                           {"message", c.message}});
+                           {"limits", limits}, {"message", c.message}});
   }
   if (r.video) {
     s.video = video.path.filename().string();

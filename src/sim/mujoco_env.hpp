@@ -16,6 +16,7 @@
 // disturbance_choice one_per_trial, only the one a seeded reset drew).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -34,11 +35,19 @@ struct mjData_;
 
 namespace rekep::sim {
 
-// One condition of the task's criterion as measured: its values by name (m, deg, N, fractions), and why it failed.
+// The bounds a condition holds one measured value to (its units): passes when min <= value <= max.
+struct Limit {
+  std::string key;
+  double min = -INFINITY, max = INFINITY;
+};
+
+// One condition of the task's criterion as measured: its values by name (m, deg, N, fractions), the limits of
+// those the condition bounds, and why it failed.
 struct ConditionReport {
   std::string name, kind;
   bool passed = false;
   std::vector<std::pair<std::string, double>> measured;
+  std::vector<Limit> limits;  // task.yaml's thresholds, by measured key; a key without a limit is information
   std::string message;  // "<name> (<kind>): what failed, with the measured values"; empty when it passed
   double value(const std::string& key) const;  // a measured value; throws std::out_of_range if not measured
 };
@@ -97,6 +106,10 @@ class MujocoEnv : public agent::Environment {
   VideoFile start_video(const std::filesystem::path& mp4, const std::string& camera = "");
   void stop_video();
   void save_png(const std::string& camera, const std::filesystem::path& png);
+  // A still of `camera` (the task's record camera if empty), width × height pixels, rendered from a copy of the
+  // state as the video's frames are (taking one does not change the run); JPEG or PNG by the file's extension,
+  // its folder created. Throws std::runtime_error naming the file when it cannot be written.
+  void save_still(const std::filesystem::path& image, int width, int height, const std::string& camera = "");
   // One frame of a camera at any resolution up to the largest of the task's cameras and the video.
   perception::CameraFrame render(const std::string& camera, int width, int height, bool segmentation = true);
 

@@ -206,6 +206,8 @@ struct MujocoEnv::Impl {
   Renderer& render();
   int camera(const std::string& name) const;
   std::pair<int, int> resolution(int cam) const;
+  // BGR image of camera `cam` rendered from a copy of the state (video_data): leaves `d` as it is.
+  cv::Mat frame_of_copy(int cam, int width, int height);
   void write_video_frame();
 
   // ---- the scene's ESDF (mujoco_env_scene.cpp) ----

@@ -1,4 +1,4 @@
-// MujocoEnv, cameras: offscreen rendering, captures, PNG stills and video (the parts: mujoco_env_impl.hpp).
+// MujocoEnv, cameras: offscreen rendering, captures, stills and video (the parts: mujoco_env_impl.hpp).
 #include "sim/mujoco_env_impl.hpp"
 
 #include <opencv2/imgcodecs.hpp>
@@ -43,7 +43,7 @@ std::pair<int, int> MujocoEnv::Impl::resolution(int cam) const {
   return {640, 480};
 }
 
-void MujocoEnv::Impl::write_video_frame() {
+cv::Mat MujocoEnv::Impl::frame_of_copy(int cam, int width, int height) {
   // Rendered from a copy of the state: computing anything on `d` between steps (mj_forward's solver warm
   // start, the kinematics the grasp checks read) would make a recorded run drift from the same run unrecorded.
   if (!video_data) video_data = mj_makeData(m());
@@ -51,12 +51,13 @@ void MujocoEnv::Impl::write_video_frame() {
   mj_kinematics(m(), video_data);
   mj_comPos(m(), video_data);
   mj_camlight(m(), video_data);
-  const perception::CameraFrame f =
-      render().render(video_data, video_camera, cfg.video_width, cfg.video_height, false);
+  const perception::CameraFrame f = render().render(video_data, cam, width, height, false);
   cv::Mat bgr;
   cv::cvtColor(f.rgb, bgr, cv::COLOR_RGB2BGR);
-  video.write(bgr);
+  return bgr;
 }
+
+void MujocoEnv::Impl::write_video_frame() { video.write(frame_of_copy(video_camera, cfg.video_width, cfg.video_height)); }
 
 std::vector<perception::CameraFrame> MujocoEnv::capture(const std::vector<std::string>& cameras) {
   Impl& s = *impl_;
@@ -114,6 +115,15 @@ perception::CameraFrame MujocoEnv::render(const std::string& camera, int width, 
 }
 
 void MujocoEnv::stop_video() { impl_->video.release(); }
+
+void MujocoEnv::save_still(const fs::path& image, int width, int height, const std::string& camera) {
+  Impl& s = *impl_;
+  const cv::Mat bgr = s.frame_of_copy(s.camera(camera.empty() ? s.task.record_camera : camera), width, height);
+  std::error_code ec;
+  fs::create_directories(image.parent_path(), ec);
+  if (!cv::imwrite(image.string(), bgr, {cv::IMWRITE_JPEG_QUALITY, 85}))
+    throw std::runtime_error(image.string() + ": cannot write the image");
+}
 
 void MujocoEnv::save_png(const std::string& camera, const fs::path& png) {
   const perception::CameraFrame f = capture({camera}).front();

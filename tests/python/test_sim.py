@@ -37,6 +37,17 @@ def test_reset_step_observe_capture(env):
         env.step(target, gripper="shut")
 
 
+def test_criterion_reports_each_measured_value_against_its_limit(env):
+    # At reset the pen lies on the table: not upright in the holder, and each failed limit is one the report names.
+    env.reset(seed=0)
+    report = env.check_success()
+    assert not report["success"]
+    cond = report["conditions"][0]
+    assert cond["limits"]["tilt_deg"] == {"max": pytest.approx(15.0)}  # tasks/pen/task.yaml: max_tilt_deg 15
+    assert cond["measured"]["tilt_deg"] > 15.0 and "tilted" in cond["message"]
+    assert cond["limits"]["held"] == {"max": 0.0} and cond["measured"]["held"] == 0.0  # released: true
+
+
 def test_unknown_task_names_the_places_searched():
     with pytest.raises(ValueError, match="task 'no_such_task' not found"):
         rekep.Env("no_such_task")

@@ -6,6 +6,7 @@
 #include <mujoco/mujoco.h>
 
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "scene/primitive.hpp"
@@ -390,8 +391,16 @@ TEST(Env, RecordingDoesNotChangeThePhysics) {
     fs::create_directories(dir);
     if (record) env->start_video(dir / "run.mp4");
     const math::Pose e = env->observe().arms[0].ee_pose;
+    if (record) env->save_still(dir / "before.jpg", 160, 120);  // the report's stills, rendered as video frames
     env->execute(action(e.position + Eigen::Vector3d(0.05, -0.1, -0.15), e.orientation, agent::Gripper::close));
-    if (record) env->stop_video();
+    if (record) {
+      env->save_still(dir / "frames" / "after.png", 160, 120);
+      env->stop_video();
+      const cv::Mat still = cv::imread((dir / "frames" / "after.png").string());
+      EXPECT_EQ(still.cols, 160);
+      EXPECT_EQ(still.rows, 120);
+      EXPECT_GT(cv::imread((dir / "before.jpg").string()).cols, 0);
+    }
     fs::remove_all(dir);
     const mjData* d = env->data();
     return std::vector<double>(d->qpos, d->qpos + env->model()->nq);
