@@ -1,5 +1,5 @@
-# The page a person looks at: report.html of a run folder (summary, log, overlay, program, video), built from
-# the folder's files alone so `rekep report RUN_DIR` can rebuild it.
+# The page a person looks at: report.html of a run folder (summary, log, overlay, stills, program, video) and of
+# eval and suite folders, built from the folders' files alone so `rekep report DIR` can rebuild it.
 rekep_add_part(report
   SOURCES report.cpp svg.cpp
-  DEPS nlohmann_json::nlohmann_json)
+  DEPS rekep::math nlohmann_json::nlohmann_json)

@@ -8,7 +8,8 @@
 namespace rekep::report {
 namespace {
 
-constexpr double kWidth = 720, kHeight = 260, kLeft = 64, kRight = 150, kTop = 28, kBottom = 40;
+constexpr double kWidth = 760, kHeight = 260, kLeft = 64, kRight = 190, kTop = 28, kBottom = 40;
+constexpr double kPlotWidth = kWidth - kLeft - kRight, kPlotHeight = kHeight - kTop - kBottom;
 constexpr const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b"};
 
 std::string num(double v) {
@@ -33,6 +34,32 @@ struct Range {
   }
 };
 
+std::string svg_open(const std::string& title) {
+  return "<svg class=\"chart\" xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(kWidth) + "\" height=\"" +
+         num(kHeight) + "\" viewBox=\"0 0 " + num(kWidth) + " " + num(kHeight) + "\" role=\"img\"><title>" +
+         escape(title) + "</title><text x=\"" + num(kLeft) + "\" y=\"16\" font-weight=\"bold\">" + escape(title) +
+         "</text>";
+}
+
+// The plot's frame, five ticks on each axis mapped by px / py, and the axis labels.
+template <class X, class Y>
+std::string axes(const Range& xr, const Range& yr, X px, Y py, const std::string& x_label, const std::string& y_label) {
+  std::string svg = "<rect x=\"" + num(kLeft) + "\" y=\"" + num(kTop) + "\" width=\"" + num(kPlotWidth) +
+                    "\" height=\"" + num(kPlotHeight) + "\" fill=\"none\" stroke=\"#888\"/>";
+  for (int i = 0; i <= 4; ++i) {
+    const double x = xr.lo + (xr.hi - xr.lo) * i / 4, y = yr.lo + (yr.hi - yr.lo) * i / 4;
+    svg += "<text x=\"" + num(px(x)) + "\" y=\"" + num(kTop + kPlotHeight + 14) +
+           "\" font-size=\"11\" text-anchor=\"middle\">" + num(x) + "</text>";
+    svg += "<text x=\"" + num(kLeft - 4) + "\" y=\"" + num(py(y) + 4) + "\" font-size=\"11\" text-anchor=\"end\">" +
+           num(y) + "</text>";
+  }
+  svg += "<text x=\"" + num(kLeft + kPlotWidth / 2) + "\" y=\"" + num(kHeight - 6) +
+         "\" font-size=\"12\" text-anchor=\"middle\">" + escape(x_label) + "</text>";
+  svg += "<text x=\"12\" y=\"" + num(kTop + kPlotHeight / 2) + "\" font-size=\"12\" text-anchor=\"middle\" transform=\"rotate(-90 12 " +
+         num(kTop + kPlotHeight / 2) + ")\">" + escape(y_label) + "</text>";
+  return svg;
+}
+
 }  // namespace
 
 std::string escape(const std::string& text) {
@@ -56,53 +83,71 @@ std::string svg_chart(const Chart& chart) {
         yr.add(y);
       }
   for (const Marker& m : chart.markers) xr.add(m.x);
-  std::string svg = "<svg class=\"chart\" xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(kWidth) +
-                    "\" height=\"" + num(kHeight) + "\" viewBox=\"0 0 " + num(kWidth) + " " + num(kHeight) +
-                    "\" role=\"img\"><title>" + escape(chart.title) + "</title>";
-  svg += "<text x=\"" + num(kLeft) + "\" y=\"16\" font-weight=\"bold\">" + escape(chart.title) + "</text>";
+  std::string svg = svg_open(chart.title);
   if (yr.empty()) return svg + "<text x=\"" + num(kLeft) + "\" y=\"60\">no data in the log</text></svg>";
   xr.pad();
   yr.pad();
-  const double pw = kWidth - kLeft - kRight, ph = kHeight - kTop - kBottom;
-  auto px = [&](double x) { return kLeft + (x - xr.lo) / (xr.hi - xr.lo) * pw; };
-  auto py = [&](double y) { return kTop + (yr.hi - y) / (yr.hi - yr.lo) * ph; };
-  svg += "<rect x=\"" + num(kLeft) + "\" y=\"" + num(kTop) + "\" width=\"" + num(pw) + "\" height=\"" + num(ph) +
-         "\" fill=\"none\" stroke=\"#888\"/>";
-  for (int i = 0; i <= 4; ++i) {  // five ticks an axis
-    const double x = xr.lo + (xr.hi - xr.lo) * i / 4, y = yr.lo + (yr.hi - yr.lo) * i / 4;
-    svg += "<text x=\"" + num(px(x)) + "\" y=\"" + num(kTop + ph + 14) + "\" font-size=\"11\" text-anchor=\"middle\">" +
-           num(x) + "</text>";
-    svg += "<text x=\"" + num(kLeft - 4) + "\" y=\"" + num(py(y) + 4) + "\" font-size=\"11\" text-anchor=\"end\">" +
-           num(y) + "</text>";
-  }
-  svg += "<text x=\"" + num(kLeft + pw / 2) + "\" y=\"" + num(kHeight - 6) + "\" font-size=\"12\" text-anchor=\"middle\">" +
-         escape(chart.x_label) + "</text>";
-  svg += "<text x=\"12\" y=\"" + num(kTop + ph / 2) + "\" font-size=\"12\" text-anchor=\"middle\" transform=\"rotate(-90 12 " +
-         num(kTop + ph / 2) + ")\">" + escape(chart.y_label) + "</text>";
-  for (const Marker& m : chart.markers)
+  auto px = [&](double x) { return kLeft + (x - xr.lo) / (xr.hi - xr.lo) * kPlotWidth; };
+  auto py = [&](double y) { return kTop + (yr.hi - y) / (yr.hi - yr.lo) * kPlotHeight; };
+  svg += axes(xr, yr, px, py, chart.x_label, chart.y_label);
+  for (const Marker& m : chart.markers) {
+    const bool right = px(m.x) > kLeft + 0.8 * kPlotWidth;  // its label to the left, clear of the legend
     svg += "<line class=\"marker\" x1=\"" + num(px(m.x)) + "\" x2=\"" + num(px(m.x)) + "\" y1=\"" + num(kTop) +
-           "\" y2=\"" + num(kTop + ph) + "\" stroke=\"#999\" stroke-dasharray=\"3 3\"><title>" + escape(m.label) +
-           " at " + num(m.x) + "</title></line><text x=\"" + num(px(m.x) + 2) + "\" y=\"" + num(kTop + 10) +
-           "\" font-size=\"10\" fill=\"#666\">" + escape(m.label) + "</text>";
+           "\" y2=\"" + num(kTop + kPlotHeight) + "\" stroke=\"#999\" stroke-dasharray=\"3 3\"><title>" + escape(m.label) +
+           " at " + num(m.x) + "</title></line><text x=\"" + num(px(m.x) + (right ? -2 : 2)) + "\" y=\"" +
+           num(kTop + 10) + "\" font-size=\"10\" fill=\"#666\"" + (right ? " text-anchor=\"end\"" : "") + ">" +
+           escape(m.label) + "</text>";
+  }
   for (std::size_t i = 0; i < chart.series.size(); ++i) {
     const Series& s = chart.series[i];
     const std::string colour = kColours[i % std::size(kColours)];
     std::string d, dots;
     double last_y = 0;
+    bool gap = true;  // the next point starts a new piece of line
     for (const auto& [x, y] : s.points) {
-      if (!std::isfinite(y)) continue;
-      if (d.empty()) d = 'M' + num(px(x)) + ' ' + num(py(y));
+      if (!std::isfinite(y)) {
+        gap = true;
+        continue;
+      }
+      if (gap) d += (d.empty() ? "M" : " M") + num(px(x)) + ' ' + num(py(y));
       else if (s.steps) d += " L" + num(px(x)) + " " + num(py(last_y)) + " L" + num(px(x)) + " " + num(py(y));
       else d += " L" + num(px(x)) + " " + num(py(y));
       last_y = y;
+      gap = false;
       dots += "<circle cx=\"" + num(px(x)) + "\" cy=\"" + num(py(y)) + "\" r=\"2.5\" fill=\"" + colour + "\"><title>" +
               escape(s.name) + ": " + num(y) + " at " + num(x) + "</title></circle>";
     }
     svg += "<path d=\"" + d + "\" fill=\"none\" stroke=\"" + colour + "\" stroke-width=\"1.5\"/>" + dots;
     const double ly = kTop + 12 + 16 * static_cast<double>(i);
-    svg += "<rect x=\"" + num(kLeft + pw + 10) + "\" y=\"" + num(ly - 9) + "\" width=\"10\" height=\"10\" fill=\"" +
-           colour + "\"/><text x=\"" + num(kLeft + pw + 24) + "\" y=\"" + num(ly) + "\" font-size=\"11\">" +
-           escape(s.name) + "</text>";
+    svg += "<rect x=\"" + num(kLeft + kPlotWidth + 10) + "\" y=\"" + num(ly - 9) +
+           "\" width=\"10\" height=\"10\" fill=\"" + colour + "\"/><text x=\"" + num(kLeft + kPlotWidth + 24) +
+           "\" y=\"" + num(ly) + "\" font-size=\"11\">" + escape(s.name) + "</text>";
+  }
+  return svg + "</svg>";
+}
+
+std::string svg_histogram(const Histogram& h) {
+  Range xr;
+  for (double v : h.values) xr.add(v);
+  std::string svg = svg_open(h.title);
+  if (xr.empty()) return svg + "<text x=\"" + num(kLeft) + "\" y=\"60\">no values</text></svg>";
+  xr.pad();
+  const int bins = std::max(1, h.bins);
+  std::vector<int> count(static_cast<std::size_t>(bins), 0);
+  const double width = (xr.hi - xr.lo) / bins;
+  for (double v : h.values)
+    if (std::isfinite(v)) ++count[static_cast<std::size_t>(std::clamp(int((v - xr.lo) / width), 0, bins - 1))];
+  Range yr;
+  yr.add(0);
+  yr.add(*std::max_element(count.begin(), count.end()));
+  auto px = [&](double x) { return kLeft + (x - xr.lo) / (xr.hi - xr.lo) * kPlotWidth; };
+  auto py = [&](double y) { return kTop + (yr.hi - y) / (yr.hi - yr.lo) * kPlotHeight; };
+  svg += axes(xr, yr, px, py, h.x_label, "count");
+  for (int b = 0; b < bins; ++b) {
+    const double lo = xr.lo + b * width, hi = lo + width, n = count[static_cast<std::size_t>(b)];
+    svg += "<rect class=\"bar\" x=\"" + num(px(lo)) + "\" y=\"" + num(py(n)) + "\" width=\"" +
+           num(std::max(0.5, px(hi) - px(lo) - 1)) + "\" height=\"" + num(py(0) - py(n)) + "\" fill=\"" + kColours[0] +
+           "\"><title>" + num(lo) + " to " + num(hi) + ": " + num(n) + "</title></rect>";
   }
   return svg + "</svg>";
 }

@@ -24,9 +24,18 @@ struct Chart {
   std::vector<Marker> markers;
 };
 
-// <svg> of the chart with axes, ticks, a legend and one <title> per point (its value on hover). A chart with no
-// point says so in the SVG instead of drawing empty axes.
+// <svg> of the chart with axes, ticks, a legend and one <title> per point (its value on hover); a non-finite y
+// breaks its series' line (a gap). A chart with no point says so in the SVG instead of drawing empty axes.
 std::string svg_chart(const Chart& chart);
+
+// A histogram of `values` (non-finite ones left out) in `bins` equal bins from their least to their greatest.
+struct Histogram {
+  std::string title, x_label;
+  std::vector<double> values;
+  int bins = 20;
+};
+// <svg> of its bars (one <title> per bar: its range and count) with axes; with no value it says so.
+std::string svg_histogram(const Histogram& h);
 
 // Text made safe inside HTML/SVG elements and attributes.
 std::string escape(const std::string& text);

@@ -258,8 +258,9 @@ nlohmann::json merge_suites(const std::vector<std::string>& files) {
   return suite;
 }
 
-// Writes each task and setting's results.json (and report.html) under out/<task>/<plain|disturbed>/ and
-// out/suite.json, so a suite folder reads as eval folders and `rekep report` works on each.
+// Writes each task and setting's results.json (and report.html) under out/<task>/<plain|disturbed>/, then
+// out/suite.json and the suite's report.html, so a suite folder reads as eval folders and `rekep report` works
+// on each and on the whole.
 void write_suite(const nlohmann::json& suite, const fs::path& out) {
   fs::create_directories(out);
   for (const auto& r : suite["results"]) {
@@ -269,6 +270,7 @@ void write_suite(const nlohmann::json& suite, const fs::path& out) {
     report::write_eval_report(dir);
   }
   std::ofstream(out / "suite.json") << suite.dump(2) << "\n";
+  report::write_suite_report(out);
 }
 
 // The seeds of this shard: trial t (0 ... trials-1 over the whole job list) runs where t % N == i.
@@ -334,7 +336,8 @@ void run_suite(EvalOptions& o, bool tasks_given) {
   nlohmann::json suite = {{"results", nlohmann::json::array()}};
   for (auto& [key, trials] : groups) suite["results"].push_back(results_of(key.first, key.second, std::move(trials)));
   write_suite(suite, o.out);
-  std::cerr << "rekep eval: " << (fs::path(o.out) / "suite.json").string() << "\n";
+  std::cerr << "rekep eval: " << (fs::path(o.out) / "suite.json").string() << ", "
+            << (fs::path(o.out) / "report.html").string() << "\n";
   print_suite_table(suite);
 }
 
