@@ -88,6 +88,25 @@ std::string base64(const std::string& bytes) {
   return out;
 }
 
+namespace {
+
+// One JSON object a line; throws naming the file and line that is not JSON.
+std::vector<json> read_json_lines(std::istream& in, const fs::path& file) {
+  std::vector<json> lines;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (line.empty()) continue;
+    try {
+      lines.push_back(json::parse(line));
+    } catch (const json::exception& e) {
+      throw std::runtime_error(file.string() + ":" + std::to_string(n) + ": not JSON: " + e.what());
+    }
+  }
+  return lines;
+}
+
+}  // namespace
+
 RunFolder read_run_folder(const fs::path& dir) {
   RunFolder run;
   run.dir = dir;
@@ -95,19 +114,12 @@ RunFolder read_run_folder(const fs::path& dir) {
   const fs::path log = dir / "log.jsonl";
   std::ifstream in(log);
   if (!in) throw std::runtime_error(log.string() + ": missing or unreadable");
-  std::string line;
-  for (int n = 1; std::getline(in, line); ++n) {
-    if (line.empty()) continue;
-    try {
-      run.log.push_back(json::parse(line));
-    } catch (const json::exception& e) {
-      throw std::runtime_error(log.string() + ":" + std::to_string(n) + ": not JSON: " + e.what());
-    }
-  }
+  run.log = read_json_lines(in, log);
   run.program = read_file(dir / "program.txt");
   run.overlay_png = read_file(dir / "overlay.png");
-  for (const json& e : run.log) {
-    if (e.value("event", std::string()) != "still") continue;
+  const fs::path index = dir / "frames" / "frames.jsonl";
+  std::ifstream frames(index);
+  for (const json& e : frames ? read_json_lines(frames, index) : std::vector<json>{}) {
     RunFolder::Still still{e.value("file", std::string()), e.value("at", std::string()), e.value("time", 0.0), {}};
     const fs::path file = still.file;
     const bool inside = file.is_relative() && std::find(file.begin(), file.end(), "..") == file.end();
@@ -233,7 +245,8 @@ std::string program_section(const RunFolder& run) {
 }
 
 std::string frames_section(const RunFolder& run) {
-  if (run.stills.empty()) return section("frames", "At the stage boundaries", "<p>The log names no still.</p>");
+  if (run.stills.empty())
+    return section("frames", "At the stage boundaries", "<p>frames/frames.jsonl is not in the run folder.</p>");
   std::string body = "<div class=\"strip\">";
   int last_stage = 0;
   for (const RunFolder::Still& f : run.stills) {
@@ -303,7 +316,7 @@ std::string events_section(const RunFolder& run) {
     const std::string event = e.value("event", std::string());
     if (event == "plan" || event.empty()) continue;
     std::string detail;
-    for (const char* key : {"violation", "to_stage", "source", "notice", "reason", "at"})
+    for (const char* key : {"violation", "to_stage", "source", "notice", "reason"})
       if (e.contains(key)) detail += std::string(key) + " = " + num(e[key]) + " ";
     body += "<tr class=\"" + escape(event) + "\"><td>" + num(e.value("time", json())) + "</td><td>" + escape(event) +
             "</td><td>" + num(e.value("stage", json())) + "</td><td>" + detail + "</td></tr>";

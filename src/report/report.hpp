@@ -28,7 +28,7 @@ struct RunFolder {
     double time = 0;       // s, environment time
     std::string jpeg;      // its bytes; empty when the file is missing
   };
-  std::vector<Still> stills;  // the log's "still" lines, in order
+  std::vector<Still> stills;  // frames/frames.jsonl's lines, in order (none when it is missing)
 };
 
 // Throws std::runtime_error naming the file (and line) that is missing or not JSON.

@@ -197,14 +197,17 @@ agent::Summary run_trial(const TrialRequest& request) {
   }
 
   // Stills of the record camera at the stage boundaries (each stage entered, and the end) for the report's strip
-  // of frames: frames/<n>.jpg at half the video's size, each with a "still" line in the log. Rendered from a copy
+  // of frames: frames/<n>.jpg at half the video's size, each a line of frames/frames.jsonl. Rendered from a copy
   // of the state, so they leave the run as it is; one that cannot be written is said and the run goes on.
+  fs::create_directories(fs::path(r.out) / "frames");
+  std::ofstream stills_index(fs::path(r.out) / "frames" / "frames.jsonl");
   int stills = 0;
   const auto still = [&](int stage, const std::string& at) {
     const std::string file = "frames/" + std::to_string(++stills) + ".jpg";
     try {
       env.save_still(fs::path(r.out) / file, std::max(1, cfg.env.video_width / 2), std::max(1, cfg.env.video_height / 2));
-      log.append({{"event", "still"}, {"stage", stage}, {"time", env.time()}, {"file", file}, {"at", at}});
+      stills_index << nlohmann::json{{"file", file}, {"stage", stage}, {"time", env.time()}, {"at", at}}.dump() << "\n"
+                   << std::flush;
     } catch (const std::exception& e) {
       std::cerr << "rekep: no still at " << at << ": " << e.what() << "\n";
     }

@@ -69,18 +69,19 @@ TEST(ClosedLoop, PenTaskSucceeds) {
   EXPECT_NE(html.find("stage1_subgoal_constraint1"), std::string::npos);
   EXPECT_TRUE(fs::exists(fs::path(r.out) / "program.txt"));
   // The criterion with its limits, the constraint values of every iteration, and a still as each stage begins and
-  // at the end, each a file of the folder inlined in the page.
+  // at the end (frames/frames.jsonl names them), each inlined in the page.
   EXPECT_NEAR(j["criterion"][0]["limits"]["tilt_deg"]["max"].get<double>(), 15.0, 1e-9);  // task.yaml's max_tilt_deg
   for (const auto& l : log) {
     if (!l.contains("iteration")) continue;
     EXPECT_GE(l["constraints"]["subgoal"].size(), 1u) << l.dump();
   }
   std::vector<std::string> stills;
-  for (const auto& l : log)
-    if (l["event"] == "still") {
-      stills.push_back(l["at"]);
-      EXPECT_GT(fs::file_size(fs::path(r.out) / l["file"].get<std::string>()), 1000u);
-    }
+  std::ifstream index(fs::path(r.out) / "frames/frames.jsonl");
+  for (std::string line; std::getline(index, line);) {
+    const auto still = nlohmann::json::parse(line);
+    stills.push_back(still["at"]);
+    EXPECT_GT(fs::file_size(fs::path(r.out) / still["file"].get<std::string>()), 1000u);
+  }
   EXPECT_EQ(stills, (std::vector<std::string>{"stage 1", "stage 2", "stage 3", "end"}));
   EXPECT_NE(html.find("data:image/jpeg;base64,"), std::string::npos);
   fs::remove_all(r.out);

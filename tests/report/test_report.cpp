@@ -42,17 +42,18 @@ class RunReport : public ::testing::Test {
       return json{{"event", "plan"}, {"iteration", it}, {"stage", stage}, {"time", t}, {"planning_ms", ms},
                   {"arms", {{{"subgoal_cost", sg}, {"path_cost", 0.5 * sg}}}}, {"constraints", values(stage, value)}};
     };
-    log << json{{"event", "still"}, {"stage", 1}, {"time", 0.0}, {"file", "frames/1.jpg"}, {"at", "stage 1"}}.dump() << "\n";
     log << plan(0, 1, 0.0, 41.5, 3.0, 0.25).dump() << "\n";
     log << json{{"event", "stage_end"}, {"stage", 1}, {"time", 0.5}, {"constraints", values(1, 0.1)}}.dump() << "\n";
-    log << json{{"event", "still"}, {"stage", 2}, {"time", 0.75}, {"file", "frames/2.jpg"}, {"at", "stage 2"}}.dump() << "\n";
     log << plan(1, 2, 1.0, 97.25, 2.0, 0.5).dump() << "\n";
     log << json{{"event", "backtrack"}, {"iteration", 2}, {"stage", 2}, {"time", 1.5}, {"violation", 0.125},
                 {"to_stage", 1}, {"constraints", values(2, 0.375)}}.dump() << "\n";
-    log << json{{"event", "still"}, {"stage", 1}, {"time", 1.5}, {"file", "../outside.jpg"}, {"at", "stage 1"}}.dump() << "\n";
     log << plan(3, 1, 2.0, 30.0, 1.0, 0.125).dump() << "\n";
     log << json{{"event", "stage_end"}, {"stage", 1}, {"time", 2.5}, {"constraints", values(1, 0.0625)}}.dump() << "\n";
     fs::create_directories(dir / "frames");
+    std::ofstream index(dir / "frames/frames.jsonl");
+    index << json{{"file", "frames/1.jpg"}, {"stage", 1}, {"time", 0.0}, {"at", "stage 1"}}.dump() << "\n"
+          << json{{"file", "frames/2.jpg"}, {"stage", 2}, {"time", 0.75}, {"at", "stage 2"}}.dump() << "\n"
+          << json{{"file", "../outside.jpg"}, {"stage", 1}, {"time", 1.5}, {"at", "stage 1"}}.dump() << "\n";
     std::ofstream(dir / "frames/1.jpg", std::ios::binary) << "foo";
     std::ofstream(dir / "frames/2.jpg", std::ios::binary) << "foobar";
     std::ofstream(dir.parent_path() / "outside.jpg", std::ios::binary) << "secret";
@@ -137,6 +138,7 @@ TEST_F(RunReport, StillsAreInlinedWithTheirStageAndOnlyFromTheFolder) {
 
 TEST_F(RunReport, SaysWhatIsMissing) {
   fs::remove(dir / "overlay.png");
+  fs::remove(dir / "frames/frames.jsonl");
   json s = json::parse(slurp(dir / "summary.json"));
   s.erase("video");
   std::ofstream(dir / "summary.json") << s.dump();
@@ -144,6 +146,7 @@ TEST_F(RunReport, SaysWhatIsMissing) {
   EXPECT_NE(html.find("overlay.png is not in the run folder"), std::string::npos);
   EXPECT_NE(html.find("Not recorded"), std::string::npos);
   EXPECT_EQ(html.find("<video"), std::string::npos);
+  EXPECT_NE(html.find("frames/frames.jsonl is not in the run folder"), std::string::npos);
 }
 
 TEST_F(RunReport, ThrowsNamingTheBrokenFile) {
@@ -152,9 +155,17 @@ TEST_F(RunReport, ThrowsNamingTheBrokenFile) {
     read_run_folder(dir);
     FAIL() << "no throw";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("log.jsonl:10: not JSON"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("log.jsonl:7: not JSON"), std::string::npos) << e.what();
   }
   EXPECT_THROW(read_run_folder(dir / "nowhere"), std::runtime_error);
+  std::ofstream(dir / "log.jsonl") << "{}\n";
+  std::ofstream(dir / "frames/frames.jsonl", std::ios::app) << "[1,\n";
+  try {
+    read_run_folder(dir);
+    FAIL() << "no throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("frames.jsonl:4: not JSON"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Svg, EmptyChartSaysSo) {
