@@ -47,7 +47,7 @@ std::string page(const std::string& title, const std::string& body) {
   return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + escape(title) +
          "</title><style>body{font-family:sans-serif;max-width:960px;margin:auto;padding:1em}"
          "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 6px;text-align:left;vertical-align:top}"
-         ".success{color:#060;font-weight:bold}.failure{color:#a00;font-weight:bold}tr.fail{background:#fee}"
+         ".success{color:#060;font-weight:bold}.failure{color:#a00;font-weight:bold}tr.fail,td.fail{background:#fee}"
          "pre{background:#f6f6f6;padding:8px;overflow:auto}img{max-width:100%}.out{color:#a00;font-weight:bold}"
          ".strip{display:flex;flex-wrap:wrap;gap:6px}.strip figure{margin:0}.strip img{width:226px}"
          "figcaption{font-size:small}th.visit{background:#eef}</style></head><body>\n<h1>" +
