@@ -150,22 +150,21 @@ TEST_F(RunReport, SaysWhatIsMissing) {
 }
 
 TEST_F(RunReport, ThrowsNamingTheBrokenFile) {
+  // read_run_folder's error when it throws, "" when it does not.
+  auto error_of = [this]() -> std::string {
+    try {
+      read_run_folder(dir);
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    return "";
+  };
   std::ofstream(dir / "log.jsonl", std::ios::app) << "{not json\n";
-  try {
-    read_run_folder(dir);
-    FAIL() << "no throw";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("log.jsonl:7: not JSON"), std::string::npos) << e.what();
-  }
+  EXPECT_NE(error_of().find("log.jsonl:7: not JSON"), std::string::npos) << error_of();
   EXPECT_THROW(read_run_folder(dir / "nowhere"), std::runtime_error);
   std::ofstream(dir / "log.jsonl") << "{}\n";
   std::ofstream(dir / "frames/frames.jsonl", std::ios::app) << "[1,\n";
-  try {
-    read_run_folder(dir);
-    FAIL() << "no throw";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("frames.jsonl:4: not JSON"), std::string::npos) << e.what();
-  }
+  EXPECT_NE(error_of().find("frames.jsonl:4: not JSON"), std::string::npos) << error_of();
 }
 
 TEST(Svg, EmptyChartSaysSo) {
