@@ -18,3 +18,18 @@ if(TARGET rekep_python AND REKEP_BUILD_APPS)
   add_test(NAME install_examples COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_install.sh ${PROJECT_BINARY_DIR})
   set_tests_properties(install_examples PROPERTIES LABELS integration TIMEOUT 900 RUN_SERIAL ON)
 endif()
+
+# The code follows .clang-format: the C++ sources of every folder, checked by clang-format-14 (scripts/packages.txt)
+# without changing them. A missing clang-format-14 fails the test with a message instead of skipping it.
+file(GLOB_RECURSE REKEP_FORMATTED_SOURCES CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/src/*.cpp ${PROJECT_SOURCE_DIR}/src/*.hpp ${PROJECT_SOURCE_DIR}/tests/*.cpp
+     ${PROJECT_SOURCE_DIR}/tests/*.hpp ${PROJECT_SOURCE_DIR}/fuzz/*.cpp ${PROJECT_SOURCE_DIR}/python/src/*.cpp
+     ${PROJECT_SOURCE_DIR}/python/src/*.hpp ${PROJECT_SOURCE_DIR}/examples/*.cpp)
+find_program(REKEP_CLANG_FORMAT NAMES clang-format-14)
+if(REKEP_CLANG_FORMAT)
+  add_test(NAME format COMMAND ${REKEP_CLANG_FORMAT} --dry-run -Werror --style=file ${REKEP_FORMATTED_SOURCES})
+else()
+  add_test(NAME format COMMAND ${CMAKE_COMMAND} -E echo "format: clang-format-14 is not installed (scripts/setup.sh installs it)")
+  set_tests_properties(format PROPERTIES FAIL_REGULAR_EXPRESSION "not installed")
+endif()
+set_tests_properties(format PROPERTIES LABELS unit WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

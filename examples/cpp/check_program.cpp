@@ -20,8 +20,8 @@ int main(int argc, char** argv) {
     for (const lang::Constraint* c : program.all()) {
       solve::LangConstraint f(*c, std::vector<char>(std::size_t(k), 0));
       const double v = f.evaluate(ee.data(), kp.data(), k, d_ee.data(), d_kp.data());
-      std::cout << "  " << c->name << " (" << c->file << ":" << c->line << ") = " << v << ", d/d ee = ["
-                << d_ee[0] << ", " << d_ee[1] << ", " << d_ee[2] << "]\n";
+      std::cout << "  " << c->name << " (" << c->file << ":" << c->line << ") = " << v << ", d/d ee = [" << d_ee[0]
+                << ", " << d_ee[1] << ", " << d_ee[2] << "]\n";
     }
   } catch (const lang::LangError& e) {  // every diagnostic as file:line:col: error: …
     std::cerr << e.what() << "\n";

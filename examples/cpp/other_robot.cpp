@@ -73,7 +73,8 @@ def stage2_subgoal_constraint1(end_effector, keypoints):
 
 def stage2_path_constraint1(end_effector, keypoints):
     return get_grasping_cost_by_keypoint_idx(0)
-)", 2, "lift");
+)",
+                                                   2, "lift");
   FloatingGripper env;
   env.register_keypoints((math::Points3(2, 3) << 0.2, 0.1, 0.05, 0.2, 0.15, 0.05).finished());
   Config cfg;
@@ -82,7 +83,7 @@ def stage2_path_constraint1(end_effector, keypoints):
   agent::Agent agent(env, program, {std::make_shared<ReachesEverything>()}, cfg);
   agent::RunLog log;  // no run folder
   const agent::Summary s = agent.run(log);
-  std::cout << "completed " << s.completed << " " << s.failure << ", " << s.iterations << " iterations, object at z = "
-            << env.observe().keypoints(0, 2) << " m\n";
+  std::cout << "completed " << s.completed << " " << s.failure << ", " << s.iterations
+            << " iterations, object at z = " << env.observe().keypoints(0, 2) << " m\n";
   return s.completed && std::abs(env.observe().keypoints(0, 2) - 0.15) < 0.03 ? 0 : 1;
 }

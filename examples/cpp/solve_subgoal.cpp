@@ -21,14 +21,15 @@ def stage1_subgoal_constraint1(end_effector, keypoints):
 
 def stage1_path_constraint1(end_effector, keypoints):
     return keypoints[1][2] - end_effector[2]
-)", 2, "example");
+)",
+                                                   2, "example");
   const robot::PandaIk ik;  // base at the world origin
   solve::SubgoalProblem p;
   p.ee_pose = math::Pose::from_pose7((math::Pose7() << 0.4, 0.0, 0.4, 1, 0, 0, 0).finished());
   p.joints = ik.reset_posture();
   p.keypoints = math::Points3(2, 3);
   p.keypoints << 0.45, 0.05, 0.3,  // the target point
-                 0.4, 0.0, 0.35;  // the tool tip under the gripper, moving with it
+      0.4, 0.0, 0.35;              // the tool tip under the gripper, moving with it
   p.movable = {false, true};
   const std::vector<char> held{0, 1};
   p.subgoal_constraints = solve::stage_constraints(program, 0, false, held);

@@ -27,8 +27,8 @@ py::tuple value_and_grad(const ProgramConstraint& pc, const py::handle& ee, cons
   const math::Points3 k = as_points(kp, pc.c.name + ": keypoints");
   if (k.rows() != pc.num_keypoints)
     throw py::value_error(pc.c.name + ": keypoints: expected " + std::to_string(pc.num_keypoints) +
-                          " rows (the program was compiled for K = " + std::to_string(pc.num_keypoints) +
-                          "), got " + std::to_string(k.rows()));
+                          " rows (the program was compiled for K = " + std::to_string(pc.num_keypoints) + "), got " +
+                          std::to_string(k.rows()));
   solve::LangConstraint c(pc.c, held_flags(held, pc.num_keypoints));
   py::array_t<double> d_ee(3);
   py::array_t<double> d_kp({py::ssize_t(k.rows()), py::ssize_t(3)});
@@ -90,12 +90,13 @@ void bind_lang(py::module_& m) {
       .def_property_readonly("file", [](const ProgramConstraint& c) { return c.c.file; })
       .def_property_readonly("line", [](const ProgramConstraint& c) { return c.c.line; })
       .def_property_readonly("num_keypoints", [](const ProgramConstraint& c) { return c.num_keypoints; })
-      .def("__call__",
-           [](const ProgramConstraint& c, const py::handle& ee, const py::handle& kp, const py::object& held) {
-             return value_and_grad(c, ee, kp, held)[0].cast<double>();
-           },
-           py::arg("end_effector"), py::arg("keypoints"), py::arg("held") = py::none(),
-           "The cost at end_effector (3,) and keypoints (K, 3), world metres; held: K flags (grasped objects)")
+      .def(
+          "__call__",
+          [](const ProgramConstraint& c, const py::handle& ee, const py::handle& kp, const py::object& held) {
+            return value_and_grad(c, ee, kp, held)[0].cast<double>();
+          },
+          py::arg("end_effector"), py::arg("keypoints"), py::arg("held") = py::none(),
+          "The cost at end_effector (3,) and keypoints (K, 3), world metres; held: K flags (grasped objects)")
       .def("value_and_grad", &value_and_grad, py::arg("end_effector"), py::arg("keypoints"),
            py::arg("held") = py::none(), "(cost, d cost/d end_effector (3,), d cost/d keypoints (K, 3))")
       .def("__repr__", [](const ProgramConstraint& c) {
@@ -119,39 +120,43 @@ void bind_lang(py::module_& m) {
                                for (const lang::Diagnostic& d : p.warnings) ws.append(diagnostic_dict(d));
                                return ws;
                              })
-      .def("subgoal_constraints",
-           [](const lang::Program& p, int stage, int arm) {
-             return wrap(p.at(stage - 1, arm).subgoal, p.num_keypoints);
-           },
-           py::arg("stage"), py::arg("arm") = 0, "The sub-goal constraints of a stage (1-based, as in the answer)")
-      .def("path_constraints",
-           [](const lang::Program& p, int stage, int arm) {
-             return wrap(p.at(stage - 1, arm).path, p.num_keypoints);
-           },
-           py::arg("stage"), py::arg("arm") = 0, "The path constraints of a stage (1-based)")
-      .def("stage", [](const lang::Program& p, int stage, int arm) { return p.at(stage - 1, arm); },
-           py::arg("stage"), py::arg("arm") = 0, "grasp/release keypoints of a stage (1-based)")
-      .def("constraints",
-           [](const lang::Program& p) {
-             py::list out;
-             for (const lang::Constraint* c : p.all()) out.append(ProgramConstraint{*c, p.num_keypoints});
-             return out;
-           },
-           "Every constraint, stage by stage, arm by arm, sub-goal first");
+      .def(
+          "subgoal_constraints",
+          [](const lang::Program& p, int stage, int arm) {
+            return wrap(p.at(stage - 1, arm).subgoal, p.num_keypoints);
+          },
+          py::arg("stage"), py::arg("arm") = 0, "The sub-goal constraints of a stage (1-based, as in the answer)")
+      .def(
+          "path_constraints",
+          [](const lang::Program& p, int stage, int arm) { return wrap(p.at(stage - 1, arm).path, p.num_keypoints); },
+          py::arg("stage"), py::arg("arm") = 0, "The path constraints of a stage (1-based)")
+      .def(
+          "stage", [](const lang::Program& p, int stage, int arm) { return p.at(stage - 1, arm); }, py::arg("stage"),
+          py::arg("arm") = 0, "grasp/release keypoints of a stage (1-based)")
+      .def(
+          "constraints",
+          [](const lang::Program& p) {
+            py::list out;
+            for (const lang::Constraint* c : p.all()) out.append(ProgramConstraint{*c, p.num_keypoints});
+            return out;
+          },
+          "Every constraint, stage by stage, arm by arm, sub-goal first");
 
-  m.def("load_program",
-        [](const std::string& path, const py::object& k) {
-          return std::make_shared<lang::Program>(lang::load_program(path, keypoints_arg(k)));
-        },
-        py::arg("path"), py::arg("keypoints") = py::none(),
-        "Compile an answer file (.md/.txt) or a reference-layout folder (metadata.json + stage*_constraints.txt)."
-        " keypoints: K the tapes take (default: inferred, or metadata's). Raises LangError with file:line:col");
-  m.def("parse_answer",
-        [](const std::string& text, const py::object& k, const std::string& file) {
-          return std::make_shared<lang::Program>(lang::parse_answer(text, keypoints_arg(k), file));
-        },
-        py::arg("text"), py::arg("keypoints") = py::none(), py::arg("file") = "answer",
-        "Compile an answer text; `file` names it in diagnostics");
+  m.def(
+      "load_program",
+      [](const std::string& path, const py::object& k) {
+        return std::make_shared<lang::Program>(lang::load_program(path, keypoints_arg(k)));
+      },
+      py::arg("path"), py::arg("keypoints") = py::none(),
+      "Compile an answer file (.md/.txt) or a reference-layout folder (metadata.json + stage*_constraints.txt)."
+      " keypoints: K the tapes take (default: inferred, or metadata's). Raises LangError with file:line:col");
+  m.def(
+      "parse_answer",
+      [](const std::string& text, const py::object& k, const std::string& file) {
+        return std::make_shared<lang::Program>(lang::parse_answer(text, keypoints_arg(k), file));
+      },
+      py::arg("text"), py::arg("keypoints") = py::none(), py::arg("file") = "answer",
+      "Compile an answer text; `file` names it in diagnostics");
 }
 
 namespace {

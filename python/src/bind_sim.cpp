@@ -169,52 +169,69 @@ void bind_sim(py::module_& m) {
       .def("observe", &PyEnv::observe, "time, arms (ee_pose pose7, joints, gripper_opening, held_object), keypoints, …")
       .def("step", &PyEnv::step, py::arg("targets"), py::arg("gripper") = "keep", py::arg("precise") = false,
            "Move to end-effector target(s) (pose7, world; one row per arm); gripper: keep/open/close")
-      .def("open_gripper", [](PyEnv& e, int arm) { e.env().open_gripper(arm); }, py::arg("arm") = 0)
-      .def("close_gripper", [](PyEnv& e, int arm) { e.env().close_gripper(arm); }, py::arg("arm") = 0)
-      .def("sleep", [](PyEnv& e, double s) { e.env().sleep(s); }, py::arg("seconds"))
+      .def(
+          "open_gripper", [](PyEnv& e, int arm) { e.env().open_gripper(arm); }, py::arg("arm") = 0)
+      .def(
+          "close_gripper", [](PyEnv& e, int arm) { e.env().close_gripper(arm); }, py::arg("arm") = 0)
+      .def(
+          "sleep", [](PyEnv& e, double s) { e.env().sleep(s); }, py::arg("seconds"))
       .def("capture", &PyEnv::capture, py::arg("cameras") = std::vector<std::string>{},
            "Frames (rgb (H, W, 3) uint8, depth (H, W) float32 m, segmentation (H, W) int32, intrinsics, "
            "world_from_camera) of the named cameras, all if empty")
-      .def("register_keypoints",
-           [](PyEnv& e, const py::handle& kp) { return points_array(e.env().register_keypoints(as_points(kp, "keypoints"))); },
-           py::arg("keypoints"), "Attach keypoints (K, 3, world) to the objects they lie on; returns them snapped")
-      .def("annotated_keypoints", [](PyEnv& e) { return points_array(e.env().annotated_keypoints()); },
-           "The task's annotated keypoints in world now (K, 3)")
+      .def(
+          "register_keypoints",
+          [](PyEnv& e, const py::handle& kp) {
+            return points_array(e.env().register_keypoints(as_points(kp, "keypoints")));
+          },
+          py::arg("keypoints"), "Attach keypoints (K, 3, world) to the objects they lie on; returns them snapped")
+      .def(
+          "annotated_keypoints", [](PyEnv& e) { return points_array(e.env().annotated_keypoints()); },
+          "The task's annotated keypoints in world now (K, 3)")
       .def("check_success", &PyEnv::check_success, "The task's success criterion now")
-      .def("set_stage", [](PyEnv& e, int s) { e.env().set_stage(s); }, py::arg("stage"),
-           "The 1-based stage the caller is in (arms the task's disturbances)")
-      .def("object_pose", [](PyEnv& e, const std::string& name) {
-             return pose7_array(e.env().object_pose(e.env().object_id(name)));
-           }, py::arg("name"))
-      .def("set_object_pose", [](PyEnv& e, const std::string& name, const py::handle& p) {
-             e.env().set_object_pose(e.env().object_id(name), as_pose7(p, "pose"));
-           }, py::arg("name"), py::arg("pose"))
+      .def(
+          "set_stage", [](PyEnv& e, int s) { e.env().set_stage(s); }, py::arg("stage"),
+          "The 1-based stage the caller is in (arms the task's disturbances)")
+      .def(
+          "object_pose",
+          [](PyEnv& e, const std::string& name) { return pose7_array(e.env().object_pose(e.env().object_id(name))); },
+          py::arg("name"))
+      .def(
+          "set_object_pose",
+          [](PyEnv& e, const std::string& name, const py::handle& p) {
+            e.env().set_object_pose(e.env().object_id(name), as_pose7(p, "pose"));
+          },
+          py::arg("name"), py::arg("pose"))
       .def_property_readonly("num_arms", [](PyEnv& e) { return e.env().num_arms(); })
-      .def_property_readonly("time", [](PyEnv& e) { return e.env().time(); }, "s, simulated since reset")
+      .def_property_readonly(
+          "time", [](PyEnv& e) { return e.env().time(); }, "s, simulated since reset")
       .def_property_readonly("physics_steps", [](PyEnv& e) { return e.env().physics_steps(); })
-      .def_property_readonly("workspace", [](PyEnv& e) {
-             const agent::Workspace w = e.env().workspace();
-             return py::make_tuple(vector_array(w.min), vector_array(w.max));
-           }, "(bounds_min, bounds_max), m")
+      .def_property_readonly(
+          "workspace",
+          [](PyEnv& e) {
+            const agent::Workspace w = e.env().workspace();
+            return py::make_tuple(vector_array(w.min), vector_array(w.max));
+          },
+          "(bounds_min, bounds_max), m")
       .def_property_readonly("task_dir", [](const PyEnv& e) { return e.task().dir.string(); });
 
-  m.def("_run_trial",
-        [](const std::string& task, const std::string& program, const std::string& config_file,
-           const py::object& seed, const std::string& out, bool video, bool disturb, int disturb_stage, bool quiet) {
-          runner::TrialRequest r;
-          r.task = task;
-          r.program = program;
-          r.config_file = config_file;
-          if (!seed.is_none()) r.seed = seed.cast<std::uint64_t>();
-          r.out = out;
-          r.video = video;
-          r.disturb = disturb;
-          r.disturb_stage = disturb_stage;
-          r.quiet = quiet;
-          return json_object(runner::run_trial(r).to_json());
-        },
-        py::arg("task"), py::arg("program"), py::arg("config_file"), py::arg("seed"), py::arg("out"),
-        py::arg("video"), py::arg("disturb"), py::arg("disturb_stage"), py::arg("quiet"));
+  m.def(
+      "_run_trial",
+      [](const std::string& task, const std::string& program, const std::string& config_file, const py::object& seed,
+         const std::string& out, bool video, bool disturb, int disturb_stage, bool quiet) {
+        runner::TrialRequest r;
+        r.task = task;
+        r.program = program;
+        r.config_file = config_file;
+        if (!seed.is_none()) r.seed = seed.cast<std::uint64_t>();
+        r.out = out;
+        r.video = video;
+        r.disturb = disturb;
+        r.disturb_stage = disturb_stage;
+        r.quiet = quiet;
+        return json_object(runner::run_trial(r).to_json());
+      },
+      py::arg("task"), py::arg("program"), py::arg("config_file"), py::arg("seed"), py::arg("out"), py::arg("video"),
+      py::arg("disturb"), py::arg("disturb_stage"), py::arg("quiet"));
 }
 
 }  // namespace rekep::py

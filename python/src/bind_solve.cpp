@@ -35,8 +35,9 @@ class CallableIk final : public robot::InverseKinematics {
       r = {};
     } catch (const py::cast_error& e) {
       if (!warned_)
-        PyErr_WarnEx(PyExc_RuntimeWarning,
-                     (std::string("ik callable: expected (success, num_descents, joint_positions): ") + e.what()).c_str(), 1);
+        PyErr_WarnEx(
+            PyExc_RuntimeWarning,
+            (std::string("ik callable: expected (success, num_descents, joint_positions): ") + e.what()).c_str(), 1);
       warned_ = true;
       r = {};
     }
@@ -60,8 +61,7 @@ struct Setup {
 
   Setup(const py::handle& lo, const py::handle& hi, const std::string& config_file, const py::object& ik_arg,
         const py::object& robot_base, const py::object& reset_joint_pos, const py::object& seed)
-      : cfg(config::load_file_if_given(config_file)),
-        bounds_min(as_vector(lo, "bounds_min", 3)),
+      : cfg(config::load_file_if_given(config_file)), bounds_min(as_vector(lo, "bounds_min", 3)),
         bounds_max(as_vector(hi, "bounds_max", 3)) {
     if (!(bounds_min.array() < bounds_max.array()).all())
       throw py::value_error("bounds_min must be below bounds_max on every axis");
@@ -284,9 +284,8 @@ void bind_solve(py::module_& m) {
   auto setup_args = [](auto& cls) {
     using T = typename std::remove_reference_t<decltype(cls)>::type;
     cls.def(py::init([](const py::handle& lo, const py::handle& hi, const std::string& cfg, const py::object& ik,
-                        const py::object& base, const py::object& reset, const py::object& seed) {
-              return T(Setup(lo, hi, cfg, ik, base, reset, seed));
-            }),
+                        const py::object& base, const py::object& reset,
+                        const py::object& seed) { return T(Setup(lo, hi, cfg, ik, base, reset, seed)); }),
             py::arg("bounds_min"), py::arg("bounds_max"), py::kw_only(), py::arg("config_file") = "",
             py::arg("ik") = "panda", py::arg("robot_base") = py::none(), py::arg("reset_joint_pos") = py::none(),
             py::arg("seed") = py::none(), setup_doc)
@@ -294,10 +293,9 @@ void bind_solve(py::module_& m) {
   };
   py::class_<PySubgoalSolver> sub(m, "SubgoalSolver", "The sub-goal solver (reference subgoal_solver.py)");
   setup_args(sub);
-  sub.def("solve", &PySubgoalSolver::solve, py::arg("ee_pose"), py::arg("keypoints"),
-          py::arg("keypoint_movable_mask"), py::arg("goal_constraints"), py::arg("path_constraints"),
-          py::arg("sdf_voxels"), py::arg("collision_points"), py::arg("is_grasp_stage"),
-          py::arg("initial_joint_pos"), py::arg("from_scratch") = false, py::kw_only(),
+  sub.def("solve", &PySubgoalSolver::solve, py::arg("ee_pose"), py::arg("keypoints"), py::arg("keypoint_movable_mask"),
+          py::arg("goal_constraints"), py::arg("path_constraints"), py::arg("sdf_voxels"), py::arg("collision_points"),
+          py::arg("is_grasp_stage"), py::arg("initial_joint_pos"), py::arg("from_scratch") = false, py::kw_only(),
           py::arg("held") = py::none(),
           "The reference's SubgoalSolver.solve: ee_pose pose7 (x y z qx qy qz qw), keypoints (K+1, 3) with the "
           "end-effector as row 0, keypoint_movable_mask (K+1,), constraints as lists of rekep.Constraint (or "
@@ -308,8 +306,8 @@ void bind_solve(py::module_& m) {
   setup_args(path);
   path.def("solve", &PyPathSolver::solve, py::arg("start_pose"), py::arg("end_pose"), py::arg("keypoints"),
            py::arg("keypoint_movable_mask"), py::arg("path_constraints"), py::arg("sdf_voxels"),
-           py::arg("collision_points"), py::arg("initial_joint_pos"), py::arg("from_scratch") = false,
-           py::kw_only(), py::arg("held") = py::none(),
+           py::arg("collision_points"), py::arg("initial_joint_pos"), py::arg("from_scratch") = false, py::kw_only(),
+           py::arg("held") = py::none(),
            "The reference's PathSolver.solve (arguments as SubgoalSolver.solve). Returns ((N-1, 7) pose7 rows: "
            "the intermediate control poses then the goal, debug dict with 'path': the dense executed path)");
 }

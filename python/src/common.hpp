@@ -23,10 +23,10 @@ using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 // A float64 C-ordered copy of `a`; throws ValueError "name: expected shape …, got …" when its shape differs
 // (-1 = any length on that axis).
 Array as_array(const py::handle& a, const std::string& name, const std::vector<py::ssize_t>& shape);
-math::Points3 as_points(const py::handle& a, const std::string& name);           // N × 3
+math::Points3 as_points(const py::handle& a, const std::string& name);  // N × 3
 Eigen::VectorXd as_vector(const py::handle& a, const std::string& name, py::ssize_t n = -1);
-math::Pose as_pose7(const py::handle& a, const std::string& name);               // [x y z qx qy qz qw]
-math::Pose as_pose_any(const py::handle& a, const std::string& name);            // pose7 or a 4 × 4 matrix
+math::Pose as_pose7(const py::handle& a, const std::string& name);     // [x y z qx qy qz qw]
+math::Pose as_pose_any(const py::handle& a, const std::string& name);  // pose7 or a 4 × 4 matrix
 py::array_t<double> pose7_array(const math::Pose& p);
 py::array_t<double> points_array(const math::Points3& p);
 py::array_t<double> vector_array(const Eigen::VectorXd& v);

@@ -15,7 +15,8 @@ Array as_array(const py::handle& a, const std::string& name, const std::vector<p
   if (!arr) throw py::type_error(name + ": expected an array of numbers");
   auto dims = [](const std::vector<py::ssize_t>& s) {
     std::string t = "(";
-    for (std::size_t i = 0; i < s.size(); ++i) t += (i ? ", " : "") + (s[i] < 0 ? std::string("n") : std::to_string(s[i]));
+    for (std::size_t i = 0; i < s.size(); ++i)
+      t += (i ? ", " : "") + (s[i] < 0 ? std::string("n") : std::to_string(s[i]));
     return t + (s.size() == 1 ? ",)" : ")");
   };
   std::vector<py::ssize_t> got(arr.shape(), arr.shape() + arr.ndim());
@@ -75,13 +76,17 @@ PYBIND11_MODULE(_core, m) {
   m.attr("__version__") = REKEP_VERSION;
   // Where the installed package's data lies relative to the package folder (<prefix>/share/rekep).
   m.attr("_data_relative") = REKEP_PY_DATA_RELATIVE;
-  m.def("add_data_root", [](const std::string& root) { rekep::robot::add_data_root(root); }, py::arg("root"),
-        "Search this folder (laid out as share/rekep: models/, tasks/, configs/) for data, after $REKEP_DATA_DIR");
-  m.def("data_roots", [] {
-    std::vector<std::string> out;
-    for (const auto& r : rekep::robot::data_roots()) out.push_back(r.string());
-    return out;
-  }, "The data folders searched, in order");
+  m.def(
+      "add_data_root", [](const std::string& root) { rekep::robot::add_data_root(root); }, py::arg("root"),
+      "Search this folder (laid out as share/rekep: models/, tasks/, configs/) for data, after $REKEP_DATA_DIR");
+  m.def(
+      "data_roots",
+      [] {
+        std::vector<std::string> out;
+        for (const auto& r : rekep::robot::data_roots()) out.push_back(r.string());
+        return out;
+      },
+      "The data folders searched, in order");
   rekep::py::bind_lang(m);
   rekep::py::bind_solve(m);
   rekep::py::bind_sim(m);

@@ -87,8 +87,8 @@ struct Agent::Impl {
        const Config& c)
       : env(e), program(p), ik(std::move(k)), cfg(c), main(cfg.main), bimanual_solver(cfg.subgoal_solver) {
     if (program.num_arms != env.num_arms())
-      throw std::invalid_argument("program is for " + std::to_string(program.num_arms) + " arm(s), the environment has " +
-                                  std::to_string(env.num_arms()));
+      throw std::invalid_argument("program is for " + std::to_string(program.num_arms) +
+                                  " arm(s), the environment has " + std::to_string(env.num_arms()));
     if (static_cast<int>(ik.size()) != env.num_arms())
       throw std::invalid_argument("one IK solver per arm expected: " + std::to_string(ik.size()) + " for " +
                                   std::to_string(env.num_arms()) + " arm(s)");
@@ -98,7 +98,8 @@ struct Agent::Impl {
     }
     if (!(main.release_descent >= 0) || !(main.release_clearance > 0))
       throw std::invalid_argument("main.release_descent must be >= 0 m and main.release_clearance > 0 m (got " +
-                                  std::to_string(main.release_descent) + ", " + std::to_string(main.release_clearance) + ")");
+                                  std::to_string(main.release_descent) + ", " + std::to_string(main.release_clearance) +
+                                  ")");
     ws.reserve(program.workspace_size());
     held.assign(program.num_keypoints, 0);
     last_subgoal.resize(env.num_arms());
@@ -211,7 +212,8 @@ struct Agent::Impl {
   // in for a grasp detector's yaw (solve::SubgoalProblem::grasp_axis).
   math::Vec3 grasp_axis(int arm, const Observation& obs) const {
     const int g = arm_stage(arm).grasp_keypoint;
-    if (g < 0 || g >= static_cast<int>(obs.keypoint_object.size()) || obs.keypoint_object[g] < 0) return math::Vec3::Zero();
+    if (g < 0 || g >= static_cast<int>(obs.keypoint_object.size()) || obs.keypoint_object[g] < 0)
+      return math::Vec3::Zero();
     std::vector<math::Vec3> pts;
     for (int i = 0; i < program.num_keypoints; ++i)
       if (i < static_cast<int>(obs.keypoint_object.size()) && obs.keypoint_object[i] == obs.keypoint_object[g] &&
@@ -336,12 +338,12 @@ struct Agent::Impl {
     for (const auto& p : paths) n = std::max(n, p.size());
     for (std::size_t i = 0; i < n; ++i) {
       Action act;
-      for (int a = 0; a < arms; ++a) act.targets.push_back(paths[a].empty() ? obs.arms[a].ee_pose : paths[a][std::min(i, paths[a].size() - 1)]);
+      for (int a = 0; a < arms; ++a)
+        act.targets.push_back(paths[a].empty() ? obs.arms[a].ee_pose : paths[a][std::min(i, paths[a].size() - 1)]);
       bool any_via = false;
       for (int a = 0; a < arms; ++a) any_via = any_via || (i < vias[a].size() && !vias[a][i].empty());
       if (any_via)  // the motion to each target along the planned curve (PathSolverConfig::executed_path)
-        for (int a = 0; a < arms; ++a)
-          act.via.push_back(i < vias[a].size() ? vias[a][i] : std::vector<math::Pose>{});
+        for (int a = 0; a < arms; ++a) act.via.push_back(i < vias[a].size() ? vias[a][i] : std::vector<math::Pose>{});
       queue.push_back(std::move(act));
     }
     first_iter = false;
@@ -369,7 +371,8 @@ struct Agent::Impl {
     const double floor_gap = obs.arms[a].ee_pose.position.z() - env.workspace().min.z();  // m, the box's floor
     const double limit = std::clamp(floor_gap, 0.0, main.release_descent);
     const double dz = free_descent(*obs.esdf, obs.collision_points.at(a), limit, main.release_clearance, 0.005);
-    nlohmann::json rec = {{"event", "release_descent"}, {"stage", stage}, {"arm", a}, {"time", obs.time}, {"descent", dz}};
+    nlohmann::json rec = {
+        {"event", "release_descent"}, {"stage", stage}, {"arm", a}, {"time", obs.time}, {"descent", dz}};
     if (dz <= 0) {
       log.append(rec);
       return;
@@ -405,8 +408,12 @@ struct Agent::Impl {
     }
     nlohmann::json ees = nlohmann::json::array();
     for (const ArmState& a : obs.arms) ees.push_back(pose_json(a.ee_pose));
-    log.append({{"event", "stage_end"}, {"stage", stage}, {"time", obs.time}, {"ee", ees},
-                {"keypoints", points_json(obs.keypoints)}, {"constraints", constraint_values(obs)}});
+    log.append({{"event", "stage_end"},
+                {"stage", stage},
+                {"time", obs.time},
+                {"ee", ees},
+                {"keypoints", points_json(obs.keypoints)},
+                {"constraints", constraint_values(obs)}});
     for (int a = 0; a < env.num_arms(); ++a) {
       if (grasping(a)) {
         // Move in by the grasp depth along the approach axis (+x), then close (the reference's grasp action).
@@ -451,7 +458,8 @@ struct Agent::Impl {
     for (std::size_t a = 0; a < obs.arms.size(); ++a)
       if (!obs.arms[a].ee_pose.position.allFinite() || !obs.arms[a].ee_pose.orientation.coeffs().allFinite() ||
           !obs.arms[a].joints.allFinite())
-        return "arm " + std::to_string(a) + "'s state is not finite in the observation at " + std::to_string(obs.time) + " s";
+        return "arm " + std::to_string(a) + "'s state is not finite in the observation at " + std::to_string(obs.time) +
+               " s";
     if (obs.esdf && obs.esdf != checked_esdf) {  // once a grid: the environment hands the same one until it rebuilds
       checked_esdf = obs.esdf;
       esdf_fault.clear();
@@ -464,8 +472,8 @@ struct Agent::Impl {
         const Eigen::Vector3i n = obs.esdf->spec().shape;
         const int i = static_cast<int>(first / (long(n.y()) * n.z())), j = static_cast<int>(first / n.z() % n.y()),
                   k = static_cast<int>(first % n.z());
-        esdf_fault = "the collision ESDF has " + std::to_string(bad) + " non-finite cells of " + std::to_string(v.size()) +
-                     " (the first at " + where(obs.esdf->spec().point(i, j, k)) + ")";
+        esdf_fault = "the collision ESDF has " + std::to_string(bad) + " non-finite cells of " +
+                     std::to_string(v.size()) + " (the first at " + where(obs.esdf->spec().point(i, j, k)) + ")";
       }
     }
     if (!esdf_fault.empty()) return esdf_fault;
@@ -476,8 +484,9 @@ struct Agent::Impl {
       const math::Vec3 p = obs.keypoints.row(g).transpose();
       const double out = (w.min - p).cwiseMax(p - w.max).cwiseMax(0.0).norm();
       if (out > main.grasp_reach_margin)
-        return "stage " + std::to_string(stage) + ": grasp keypoint " + std::to_string(g) + " at " + where(p) + " lies " +
-               std::to_string(out) + " m outside the workspace (main.bounds_min/max; its object fell off the table?)";
+        return "stage " + std::to_string(stage) + ": grasp keypoint " + std::to_string(g) + " at " + where(p) +
+               " lies " + std::to_string(out) +
+               " m outside the workspace (main.bounds_min/max; its object fell off the table?)";
     }
     // A frozen or blocked robot: every action of the last iteration missed its target and no arm moved a millimetre.
     double moved = last_ee.empty() ? INFINITY : 0.0;
@@ -522,7 +531,8 @@ struct Agent::Impl {
       }
       actions_missed = false;  // until this iteration's actions say otherwise
       update_grasp_state(obs);
-      nlohmann::json rec = {{"iteration", iter}, {"stage", stage}, {"time", obs.time}, {"keypoints", points_json(obs.keypoints)}};
+      nlohmann::json rec = {
+          {"iteration", iter}, {"stage", stage}, {"time", obs.time}, {"keypoints", points_json(obs.keypoints)}};
       nlohmann::json ees = nlohmann::json::array();
       for (const ArmState& a : obs.arms) ees.push_back(pose_json(a.ee_pose));
       rec["ee"] = ees;
@@ -558,9 +568,13 @@ struct Agent::Impl {
         if (!r.reached) last_miss = r.message.empty() ? "not reached" : r.message;
         nlohmann::json targets = nlohmann::json::array();
         for (const auto& t : act.targets) targets.push_back(pose_json(t));
-        acts.push_back({{"targets", targets}, {"precise", act.precise}, {"reached", r.reached},
-                        {"position_error", r.position_error}, {"orientation_error", r.orientation_error},
-                        {"reconfigurations", r.reconfigurations}, {"message", r.message}});
+        acts.push_back({{"targets", targets},
+                        {"precise", act.precise},
+                        {"reached", r.reached},
+                        {"position_error", r.position_error},
+                        {"orientation_error", r.orientation_error},
+                        {"reconfigurations", r.reconfigurations},
+                        {"message", r.message}});
       }
       rec["actions"] = std::move(acts);
       std::ostringstream line;

@@ -28,8 +28,8 @@ class Agent {
  public:
   // `ik[a]` solves arm a of `env` in the world frame (size env.num_arms()). The program's arm count must match
   // the environment's and its keypoints must be registered (env.register_keypoints) before run().
-  Agent(Environment& env, const lang::Program& program,
-        std::vector<std::shared_ptr<const robot::InverseKinematics>> ik, const Config& config);
+  Agent(Environment& env, const lang::Program& program, std::vector<std::shared_ptr<const robot::InverseKinematics>> ik,
+        const Config& config);
   ~Agent();
 
   // Called with the 1-based stage number each time a stage is entered (the simulator arms its disturbances).

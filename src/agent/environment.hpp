@@ -25,12 +25,12 @@ struct ArmState {
 };
 
 struct Observation {
-  double time = 0;                   // s since reset (simulated time in simulation)
-  std::vector<ArmState> arms;        // one per arm
-  math::Points3 keypoints;           // K × 3, world; row i = keypoint i of the program
-  std::vector<bool> keypoint_valid;  // K; false = lost (tracker found no match): the row keeps its last value
-  std::vector<int> keypoint_object;  // K; object id owning each keypoint (the rigid group), -1 = unknown
-  std::shared_ptr<const scene::Esdf> esdf;   // scene without robot and held objects; inside positive
+  double time = 0;                          // s since reset (simulated time in simulation)
+  std::vector<ArmState> arms;               // one per arm
+  math::Points3 keypoints;                  // K × 3, world; row i = keypoint i of the program
+  std::vector<bool> keypoint_valid;         // K; false = lost (tracker found no match): the row keeps its last value
+  std::vector<int> keypoint_object;         // K; object id owning each keypoint (the rigid group), -1 = unknown
+  std::shared_ptr<const scene::Esdf> esdf;  // scene without robot and held objects; inside positive
   std::vector<math::Points3> collision_points;  // per arm: points on hand, fingers and the held object, world
 };
 
@@ -49,16 +49,16 @@ struct Action {
 };
 
 struct ActionReport {
-  bool reached = false;            // all arms within tolerance of their (clipped) targets
-  double position_error = 0;       // m, worst arm
-  double orientation_error = 0;    // rad, worst arm
-  bool clipped = false;            // a target lay outside the workspace and was clipped
-  int reconfigurations = 0;        // times an arm left its IK branch through joint space (0 for most actions)
-  std::string message;             // why not reached (unreachable, timeout, …); empty when reached
+  bool reached = false;          // all arms within tolerance of their (clipped) targets
+  double position_error = 0;     // m, worst arm
+  double orientation_error = 0;  // rad, worst arm
+  bool clipped = false;          // a target lay outside the workspace and was clipped
+  int reconfigurations = 0;      // times an arm left its IK branch through joint space (0 for most actions)
+  std::string message;           // why not reached (unreachable, timeout, …); empty when reached
 };
 
 struct Workspace {
-  Eigen::Vector3d min, max;        // m, world axis-aligned box the end-effector may move in
+  Eigen::Vector3d min, max;  // m, world axis-aligned box the end-effector may move in
 };
 
 class Environment {

@@ -65,8 +65,8 @@ std::vector<perception::ArmPrior> PerceivedEnvironment::arm_priors(const Observa
   return arms;
 }
 
-const perception::RigidTrackResult& PerceivedEnvironment::track_rigid(const Observation& truth,
-                                                                      const std::vector<perception::CameraFrame>& frames) {
+const perception::RigidTrackResult& PerceivedEnvironment::track_rigid(
+    const Observation& truth, const std::vector<perception::CameraFrame>& frames) {
   std::vector<const perception::CameraFrame*> ptrs;
   for (const perception::CameraFrame& f : frames) ptrs.push_back(&f);
   const perception::RigidTrackResult& r = rigid_->update(ptrs, arm_priors(truth));
@@ -87,7 +87,9 @@ const perception::RigidTrackResult& PerceivedEnvironment::track_rigid(const Obse
         for (const perception::GroupTrack& g : r.groups)
           if (i < Eigen::Index(truth.keypoint_object.size()) && g.group == truth.keypoint_object[std::size_t(i)])
             why = perception::to_string(g.status);
-        log_->append({{"event", now ? "keypoint_found" : "keypoint_lost"}, {"time", truth.time}, {"keypoint", i},
+        log_->append({{"event", now ? "keypoint_found" : "keypoint_lost"},
+                      {"time", truth.time},
+                      {"keypoint", i},
                       {"status", why}});
       }
       last_found_[std::size_t(i)] = now;
@@ -96,10 +98,17 @@ const perception::RigidTrackResult& PerceivedEnvironment::track_rigid(const Obse
   if (log_) {
     nlohmann::json groups = nlohmann::json::array();
     for (const perception::GroupTrack& g : r.groups)
-      groups.push_back({{"group", g.group}, {"status", perception::to_string(g.status)}, {"fitness", g.fitness},
-                        {"visible", g.visible}, {"model_points", g.model_points}});
-    log_->append({{"event", "track"}, {"time", truth.time}, {"keypoints", kps}, {"found", found},
-                  {"error_mm", err}, {"groups", groups}});
+      groups.push_back({{"group", g.group},
+                        {"status", perception::to_string(g.status)},
+                        {"fitness", g.fitness},
+                        {"visible", g.visible},
+                        {"model_points", g.model_points}});
+    log_->append({{"event", "track"},
+                  {"time", truth.time},
+                  {"keypoints", kps},
+                  {"found", found},
+                  {"error_mm", err},
+                  {"groups", groups}});
   }
   return r;
 }

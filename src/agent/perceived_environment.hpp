@@ -71,7 +71,8 @@ class PerceivedEnvironment final : public Environment {
   Views views(bool with_features) const;
   static std::vector<perception::ArmPrior> arm_priors(const Observation& obs);
   // One rigid-tracker step on fresh frames; logs it. Returns the tracked keypoints.
-  const perception::RigidTrackResult& track_rigid(const Observation& truth, const std::vector<perception::CameraFrame>& frames);
+  const perception::RigidTrackResult& track_rigid(const Observation& truth,
+                                                  const std::vector<perception::CameraFrame>& frames);
 
   Environment& inner_;
   std::unique_ptr<perception::FeatureExtractor> extractor_;

@@ -7,18 +7,18 @@ namespace rekep::agent {
 
 nlohmann::json Summary::to_json() const {
   nlohmann::json j = {{"success", success},
-          {"completed", completed},
-          {"failure", failure},
-          {"stages_visited", stages_visited},
-          {"backtracks", backtracks},
-          {"iterations", iterations},
-          {"wall_s", wall_s},
-          {"sim_s", sim_s},
-          {"planning_ms_p50", planning_ms_p50},
-          {"planning_ms_p95", planning_ms_p95},
-          {"task", task},
-          {"instruction", instruction},
-          {"criterion", criterion}};
+                      {"completed", completed},
+                      {"failure", failure},
+                      {"stages_visited", stages_visited},
+                      {"backtracks", backtracks},
+                      {"iterations", iterations},
+                      {"wall_s", wall_s},
+                      {"sim_s", sim_s},
+                      {"planning_ms_p50", planning_ms_p50},
+                      {"planning_ms_p95", planning_ms_p95},
+                      {"task", task},
+                      {"instruction", instruction},
+                      {"criterion", criterion}};
   if (peak_rss_mb > 0) j["peak_rss_mb"] = peak_rss_mb;
   if (!video.empty()) j["video"] = {{"file", video}, {"codec", video_codec}, {"note", video_note}};
   if (!tracking.is_null()) j["tracking"] = tracking;

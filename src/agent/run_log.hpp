@@ -10,18 +10,18 @@
 namespace rekep::agent {
 
 struct Summary {
-  bool success = false;           // the task's success criterion held at the end (set by the task's checker)
-  bool completed = false;         // every stage of the program ran to its end
-  std::string failure;            // why not completed ("" when completed)
+  bool success = false;             // the task's success criterion held at the end (set by the task's checker)
+  bool completed = false;           // every stage of the program ran to its end
+  std::string failure;              // why not completed ("" when completed)
   std::vector<int> stages_visited;  // 1-based stage numbers in the order entered (backtracks re-enter)
   int backtracks = 0;
   int iterations = 0;
-  double wall_s = 0;              // s, wall-clock time of the run
-  double sim_s = 0;               // s, environment time (simulated time in simulation)
-  double planning_ms_p50 = 0;     // ms, per-iteration planning time (sub-goal + path solve), median
-  double planning_ms_p95 = 0;     // ms, 95th percentile
-  double peak_rss_mb = 0;         // MiB, the process's peak resident memory when the run ended (0: not measured)
-  nlohmann::json tracking;        // the vision tracker's error report (PerceivedEnvironment::tracking_report), or null
+  double wall_s = 0;           // s, wall-clock time of the run
+  double sim_s = 0;            // s, environment time (simulated time in simulation)
+  double planning_ms_p50 = 0;  // ms, per-iteration planning time (sub-goal + path solve), median
+  double planning_ms_p95 = 0;  // ms, 95th percentile
+  double peak_rss_mb = 0;      // MiB, the process's peak resident memory when the run ended (0: not measured)
+  nlohmann::json tracking;     // the vision tracker's error report (PerceivedEnvironment::tracking_report), or null
   // Set by the runner of a simulated task: the task's name and instruction, the criterion's conditions as
   // measured at the end (each: name, kind, passed, measured {key: value}, message), and the recording (file
   // name in the run folder, its FourCC, the codec in words and why a fallback was needed); empty when not recorded.

@@ -14,16 +14,16 @@
 namespace rekep {
 
 struct Config {
-  agent::AgentConfig main;                     // the reference calls this section `main`
-  sim::SimConfig env;                          // the simulator (the reference's `env`)
-  robot::IkConfig ik;                          // inverse kinematics (reachability and control)
-  solve::SubgoalSolverConfig subgoal_solver;   // A.8
-  solve::PathSolverConfig path_solver;         // A.9
-  perception::FeatureConfig features;          // image feature backend
+  agent::AgentConfig main;                       // the reference calls this section `main`
+  sim::SimConfig env;                            // the simulator (the reference's `env`)
+  robot::IkConfig ik;                            // inverse kinematics (reachability and control)
+  solve::SubgoalSolverConfig subgoal_solver;     // A.8
+  solve::PathSolverConfig path_solver;           // A.9
+  perception::FeatureConfig features;            // image feature backend
   perception::ProposerConfig keypoint_proposer;  // A.5
-  perception::TrackerConfig keypoint_tracker;  // A.7
-  perception::FusionConfig fusion;             // depth-fused ESDF
-  vlm::GeneratorConfig constraint_generator;   // A.6
+  perception::TrackerConfig keypoint_tracker;    // A.7
+  perception::FusionConfig fusion;               // depth-fused ESDF
+  vlm::GeneratorConfig constraint_generator;     // A.6
 
   template <class V>
   void visit(V& v) {
@@ -54,7 +54,7 @@ Config load_file_if_given(const std::string& path, Config base = {});
 // rules between fields (e.g. main.bounds_min below main.bounds_max); throws ConfigError naming the dotted key, the
 // value and the range.
 void validate(const Config& c);
-std::string dump_yaml(const Config& c);     // loads back to the same Config, and dumps to the same bytes
+std::string dump_yaml(const Config& c);  // loads back to the same Config, and dumps to the same bytes
 }  // namespace config
 
 }  // namespace rekep

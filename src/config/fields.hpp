@@ -58,12 +58,12 @@ struct Range {
   }
 };
 
-constexpr Range at_least(double lo) { return Range{lo, false}; }          // [lo, inf)
-constexpr Range above(double lo) { return Range{lo, true}; }              // (lo, inf)
+constexpr Range at_least(double lo) { return Range{lo, false}; }                  // [lo, inf)
+constexpr Range above(double lo) { return Range{lo, true}; }                      // (lo, inf)
 constexpr Range between(double lo, double hi) { return at_least(lo).up_to(hi); }  // [lo, hi]
-inline constexpr Range finite{};                      // any finite number
-inline constexpr Range positive = above(0);           // weights that must act, steps, tolerances, durations
-inline constexpr Range non_negative = at_least(0);    // weights (0 = term off), margins, counts that may be 0
-inline constexpr Range unit_interval = between(0, 1); // fractions, probabilities
+inline constexpr Range finite{};                                                  // any finite number
+inline constexpr Range positive = above(0);            // weights that must act, steps, tolerances, durations
+inline constexpr Range non_negative = at_least(0);     // weights (0 = term off), margins, counts that may be 0
+inline constexpr Range unit_interval = between(0, 1);  // fractions, probabilities
 
 }  // namespace rekep::config

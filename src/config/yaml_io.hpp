@@ -28,7 +28,7 @@ inline std::string format_double(double x) {
 
 template <class T>
 concept Numeric = std::is_same_v<T, int> || std::is_same_v<T, double> || std::is_same_v<T, std::vector<double>> ||
-                  std::is_same_v<T, std::vector<int>> || std::is_same_v<T, Eigen::Vector3d>;
+    std::is_same_v<T, std::vector<int>> || std::is_same_v<T, Eigen::Vector3d>;
 
 template <class T>
 concept HasVisit = std::is_class_v<T> && !std::is_same_v<T, std::string> && !std::is_same_v<T, std::vector<double>> &&
@@ -158,7 +158,8 @@ class YamlReader {
     try {
       out = n.as<T>();
     } catch (const YAML::Exception&) {
-      throw ConfigError(p + ": '" + n.Scalar() + "' is not " + what + " (line " + std::to_string(n.Mark().line + 1) + ")");
+      throw ConfigError(p + ": '" + n.Scalar() + "' is not " + what + " (line " + std::to_string(n.Mark().line + 1) +
+                        ")");
     }
   }
   static void read(const YAML::Node& n, const std::string& p, bool& v) { scalar(n, p, v, "a boolean"); }

@@ -103,7 +103,8 @@ Tape ModuleCompiler::compile(const syntax::Stmt& def, std::vector<CompileError>&
   if (r.k != VK::Arr)
     fail(in.loc, std::string("a constraint must return a number, but '") + def.name + "' returns " + kind_name(r));
   if (r.size() != 1)
-    fail(in.loc, "a constraint must return a scalar cost, but '" + def.name + "' returns an array of shape " + shape_str(r.shape));
+    fail(in.loc, "a constraint must return a scalar cost, but '" + def.name + "' returns an array of shape " +
+                     shape_str(r.shape));
   int max_row = -1;
   Tape t = TapeBuilder::build(g, r.el[0], im.k, &max_row);
   im.max_used = std::max({im.max_used, in.max_grasp, max_row});

@@ -14,14 +14,14 @@
 namespace rekep::lang::compiler {
 
 // Bounds that make every program's compile time and evaluation cost small and known.
-inline constexpr int kMaxKeypoints = 64;         // K
+inline constexpr int kMaxKeypoints = 64;           // K
 inline constexpr std::size_t kMaxElements = 4096;  // elements of any one array or list
 inline constexpr std::size_t kMaxNodes = 200000;   // operations in one tape
 inline constexpr std::size_t kMaxSteps = 200000;   // statements + loop iterations executed while compiling
 inline constexpr int kMaxCallDepth = 32;
-inline constexpr int kMaxListDepth = 200;              // lists of lists of ...
-inline constexpr std::size_t kMaxListValues = 65536;   // values inside one list, nested lists included
-inline constexpr int kMaxSplits = 100;                 // input-dependent `if`s that return, one inside another
+inline constexpr int kMaxListDepth = 200;                // lists of lists of ...
+inline constexpr std::size_t kMaxListValues = 65536;     // values inside one list, nested lists included
+inline constexpr int kMaxSplits = 100;                   // input-dependent `if`s that return, one inside another
 inline constexpr std::size_t kMaxSourceBytes = 1 << 20;  // an answer, or one file of a folder
 
 struct CompileError {

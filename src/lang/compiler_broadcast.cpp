@@ -78,9 +78,15 @@ std::int64_t Interp::int_op(Operator op, std::int64_t a, std::int64_t b) {
   std::int64_t r = 0;
   auto overflow = [&] { fail(loc, "integer overflow in constant arithmetic"); };
   switch (op) {
-    case Operator::Add: if (__builtin_add_overflow(a, b, &r)) overflow(); return r;
-    case Operator::Sub: if (__builtin_sub_overflow(a, b, &r)) overflow(); return r;
-    case Operator::Mul: if (__builtin_mul_overflow(a, b, &r)) overflow(); return r;
+    case Operator::Add:
+      if (__builtin_add_overflow(a, b, &r)) overflow();
+      return r;
+    case Operator::Sub:
+      if (__builtin_sub_overflow(a, b, &r)) overflow();
+      return r;
+    case Operator::Mul:
+      if (__builtin_mul_overflow(a, b, &r)) overflow();
+      return r;
     case Operator::FloorDiv:
     case Operator::Mod: {
       if (b == 0) fail(loc, "integer division or modulo by zero");
@@ -143,7 +149,8 @@ Value Interp::binop(Operator op, Value a, Value b) {
       return map2(as_float(a), as_float(b), DT::Float, [&](int x, int y) { return g_.op(ops::Pow, x, y); });
     }
     return map2(a, b, DT::Int, [&](int x, int y) {
-      return g_.constant(static_cast<double>(int_op(op, static_cast<std::int64_t>(g_.val(x)), static_cast<std::int64_t>(g_.val(y)))));
+      return g_.constant(
+          static_cast<double>(int_op(op, static_cast<std::int64_t>(g_.val(x)), static_cast<std::int64_t>(g_.val(y)))));
     });
   }
   ops::Op o;
@@ -157,7 +164,8 @@ Value Interp::binop(Operator op, Value a, Value b) {
     case Operator::Pow: o = ops::Pow; break;
     default: fail(loc, std::string("unsupported operator '") + syntax::text(op) + "'");
   }
-  if ((op == Operator::Div || op == Operator::FloorDiv || op == Operator::Mod) && a.py && b.py && g_.is_const(b.el[0]) && g_.val(b.el[0]) == 0)
+  if ((op == Operator::Div || op == Operator::FloorDiv || op == Operator::Mod) && a.py && b.py &&
+      g_.is_const(b.el[0]) && g_.val(b.el[0]) == 0)
     fail(loc, "division by zero");
   if (op == Operator::Pow)
     for (int e : b.el)
@@ -196,8 +204,9 @@ int Interp::truth(const Value& v) {
 
 Value Interp::select(int c, const Value& a, const Value& b, const std::string& what) {
   if (g_.is_const(c)) return g_.val(c) != 0 ? a : b;
-  if (a.k != b.k) fail(loc, what + " has different types on the two sides of an input-dependent condition (" +
-                                kind_name(a) + " vs " + kind_name(b) + ")");
+  if (a.k != b.k)
+    fail(loc, what + " has different types on the two sides of an input-dependent condition (" + kind_name(a) + " vs " +
+                  kind_name(b) + ")");
   if (a.k == VK::List || a.k == VK::Tuple) {
     if (a.items.size() != b.items.size()) fail(loc, what + " has different lengths on the two sides of a condition");
     Value r = a;
@@ -255,7 +264,8 @@ void Interp::measure(Value& list) {
 }
 
 void Interp::check_list(int depth, std::size_t weight) {
-  if (depth > kMaxListDepth) fail(loc, "lists nested too deeply: more than " + std::to_string(kMaxListDepth) + " levels");
+  if (depth > kMaxListDepth)
+    fail(loc, "lists nested too deeply: more than " + std::to_string(kMaxListDepth) + " levels");
   if (weight > kMaxListValues)
     fail(loc, "a list of more than " + std::to_string(kMaxListValues) + " values, nested lists included");
 }

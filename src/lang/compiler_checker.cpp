@@ -13,10 +13,10 @@ using syntax::Operator;
 namespace {
 
 const std::set<std::string>& forbidden_calls() {
-  static const std::set<std::string> s{"exec", "eval", "open", "getattr", "setattr", "delattr", "compile",
-                                       "globals", "locals", "vars", "input", "breakpoint", "exit", "quit",
-                                       "help", "dir", "print", "memoryview", "type", "object", "super",
-                                       "classmethod", "staticmethod", "property", "id", "hash"};
+  static const std::set<std::string> s{
+      "exec", "eval",   "open",       "getattr",     "setattr",      "delattr",  "compile", "globals", "locals",
+      "vars", "input",  "breakpoint", "exit",        "quit",         "help",     "dir",     "print",   "memoryview",
+      "type", "object", "super",      "classmethod", "staticmethod", "property", "id",      "hash"};
   return s;
 }
 
@@ -45,7 +45,8 @@ class Checker {
     d.line = line;
     d.column = col;
     d.message = std::move(msg);
-    if (line >= 1 && static_cast<std::size_t>(line) <= m_.lines.size()) d.source_line = m_.lines[static_cast<std::size_t>(line - 1)];
+    if (line >= 1 && static_cast<std::size_t>(line) <= m_.lines.size())
+      d.source_line = m_.lines[static_cast<std::size_t>(line - 1)];
     out_.push_back(std::move(d));
   }
   void name_check(const std::string& fn, const std::string& n, int line, int col) {
@@ -73,13 +74,13 @@ class Checker {
       }
       case St::Def:
         name_check(fn, s.name, s.line, s.column);
-        if (!fn.empty() && defs_.count(s.name)) report(fn, s.line, s.column, "nested function shadows '" + s.name + "'");
+        if (!fn.empty() && defs_.count(s.name))
+          report(fn, s.line, s.column, "nested function shadows '" + s.name + "'");
         for (const std::string& p : s.params) name_check(s.name, p, s.line, s.column);
         for (const Expr& d : s.defaults) expr(d, fn);
         for (const Stmt& b : s.body) stmt(b, fn.empty() ? s.name : fn);
         return;
-      default:
-        break;
+      default: break;
     }
     for (const Expr& t : s.targets) expr(t, fn);
     if (s.kind != St::Import && s.kind != St::Other) expr(s.value, fn);
@@ -128,7 +129,8 @@ class Checker {
           if (!is_numpy_name(e.name))
             report(fn, e.line, e.column, "'" + base.name + "." + e.name + "' is not in the supported NumPy subset");
         } else if (base.kind == Ex::Attr && base.name == "linalg") {
-          if (!numpy_function("linalg." + e.name)) report(fn, e.line, e.column, "'linalg." + e.name + "' is not supported (only linalg.norm)");
+          if (!numpy_function("linalg." + e.name))
+            report(fn, e.line, e.column, "'linalg." + e.name + "' is not supported (only linalg.norm)");
         } else if (!is_value_attribute(e.name)) {
           report(fn, e.line, e.column, "attribute '" + e.name + "' is not supported");
         }
@@ -144,8 +146,7 @@ class Checker {
         if (e.op == Operator::LShift || e.op == Operator::RShift || e.op == Operator::BitXor)
           report(fn, e.line, e.column, "bitwise shift/xor operators are not supported");
         break;
-      default:
-        break;
+      default: break;
     }
     return false;
   }
@@ -181,6 +182,8 @@ class Checker {
 
 }  // namespace
 
-std::vector<Diagnostic> static_check(const syntax::Module& m, const std::string& file) { return Checker(m, file).run(); }
+std::vector<Diagnostic> static_check(const syntax::Module& m, const std::string& file) {
+  return Checker(m, file).run();
+}
 
 }  // namespace rekep::lang::compiler

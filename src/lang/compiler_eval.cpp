@@ -119,7 +119,7 @@ Value Interp::eval(const Expr& e) {
         Value b = eval(e.kids[i]);
         loc = {e.line, e.column};
         acc = e.op == Operator::And ? select(t, numeric(b), numeric(acc), "the result of `and`")
-                          : select(t, numeric(acc), numeric(b), "the result of `or`");
+                                    : select(t, numeric(acc), numeric(b), "the result of `or`");
       }
       return acc;
     }
@@ -164,7 +164,8 @@ void Interp::comprehension(const Expr& e, std::size_t level, std::vector<Value>&
     for (const Expr& cond : c.ifs) {
       const int t = truth(eval(cond));
       loc = {cond.line, cond.column};
-      if (!g_.is_const(t)) fail(loc, "a comprehension filter on input-dependent values gives a length unknown at compile time");
+      if (!g_.is_const(t))
+        fail(loc, "a comprehension filter on input-dependent values gives a length unknown at compile time");
       keep &= g_.val(t) != 0;
     }
     if (keep) comprehension(e, level + 1, out);
@@ -205,9 +206,7 @@ Value Interp::eval_chain(const Expr& top) {
         loc = {link.line, link.column};
         acc = attribute(acc, link.name);
         break;
-      default:
-        acc = call_value(link, std::move(acc));
-        break;
+      default: acc = call_value(link, std::move(acc)); break;
     }
   }
   return acc;

@@ -12,7 +12,8 @@ bool contains_jump(const std::vector<Stmt>& body, bool in_nested_loop) {
   for (const Stmt& s : body) {
     if (s.kind == St::Return) return true;
     if ((s.kind == St::Break || s.kind == St::Continue) && !in_nested_loop) return true;
-    if (s.kind == St::If && (contains_jump(s.body, in_nested_loop) || contains_jump(s.orelse, in_nested_loop))) return true;
+    if (s.kind == St::If && (contains_jump(s.body, in_nested_loop) || contains_jump(s.orelse, in_nested_loop)))
+      return true;
     if (s.kind == St::For && contains_jump(s.body, true)) return true;
   }
   return false;
@@ -34,7 +35,8 @@ void Interp::bind(const Expr& target, const Value& v) {
     case Ex::List: {
       const std::vector<Value> items = iterate(v);
       if (items.size() != target.kids.size())
-        fail(loc, (items.size() > target.kids.size() ? "too many values to unpack (expected " : "not enough values to unpack (expected ") +
+        fail(loc, (items.size() > target.kids.size() ? "too many values to unpack (expected "
+                                                     : "not enough values to unpack (expected ") +
                       std::to_string(target.kids.size()) + ", got " + std::to_string(items.size()) + ")");
       for (std::size_t i = 0; i < items.size(); ++i) bind(target.kids[i], items[i]);
       return;
@@ -46,9 +48,11 @@ void Interp::bind(const Expr& target, const Value& v) {
       if (it == frame_->env.end()) fail(loc, "item assignment into '" + base.name + "', which is not a local variable");
       Value& dst = it->second;
       if (dst.view || dst.name == "keypoints" || dst.name == "end_effector")
-        fail(loc, "item assignment into '" + base.name + "', a view of an input or of another array; assign into a copy (np.array(...) or .copy())");
+        fail(loc, "item assignment into '" + base.name +
+                      "', a view of an input or of another array; assign into a copy (np.array(...) or .copy())");
       if (frame_->aliased.count(base.name))
-        fail(loc, "item assignment into '" + base.name + "', which is also bound to another name; assign into a copy (.copy())");
+        fail(loc, "item assignment into '" + base.name +
+                      "', which is also bound to another name; assign into a copy (.copy())");
       if (dst.k == VK::List) {
         std::vector<IndexItem> items = index_items(target.kids[1]);
         if (items.size() != 1 || items[0].k != IndexItem::Int) fail(loc, "list indices must be integers");
@@ -67,12 +71,14 @@ void Interp::bind(const Expr& target, const Value& v) {
       Value& d = frame_->env.find(base.name)->second;
       if (d.dt != DT::Float && src.dt == DT::Float) {
         if (!all_const(src))
-          fail(loc, "assigning float values into the integer array '" + base.name + "' would truncate them; create it with floats (e.g. np.zeros(3) or 0.0 literals)");
+          fail(loc, "assigning float values into the integer array '" + base.name +
+                        "' would truncate them; create it with floats (e.g. np.zeros(3) or 0.0 literals)");
         for (int& x : src.el) x = g_.constant(std::trunc(g_.val(x)));
       }
       const std::vector<int> bs = broadcast_shape(src.shape, shape);
       if (bs != shape)
-        fail(loc, "could not broadcast input array from shape " + shape_str(src.shape) + " into shape " + shape_str(shape));
+        fail(loc,
+             "could not broadcast input array from shape " + shape_str(src.shape) + " into shape " + shape_str(shape));
       const auto si = broadcast_index(src.shape, shape);
       for (std::size_t i = 0; i < pos.size(); ++i) d.el[pos[i]] = src.el[si[i]];
       return;
@@ -102,7 +108,8 @@ Flow Interp::exec_seq(const std::vector<const Stmt*>& seq) {
         // run each branch followed by the rest of the block to its return, then select the result
         if (++splits_ > kMaxSplits)
           fail(loc, "more than " + std::to_string(kMaxSplits) +
-                        " input-dependent `if`s that return, one after another: each compiles the rest of the function twice");
+                        " input-dependent `if`s that return, one after another: each compiles the rest of the function "
+                        "twice");
         std::vector<const Stmt*> rest(seq.begin() + static_cast<std::ptrdiff_t>(i + 1), seq.end());
         Value results[2];
         for (int b = 0; b < 2; ++b) {
@@ -112,7 +119,8 @@ Flow Interp::exec_seq(const std::vector<const Stmt*>& seq) {
           path.insert(path.end(), rest.begin(), rest.end());
           Frame saved = *frame_;
           const Flow fl = exec_seq(path);
-          if (fl != Flow::Return) fail({s.line, s.column}, "every branch of an input-dependent `if` must end in a return");
+          if (fl != Flow::Return)
+            fail({s.line, s.column}, "every branch of an input-dependent `if` must end in a return");
           results[b] = frame_->ret;
           *frame_ = std::move(saved);
         }
@@ -158,9 +166,7 @@ Flow Interp::exec(const Stmt& s) {
     case St::Pass: return Flow::Normal;
     case St::Break: return Flow::Break;
     case St::Continue: return Flow::Continue;
-    case St::Return:
-      frame_->ret = s.has_value ? eval(s.value) : Value{};
-      return Flow::Return;
+    case St::Return: frame_->ret = s.has_value ? eval(s.value) : Value{}; return Flow::Return;
     case St::Import: {
       Value np;
       np.k = VK::Module;
@@ -189,10 +195,12 @@ Flow Interp::exec(const Stmt& s) {
     }
     case St::AugAssign: {
       const Expr& t = s.targets[0];
-      if (t.kind != Ex::Name && t.kind != Ex::Subscript) fail(loc, "augmented assignment to this target is not supported");
+      if (t.kind != Ex::Name && t.kind != Ex::Subscript)
+        fail(loc, "augmented assignment to this target is not supported");
       const Value cur = eval(t);
       if (t.kind == Ex::Name && cur.k == VK::Arr && !cur.py && (cur.view || frame_->aliased.count(t.name)))
-        fail(loc, "in-place update of '" + t.name + "', a view of another array; use `" + t.name + " = " + t.name + " ...`");
+        fail(loc,
+             "in-place update of '" + t.name + "', a view of another array; use `" + t.name + " = " + t.name + " ...`");
       const Value rhs = eval(s.value);
       loc = {s.line, s.column};
       Value r = binop(s.op, cur, rhs);
@@ -231,7 +239,8 @@ Value Interp::call_function(const Stmt& def, std::vector<Value> args, const Kwar
   if (static_cast<int>(stack_.size()) >= kMaxCallDepth) fail(loc, "helper calls nested too deeply");
   const std::size_t np = def.params.size();
   if (args.size() > np)
-    fail(loc, def.name + "() takes " + std::to_string(np) + " positional arguments but " + std::to_string(args.size()) + " were given");
+    fail(loc, def.name + "() takes " + std::to_string(np) + " positional arguments but " + std::to_string(args.size()) +
+                  " were given");
   std::vector<std::optional<Value>> bound(np);
   for (std::size_t i = 0; i < args.size(); ++i) bound[i] = std::move(args[i]);
   for (const auto& [k, v] : kw) {
@@ -280,14 +289,12 @@ void Interp::run_module(const syntax::Module& m, Env& out) {
       case St::Def:
       case St::Assign:
       case St::AugAssign:
-      case St::Pass:
-        exec(s);
-        break;
+      case St::Pass: exec(s); break;
       case St::Expr:
-        if (s.value.kind != Ex::Str) fail(loc, "only assignments, function definitions and imports are allowed at module level");
+        if (s.value.kind != Ex::Str)
+          fail(loc, "only assignments, function definitions and imports are allowed at module level");
         break;
-      default:
-        fail(loc, "only assignments, function definitions and imports are allowed at module level");
+      default: fail(loc, "only assignments, function definitions and imports are allowed at module level");
     }
   }
   for (auto& [n, v] : f.env)

@@ -21,7 +21,9 @@ struct Loc {
   int line = 0, column = 0;
 };
 
-[[noreturn]] inline void fail(const Loc& at, std::string msg) { throw CompileError{at.line, at.column, std::move(msg)}; }
+[[noreturn]] inline void fail(const Loc& at, std::string msg) {
+  throw CompileError{at.line, at.column, std::move(msg)};
+}
 
 std::string number_text(double x);
 // "3 keypoints (indices 0..2)": what a keypoint index or slice is checked against.

@@ -71,8 +71,7 @@ void Interp::add_index_value(const Value& v, std::vector<IndexItem>& items, Loc 
 
 std::int64_t Interp::normalize(std::int64_t i, int dim, std::size_t axis, bool kp) {
   if (i < -dim || i >= dim) {
-    if (kp && axis == 0)
-      fail(loc, "keypoint index " + std::to_string(i) + " is out of range: " + keypoint_range(dim));
+    if (kp && axis == 0) fail(loc, "keypoint index " + std::to_string(i) + " is out of range: " + keypoint_range(dim));
     fail(loc, "index " + std::to_string(i) + " is out of bounds for axis " + std::to_string(axis) + " with size " +
                   std::to_string(dim));
   }
@@ -95,12 +94,15 @@ void Interp::check_keypoint_slice(const IndexItem& it, int dim, int len) {
   if (len == 0) fail(loc, text + " selects no keypoints: " + range);
 }
 
-std::pair<std::vector<int>, std::vector<std::size_t>> Interp::index_positions(
-    const std::vector<int>& shape, std::vector<IndexItem> items, bool kp, bool* basic) {
+std::pair<std::vector<int>, std::vector<std::size_t>> Interp::index_positions(const std::vector<int>& shape,
+                                                                              std::vector<IndexItem> items, bool kp,
+                                                                              bool* basic) {
   int consumed = 0, ellipses = 0;
   for (const IndexItem& it : items) {
-    if (it.k == IndexItem::Ellipsis) ++ellipses;
-    else if (it.k != IndexItem::NewAxis) ++consumed;
+    if (it.k == IndexItem::Ellipsis)
+      ++ellipses;
+    else if (it.k != IndexItem::NewAxis)
+      ++consumed;
   }
   if (ellipses > 1) fail(loc, "an index can only have a single ellipsis ('...')");
   if (consumed > static_cast<int>(shape.size()))
@@ -147,8 +149,10 @@ std::pair<std::vector<int>, std::vector<std::size_t>> Interp::index_positions(
       auto clampb = [&](std::optional<std::int64_t> v, std::int64_t dflt) {
         if (!v) return dflt;
         std::int64_t x = *v;
-        if (x < 0) x = std::max(x + dim, lower);
-        else x = std::min(x, upper);
+        if (x < 0)
+          x = std::max(x + dim, lower);
+        else
+          x = std::min(x, upper);
         return x;
       };
       const std::int64_t start = clampb(it.start, step > 0 ? lower : upper);
@@ -228,7 +232,8 @@ std::pair<std::vector<int>, std::vector<std::size_t>> Interp::index_positions(
     for (int oa : out_axes) {
       if (oa == -2) {
         std::size_t fl = 0;
-        for (std::size_t j = 0; j < bshape.size(); ++j) fl = fl * static_cast<std::size_t>(bshape[j]) + static_cast<std::size_t>(m[d + j]);
+        for (std::size_t j = 0; j < bshape.size(); ++j)
+          fl = fl * static_cast<std::size_t>(bshape[j]) + static_cast<std::size_t>(m[d + j]);
         adv_flat = fl;
         d += bshape.size();
       } else {
@@ -239,9 +244,12 @@ std::pair<std::vector<int>, std::vector<std::size_t>> Interp::index_positions(
     for (std::size_t k = 0; k < items.size(); ++k) {
       if (ax[k].src < 0) continue;
       std::int64_t s;
-      if (ax[k].adv) s = items[k].vals[adv_idx[k][adv_flat]];
-      else if (items[k].k == IndexItem::Int) s = items[k].i;
-      else s = ax[k].start + ax[k].step * item_pos[k];
+      if (ax[k].adv)
+        s = items[k].vals[adv_idx[k][adv_flat]];
+      else if (items[k].k == IndexItem::Int)
+        s = items[k].i;
+      else
+        s = ax[k].start + ax[k].step * item_pos[k];
       p += src_strides[static_cast<std::size_t>(ax[k].src)] * static_cast<std::size_t>(s);
     }
     pos[f] = p;

@@ -60,8 +60,8 @@ struct Call {
 struct Function {
   static constexpr std::size_t kAny = SIZE_MAX;
   const char* name;
-  std::size_t min_args, max_args;               // positional arguments (kAny: no upper bound)
-  std::array<const char*, 2> keywords;          // keyword arguments it takes (nullptr: none)
+  std::size_t min_args, max_args;       // positional arguments (kAny: no upper bound)
+  std::array<const char*, 2> keywords;  // keyword arguments it takes (nullptr: none)
   Value (*handler)(Interp& in, const Call& c);
 };
 const Function* numpy_function(std::string_view name);
@@ -81,7 +81,7 @@ class Interp {
   Interp(const Interp&) = delete;
   Interp& operator=(const Interp&) = delete;
 
-  Loc loc;  // location of what is being compiled (for errors raised deep inside)
+  Loc loc;             // location of what is being compiled (for errors raised deep inside)
   int max_grasp = -1;  // highest keypoint index given to get_grasping_cost_by_keypoint_idx
 
   // compile a constraint: parameters bound to the inputs
@@ -134,8 +134,10 @@ class Interp {
   }
   std::int64_t const_int(const Value& v, const char* what) {
     if (v.k != VK::Arr || !v.scalar() || v.dt == DT::Float)
-      fail(loc, std::string(what) + " must be an integer, got " + (v.k == VK::Arr && v.scalar() ? "a float" : kind_name(v)));
-    if (!g_.is_const(v.el[0])) fail(loc, std::string(what) + " must be a constant, not a value computed from the inputs");
+      fail(loc,
+           std::string(what) + " must be an integer, got " + (v.k == VK::Arr && v.scalar() ? "a float" : kind_name(v)));
+    if (!g_.is_const(v.el[0]))
+      fail(loc, std::string(what) + " must be a constant, not a value computed from the inputs");
     return static_cast<std::int64_t>(g_.val(v.el[0]));
   }
 
@@ -199,7 +201,7 @@ class Interp {
   Value stack(const Value& seq, int mode);  // 0 stack(axis 0), 1 vstack, 2 hstack / concatenate
   Value filled(const Value& shape_v, double fill);
   static const Value* kwarg(const Kwargs& kw, const std::string& name);
-  Value reduction(const Call& c, Red r);     // np.mean/sum/max/min(x, axis)
+  Value reduction(const Call& c, Red r);        // np.mean/sum/max/min(x, axis)
   Value elementwise(const Call& c, ops::Op o);  // np.sqrt, np.sin, ...: float results
   Value np_array(const Call& c, bool as_view);  // np.array / np.asarray (a view of an array argument)
   int scalar_of(const Value& v);                // the node of a one-element value (float(), int(), bool())

@@ -56,14 +56,23 @@ Value Interp::elementwise(const Call& c, ops::Op o) { return map1(as_float(numer
 const std::vector<Function>& Interp::builtin_table() {
   using I = Interp;
   static const std::vector<Function> t{
-      {"get_grasping_cost_by_keypoint_idx", 1, 1, {}, [](I& in, const Call& c) {
+      {"get_grasping_cost_by_keypoint_idx",
+       1,
+       1,
+       {},
+       [](I& in, const Call& c) {
          const std::int64_t i = in.const_int(c.args[0], "the keypoint index of get_grasping_cost_by_keypoint_idx");
          const int k = in.g_.num_keypoints();
-         if (i < 0 || i >= k) fail(in.loc, "keypoint index " + std::to_string(i) + " is out of range: " + keypoint_range(k));
+         if (i < 0 || i >= k)
+           fail(in.loc, "keypoint index " + std::to_string(i) + " is out of range: " + keypoint_range(k));
          in.max_grasp = std::max(in.max_grasp, static_cast<int>(i));
          return in.arr({}, {in.g_.op(ops::Grasp, static_cast<int>(i))}, DT::Int, true);
        }},
-      {"abs", 1, 1, {}, [](I& in, const Call& c) {
+      {"abs",
+       1,
+       1,
+       {},
+       [](I& in, const Call& c) {
          const Value x = in.numeric(c.args[0]);
          Value r = in.map1(x, ops::Abs, x.dt);
          r.py = c.args[0].k == VK::Arr && c.args[0].py;
@@ -71,23 +80,39 @@ const std::vector<Function>& Interp::builtin_table() {
        }},
       {"min", 0, Function::kAny, {}, [](I& in, const Call& c) { return in.py_minmax(c.args, false, c.fn); }},
       {"max", 0, Function::kAny, {}, [](I& in, const Call& c) { return in.py_minmax(c.args, true, c.fn); }},
-      {"sum", 1, 2, {}, [](I& in, const Call& c) {
+      {"sum",
+       1,
+       2,
+       {},
+       [](I& in, const Call& c) {
          Value acc = c.args.size() == 2 ? c.args[1] : in.cscalar(0, DT::Int, true);
          for (const Value& x : in.iterate(c.args[0])) acc = in.binop(syntax::Operator::Add, acc, x);
          return acc;
        }},
-      {"len", 1, 1, {}, [](I& in, const Call& c) {
+      {"len",
+       1,
+       1,
+       {},
+       [](I& in, const Call& c) {
          const Value& x = c.args[0];
          if (x.k == VK::List || x.k == VK::Tuple) return in.cscalar(static_cast<double>(x.items.size()), DT::Int, true);
          if (x.k == VK::Arr && !x.shape.empty()) return in.cscalar(x.shape[0], DT::Int, true);
          fail(in.loc, std::string("object of type '") + kind_name(x) + "' has no len()");
        }},
       {"float", 1, 1, {}, [](I& in, const Call& c) { return in.arr({}, {in.scalar_of(c.args[0])}, DT::Float, true); }},
-      {"bool", 1, 1, {}, [](I& in, const Call& c) {
+      {"bool",
+       1,
+       1,
+       {},
+       [](I& in, const Call& c) {
          const int e = in.scalar_of(c.args[0]);
          return in.arr({}, {in.truth(in.arr({}, {e}, DT::Float))}, DT::Bool, true);
        }},
-      {"int", 1, 1, {}, [](I& in, const Call& c) {
+      {"int",
+       1,
+       1,
+       {},
+       [](I& in, const Call& c) {
          const int e = in.scalar_of(c.args[0]);
          if (!in.g_.is_const(e)) fail(in.loc, "int() of a value computed from the inputs is not supported");
          const double v = std::trunc(in.g_.val(e));
@@ -95,7 +120,11 @@ const std::vector<Function>& Interp::builtin_table() {
          return in.cscalar(v, DT::Int, true);
        }},
       {"pow", 2, 2, {}, [](I& in, const Call& c) { return in.binop(syntax::Operator::Pow, c.args[0], c.args[1]); }},
-      {"range", 1, 3, {}, [](I& in, const Call& c) {
+      {"range",
+       1,
+       3,
+       {},
+       [](I& in, const Call& c) {
          const auto& a = c.args;
          std::int64_t start = 0, stop, step = 1;
          if (a.size() == 1) {
@@ -113,7 +142,11 @@ const std::vector<Function>& Interp::builtin_table() {
          }
          return in.list_of(std::move(items));
        }},
-      {"zip", 0, Function::kAny, {}, [](I& in, const Call& c) {
+      {"zip",
+       0,
+       Function::kAny,
+       {},
+       [](I& in, const Call& c) {
          std::vector<std::vector<Value>> its;
          std::size_t n = SIZE_MAX;
          for (const Value& v : c.args) {
@@ -128,17 +161,29 @@ const std::vector<Function>& Interp::builtin_table() {
          }
          return in.list_of(std::move(out));
        }},
-      {"enumerate", 1, 2, {}, [](I& in, const Call& c) {
+      {"enumerate",
+       1,
+       2,
+       {},
+       [](I& in, const Call& c) {
          std::int64_t start = c.args.size() == 2 ? in.const_int(c.args[1], "enumerate()'s start") : 0;
          std::vector<Value> out;
          for (Value& v : in.iterate(c.args[0]))
            out.push_back(in.list_of({in.cscalar(static_cast<double>(start++), DT::Int, true), v}, VK::Tuple));
          return in.list_of(std::move(out));
        }},
-      {"list", 0, 1, {}, [](I& in, const Call& c) {
+      {"list",
+       0,
+       1,
+       {},
+       [](I& in, const Call& c) {
          return in.list_of(c.args.empty() ? std::vector<Value>{} : in.iterate(c.args[0]), VK::List);
        }},
-      {"tuple", 0, 1, {}, [](I& in, const Call& c) {
+      {"tuple",
+       0,
+       1,
+       {},
+       [](I& in, const Call& c) {
          return in.list_of(c.args.empty() ? std::vector<Value>{} : in.iterate(c.args[0]), VK::Tuple);
        }},
   };
@@ -172,12 +217,20 @@ const std::vector<Function>& Interp::numpy_table() {
       {"asarray", 1, 1, {"dtype"}, [](I& in, const Call& c) { return in.np_array(c, true); }},
       {"zeros", 1, 1, {"dtype"}, [](I& in, const Call& c) { return in.filled(c.args[0], 0.0); }},
       {"ones", 1, 1, {"dtype"}, [](I& in, const Call& c) { return in.filled(c.args[0], 1.0); }},
-      {"float64", 1, 1, {}, [](I& in, const Call& c) {
+      {"float64",
+       1,
+       1,
+       {},
+       [](I& in, const Call& c) {
          Value r = in.as_float(in.numeric(c.args[0]));
          r.py = false;
          return r;
        }},
-      {"linalg.norm", 1, 2, {"axis", "ord"}, [](I& in, const Call& c) {
+      {"linalg.norm",
+       1,
+       2,
+       {"axis", "ord"},
+       [](I& in, const Call& c) {
          const Value x = in.numeric(c.args[0]);
          const Value* ord = c.args.size() == 2 ? &c.args[1] : kwarg(c.kw, "ord");
          return in.norm(x, ord, in.axis_arg(kwarg(c.kw, "axis"), x.shape.size()));
@@ -194,7 +247,11 @@ const std::vector<Function>& Interp::numpy_table() {
       {"maximum", 2, 2, {}, [](I& in, const Call& c) { return binary(in, c, ops::Maximum, false); }},
       {"minimum", 2, 2, {}, [](I& in, const Call& c) { return binary(in, c, ops::Minimum, false); }},
       {"arctan2", 2, 2, {}, [](I& in, const Call& c) { return binary(in, c, ops::Atan2, true); }},
-      {"clip", 3, 3, {}, [](I& in, const Call& c) {
+      {"clip",
+       3,
+       3,
+       {},
+       [](I& in, const Call& c) {
          const Value x = in.numeric(c.args[0]), lo = in.numeric(c.args[1]), hi = in.numeric(c.args[2]);
          Value m = in.map2(x, lo, DT::Float, [&](int p, int q) { return in.g_.op(ops::Maximum, p, q); });
          Value r = in.map2(m, hi, DT::Float, [&](int p, int q) { return in.g_.op(ops::Minimum, p, q); });
@@ -232,8 +289,10 @@ Value Interp::np_array(const Call& c, bool as_view) {
   r.py = false;
   r.view = as_view && c.args[0].k == VK::Arr && c.args[0].view;
   if (const Value* d = kwarg(c.kw, "dtype")) {
-    if (d->k == VK::Builtin && (d->name == "float" || d->name == "np.float64")) r.dt = DT::Float;
-    else fail(loc, "only dtype=float / np.float64 is supported");
+    if (d->k == VK::Builtin && (d->name == "float" || d->name == "np.float64"))
+      r.dt = DT::Float;
+    else
+      fail(loc, "only dtype=float / np.float64 is supported");
   }
   return r;
 }
@@ -307,9 +366,12 @@ Value Interp::norm(Value x, const Value* ord, std::optional<int> axis) {
     const Value a = numeric(*ord);
     if (!a.scalar() || !g_.is_const(a.el[0])) fail(loc, "ord must be a constant");
     const double v = g_.val(a.el[0]);
-    if (v == 1) o = 1;
-    else if (v == std::numeric_limits<double>::infinity()) o = 0;
-    else if (v != 2) fail(loc, "np.linalg.norm: only ord=None, 1, 2 and np.inf are supported");
+    if (v == 1)
+      o = 1;
+    else if (v == std::numeric_limits<double>::infinity())
+      o = 0;
+    else if (v != 2)
+      fail(loc, "np.linalg.norm: only ord=None, 1, 2 and np.inf are supported");
     if (x.shape.size() != 1 && !axis) fail(loc, "np.linalg.norm: ord is supported for vectors only");
   }
   if (o == 2) {
@@ -332,7 +394,8 @@ Value Interp::matmul(Value a, Value b, bool allow_scalars) {
     if (!allow_scalars) fail(loc, "matmul: input operand does not have enough dimensions (use * for scalars)");
     return map2(a, b, dt, [&](int x, int y) { return g_.op(ops::Mul, x, y); });
   }
-  if (a.shape.size() > 2 || b.shape.size() > 2) fail(loc, "dot/matmul of arrays with more than 2 dimensions is not supported");
+  if (a.shape.size() > 2 || b.shape.size() > 2)
+    fail(loc, "dot/matmul of arrays with more than 2 dimensions is not supported");
   const int n = a.shape.back();
   const int kb = b.shape.size() == 1 ? b.shape[0] : b.shape[0];
   if (n != kb)
@@ -373,8 +436,12 @@ Value Interp::cross(Value a, Value b) {
   Value r = arr(shape, {}, dt);
   const int zero = g_.constant(0);
   for (std::size_t f = 0; f < ia.size(); ++f) {
-    auto A = [&](int i) { return i < na ? a.el[ia[f] * static_cast<std::size_t>(na) + static_cast<std::size_t>(i)] : zero; };
-    auto B = [&](int i) { return i < nb ? b.el[ib[f] * static_cast<std::size_t>(nb) + static_cast<std::size_t>(i)] : zero; };
+    auto A = [&](int i) {
+      return i < na ? a.el[ia[f] * static_cast<std::size_t>(na) + static_cast<std::size_t>(i)] : zero;
+    };
+    auto B = [&](int i) {
+      return i < nb ? b.el[ib[f] * static_cast<std::size_t>(nb) + static_cast<std::size_t>(i)] : zero;
+    };
     auto term = [&](int i, int j) { return g_.op(ops::Sub, g_.op(ops::Mul, A(i), B(j)), g_.op(ops::Mul, A(j), B(i))); };
     if (scalar_z) {
       r.el.push_back(term(0, 1));

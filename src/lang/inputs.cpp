@@ -12,7 +12,8 @@ std::vector<ConstraintInput> parse_inputs(const std::string& json_text, const st
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(source + ": invalid JSON: " + e.what());
   }
-  if (!j.is_array()) throw std::invalid_argument(source + ": expected a JSON array of {\"end_effector\", \"keypoints\"} objects");
+  if (!j.is_array())
+    throw std::invalid_argument(source + ": expected a JSON array of {\"end_effector\", \"keypoints\"} objects");
   std::vector<ConstraintInput> out;
   for (std::size_t i = 0; i < j.size(); ++i) {
     const auto& o = j[i];
@@ -26,12 +27,15 @@ std::vector<ConstraintInput> parse_inputs(const std::string& json_text, const st
     ConstraintInput x;
     const auto& ee = o["end_effector"];
     if (!ee.is_array() || ee.size() != 3) throw std::invalid_argument(where + ": end_effector must be [x, y, z]");
-    for (std::size_t c = 0; c < 3; ++c) x.end_effector.push_back(number(ee[c], "end_effector[" + std::to_string(c) + "]"));
+    for (std::size_t c = 0; c < 3; ++c)
+      x.end_effector.push_back(number(ee[c], "end_effector[" + std::to_string(c) + "]"));
     const auto& kp = o["keypoints"];
-    if (!kp.is_array() || kp.empty()) throw std::invalid_argument(where + ": keypoints must be a non-empty array of [x, y, z]");
+    if (!kp.is_array() || kp.empty())
+      throw std::invalid_argument(where + ": keypoints must be a non-empty array of [x, y, z]");
     if (*k == 0) *k = static_cast<int>(kp.size());
     if (static_cast<int>(kp.size()) != *k)
-      throw std::invalid_argument(where + ": keypoints has " + std::to_string(kp.size()) + " rows, expected " + std::to_string(*k));
+      throw std::invalid_argument(where + ": keypoints has " + std::to_string(kp.size()) + " rows, expected " +
+                                  std::to_string(*k));
     for (std::size_t r = 0; r < kp.size(); ++r) {
       if (!kp[r].is_array() || kp[r].size() != 3)
         throw std::invalid_argument(where + ": keypoints[" + std::to_string(r) + "] must be [x, y, z]");

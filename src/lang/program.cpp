@@ -165,7 +165,7 @@ struct ProgramHeader {
   int num_stages = 0;
   int num_arms = 1;
   std::vector<std::vector<int>> grasp, release;  // [stage][arm]
-  std::vector<int> grasp_line, release_line;      // per stage (for messages)
+  std::vector<int> grasp_line, release_line;     // per stage (for messages)
   std::string file;
   int grasp_at = 0, release_at = 0;
 };
@@ -194,8 +194,9 @@ Program finish(Builder& b, std::vector<std::unique_ptr<Unit>>& units, const Prog
       if (g >= 0) grasped.insert(g);
       if (r >= 0 && !grasped.count(r))
         b.error(h.file, "", h.release_at, 1,
-                "release_keypoints: stage " + std::to_string(s + 1) + (h.num_arms == 2 ? (arm ? " (right arm)" : " (left arm)") : "") +
-                    " releases keypoint " + std::to_string(r) + ", which is not grasped in that stage or before");
+                "release_keypoints: stage " + std::to_string(s + 1) +
+                    (h.num_arms == 2 ? (arm ? " (right arm)" : " (left arm)") : "") + " releases keypoint " +
+                    std::to_string(r) + ", which is not grasped in that stage or before");
     }
   }
   if (keypoints)
@@ -323,7 +324,9 @@ std::pair<std::string, int> extract_code(std::string_view text, Builder& b, cons
     Block bl;
     bl.start = static_cast<int>(i) + 1;
     bl.lang = t.substr(p + 3);
-    bl.lang.erase(std::remove_if(bl.lang.begin(), bl.lang.end(), [](char c) { return c == ' ' || c == '\r' || c == '\t'; }), bl.lang.end());
+    bl.lang.erase(
+        std::remove_if(bl.lang.begin(), bl.lang.end(), [](char c) { return c == ' ' || c == '\r' || c == '\t'; }),
+        bl.lang.end());
     std::size_t j = i + 1;
     for (; j < lines.size(); ++j) {
       const auto q = lines[j].find_first_not_of(" \t");
@@ -353,7 +356,8 @@ std::pair<std::string, int> extract_code(std::string_view text, Builder& b, cons
   else if (blocks.size() == 1)
     pick = &blocks[0];
   else
-    b.error(file, "", 1, 1, "the answer has " + std::to_string(blocks.size()) + " code blocks and none defines num_stages");
+    b.error(file, "", 1, 1,
+            "the answer has " + std::to_string(blocks.size()) + " code blocks and none defines num_stages");
   if (!pick) throw LangError(b.diags);
   return {pick->code, pick->start};
 }
@@ -412,8 +416,9 @@ Program parse_answer(std::string_view text, std::optional<int> keypoints, const 
   for (const Stmt& s : m.body) {
     if (s.kind != St::Def) continue;
     if (seen.count(s.name)) {
-      b.error_at(u, s.name, s.line, s.column, "function '" + s.name + "' is defined twice (first at line " +
-                                                   std::to_string(seen[s.name]->line + offset) + ")");
+      b.error_at(u, s.name, s.line, s.column,
+                 "function '" + s.name + "' is defined twice (first at line " +
+                     std::to_string(seen[s.name]->line + offset) + ")");
       continue;
     }
     seen[s.name] = &s;
@@ -422,7 +427,8 @@ Program parse_answer(std::string_view text, std::optional<int> keypoints, const 
     if (!std::regex_match(s.name, mt, name_pattern())) {
       if (stage_like)
         b.error_at(u, s.name, s.line, s.column,
-                   "function name '" + s.name + "' does not follow stage<k>_subgoal_constraint<j> / stage<k>_path_constraint<j>");
+                   "function name '" + s.name +
+                       "' does not follow stage<k>_subgoal_constraint<j> / stage<k>_path_constraint<j>");
       continue;  // a helper
     }
     const std::string prefix = mt[1];
@@ -438,7 +444,8 @@ Program parse_answer(std::string_view text, std::optional<int> keypoints, const 
     u.fns.push_back({&s, stage - 1, prefix == "right_" ? 1 : 0, mt[3] == "path"});
   }
   if (arms_seen == 3)
-    b.error(file, "", offset + 1, 1, "the program mixes single-arm (stageN_...) and bimanual (left_/right_stageN_...) constraints");
+    b.error(file, "", offset + 1, 1,
+            "the program mixes single-arm (stageN_...) and bimanual (left_/right_stageN_...) constraints");
   h.num_arms = arms_seen == 2 ? 2 : 1;
   // grasp / release lists
   for (int which = 0; which < 2; ++which) {
@@ -486,7 +493,8 @@ Program parse_answer(std::string_view text, std::optional<int> keypoints, const 
     }
     if (h.num_stages > 0 && static_cast<int>(s.value.kids.size()) != h.num_stages)
       b.error_at(u, "", s.line, s.value.column,
-                 name + " has " + std::to_string(s.value.kids.size()) + " entries but num_stages = " + std::to_string(h.num_stages));
+                 name + " has " + std::to_string(s.value.kids.size()) +
+                     " entries but num_stages = " + std::to_string(h.num_stages));
   }
   if (!b.diags.empty()) throw LangError(b.diags);
   std::vector<std::unique_ptr<Unit>> units;
@@ -578,11 +586,13 @@ Program parse_folder(const FolderFiles& files, const std::string& folder, std::o
         entry = {e.get<int>()};
       }
       for (int v : entry)
-        if (v < -1 || v >= compiler::kMaxKeypoints) err("\"" + name + "\" entry " + std::to_string(v) + " is not a keypoint index or -1");
+        if (v < -1 || v >= compiler::kMaxKeypoints)
+          err("\"" + name + "\" entry " + std::to_string(v) + " is not a keypoint index or -1");
       list.push_back(entry);
     }
     if (static_cast<int>(list.size()) != h.num_stages)
-      err("\"" + name + "\" has " + std::to_string(list.size()) + " entries but num_stages = " + std::to_string(h.num_stages));
+      err("\"" + name + "\" has " + std::to_string(list.size()) +
+          " entries but num_stages = " + std::to_string(h.num_stages));
   }
   if (!b.diags.empty()) throw LangError(b.diags);
   // constraint files; a stage file beyond num_stages is an error
@@ -598,7 +608,8 @@ Program parse_folder(const FolderFiles& files, const std::string& folder, std::o
     }
     const int stage = std::stoi(mt[2].str().substr(0, 6));
     if (stage < 1 || stage > h.num_stages) {
-      b.error(p.string(), "", 1, 1, "file for stage " + std::to_string(stage) + " but num_stages = " + std::to_string(h.num_stages));
+      b.error(p.string(), "", 1, 1,
+              "file for stage " + std::to_string(stage) + " but num_stages = " + std::to_string(h.num_stages));
       continue;
     }
     auto u = std::make_unique<Unit>();

@@ -56,9 +56,9 @@ struct ArmStage {
 
 struct Program {
   int num_stages = 0;
-  int num_arms = 1;             // 1 single-arm, 2 bimanual (arm 0 = left, arm 1 = right)
-  int num_keypoints = 0;        // K the tapes were compiled for
-  int num_keypoints_used = 0;   // max keypoint index referenced + 1 (for validation against proposals)
+  int num_arms = 1;                           // 1 single-arm, 2 bimanual (arm 0 = left, arm 1 = right)
+  int num_keypoints = 0;                      // K the tapes were compiled for
+  int num_keypoints_used = 0;                 // max keypoint index referenced + 1 (for validation against proposals)
   std::vector<std::vector<ArmStage>> stages;  // [stage][arm]
   std::vector<std::string> comments;          // the explanation comments, in order, without '#'
   std::vector<Diagnostic> warnings;           // e.g. `if` statements compiled as selects
@@ -81,8 +81,7 @@ Program load_folder(const std::string& folder, std::optional<int> keypoints = st
 // The same from the folder's files in memory, by file name (metadata.json and the constraint files; other names
 // are ignored); `folder` prefixes the names in diagnostics. load_folder reads them and calls this.
 using FolderFiles = std::map<std::string, std::string>;
-Program parse_folder(const FolderFiles& files, const std::string& folder,
-                     std::optional<int> keypoints = std::nullopt);
+Program parse_folder(const FolderFiles& files, const std::string& folder, std::optional<int> keypoints = std::nullopt);
 
 // A file or folder path: folders go to load_folder, files to parse_answer; "-" reads stdin.
 Program load_program(const std::string& path, std::optional<int> keypoints = std::nullopt);

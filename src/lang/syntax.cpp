@@ -16,10 +16,11 @@ using detail::Tk;
 using detail::Token;
 
 const std::set<std::string>& keywords() {
-  static const std::set<std::string> k{"False", "None", "True", "and", "as", "assert", "async", "await", "break",
-                                       "class", "continue", "def", "del", "elif", "else", "except", "finally",
-                                       "for", "from", "global", "if", "import", "in", "is", "lambda", "nonlocal",
-                                       "not", "or", "pass", "raise", "return", "try", "while", "with", "yield"};
+  static const std::set<std::string> k{"False",  "None",   "True",    "and",      "as",       "assert", "async",
+                                       "await",  "break",  "class",   "continue", "def",      "del",    "elif",
+                                       "else",   "except", "finally", "for",      "from",     "global", "if",
+                                       "import", "in",     "is",      "lambda",   "nonlocal", "not",    "or",
+                                       "pass",   "raise",  "return",  "try",      "while",    "with",   "yield"};
   return k;
 }
 
@@ -66,8 +67,8 @@ class Parser {
   bool at_kw(std::string_view k) const { return cur().kind == Tk::Name && cur().text == k; }
   [[noreturn]] void error_here(const std::string& msg) const {
     const Token& t = cur();
-    std::string what = t.kind == Tk::Newline ? "end of line"
-                       : t.kind == Tk::End   ? "end of code"
+    std::string what = t.kind == Tk::Newline  ? "end of line"
+                       : t.kind == Tk::End    ? "end of code"
                        : t.kind == Tk::Indent ? "indent"
                        : t.kind == Tk::Dedent ? "dedent"
                                               : "'" + t.text + "'";
@@ -247,8 +248,8 @@ class Parser {
       if (at_op(",")) error_here("import one module a line");
       return s;
     }
-    if (at_kw("from") || at_kw("global") || at_kw("nonlocal") || at_kw("del") || at_kw("assert") ||
-        at_kw("raise") || at_kw("yield")) {
+    if (at_kw("from") || at_kw("global") || at_kw("nonlocal") || at_kw("del") || at_kw("assert") || at_kw("raise") ||
+        at_kw("yield")) {
       Stmt s = make(St::Other);
       s.name = cur().text;
       if (s.name == "from") {
@@ -273,7 +274,8 @@ class Parser {
       s.targets = std::move(chain);
       return s;
     }
-    static const std::set<std::string> aug{"+=", "-=", "*=", "/=", "//=", "%=", "**=", "@=", "&=", "|=", "^=", ">>=", "<<="};
+    static const std::set<std::string> aug{
+        "+=", "-=", "*=", "/=", "//=", "%=", "**=", "@=", "&=", "|=", "^=", ">>=", "<<="};
     if (cur().kind == Tk::Op && aug.count(cur().text)) {
       s.kind = St::AugAssign;
       const std::string o = cur().text.substr(0, cur().text.size() - 1);
@@ -306,9 +308,9 @@ class Parser {
 
   // The binary operator written `o` ("+", "//", "**", ...).
   static Operator binary(std::string_view o) {
-    for (Operator b : {Operator::Add, Operator::Sub, Operator::Mul, Operator::Div, Operator::FloorDiv, Operator::Mod,
-                       Operator::Pow, Operator::MatMul, Operator::BitAnd, Operator::BitOr, Operator::BitXor,
-                       Operator::LShift, Operator::RShift})
+    for (Operator b :
+         {Operator::Add, Operator::Sub, Operator::Mul, Operator::Div, Operator::FloorDiv, Operator::Mod, Operator::Pow,
+          Operator::MatMul, Operator::BitAnd, Operator::BitOr, Operator::BitXor, Operator::LShift, Operator::RShift})
       if (o == text(b)) return b;
     return Operator::None;
   }
@@ -379,8 +381,12 @@ class Parser {
     e.kids.push_back(test());
     return e;
   }
-  Expr or_test() { return bool_chain("or", Operator::Or, [this] { return and_test(); }); }
-  Expr and_test() { return bool_chain("and", Operator::And, [this] { return not_test(); }); }
+  Expr or_test() {
+    return bool_chain("or", Operator::Or, [this] { return and_test(); });
+  }
+  Expr and_test() {
+    return bool_chain("and", Operator::And, [this] { return not_test(); });
+  }
   template <class F>
   Expr bool_chain(const char* kw, Operator code, F next) {
     const Token start = cur();
@@ -408,7 +414,8 @@ class Parser {
   }
   // The comparison operator token `t` ("<", "==", ...), if it is one.
   static bool comparison_op(std::string_view t, Comparison* o) {
-    for (Comparison c : {Comparison::Lt, Comparison::Le, Comparison::Gt, Comparison::Ge, Comparison::Eq, Comparison::Ne})
+    for (Comparison c :
+         {Comparison::Lt, Comparison::Le, Comparison::Gt, Comparison::Ge, Comparison::Eq, Comparison::Ne})
       if (t == text(c)) return (*o = c, true);
     return false;
   }
@@ -463,12 +470,24 @@ class Parser {
     }
     return lhs;
   }
-  Expr bitor_() { return left_assoc({"|"}, [this] { return bitxor_(); }); }
-  Expr bitxor_() { return left_assoc({"^"}, [this] { return bitand_(); }); }
-  Expr bitand_() { return left_assoc({"&"}, [this] { return shift_(); }); }
-  Expr shift_() { return left_assoc({"<<", ">>"}, [this] { return arith(); }); }
-  Expr arith() { return left_assoc({"+", "-"}, [this] { return term(); }); }
-  Expr term() { return left_assoc({"*", "/", "//", "%", "@"}, [this] { return factor(); }); }
+  Expr bitor_() {
+    return left_assoc({"|"}, [this] { return bitxor_(); });
+  }
+  Expr bitxor_() {
+    return left_assoc({"^"}, [this] { return bitand_(); });
+  }
+  Expr bitand_() {
+    return left_assoc({"&"}, [this] { return shift_(); });
+  }
+  Expr shift_() {
+    return left_assoc({"<<", ">>"}, [this] { return arith(); });
+  }
+  Expr arith() {
+    return left_assoc({"+", "-"}, [this] { return term(); });
+  }
+  Expr term() {
+    return left_assoc({"*", "/", "//", "%", "@"}, [this] { return factor(); });
+  }
   Expr factor() {
     if (at_op("-") || at_op("+") || at_op("~")) {
       Expr e = node(Ex::Unary, cur());
@@ -693,8 +712,7 @@ class Parser {
           return e;
         }
         break;
-      default:
-        break;
+      default: break;
     }
     error_here("invalid syntax");
   }
@@ -718,8 +736,8 @@ Expr::~Expr() {
 }
 
 const char* text(Operator o) {
-  static const char* const names[] = {"",   "+",  "-",  "*",  "/", "//",  "%",   "**",  "@",  "&", "|",
-                                      "^",  "<<", ">>", "-",  "+", "not", "~",   "and", "or"};
+  static const char* const names[] = {"",  "+", "-",  "*",  "/", "//", "%",   "**", "@",   "&",
+                                      "|", "^", "<<", ">>", "-", "+",  "not", "~",  "and", "or"};
   return names[static_cast<std::size_t>(o)];
 }
 

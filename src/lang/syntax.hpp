@@ -20,29 +20,56 @@ struct SyntaxError {
 };
 
 enum class Ex : std::uint8_t {
-  Name, Int, Float, Str, True, False, None, Ellipsis,
-  Tuple, List, ListComp,      // kids: elements; comp: kids[0] = element, comps = generators
-  Attr,                       // kids[0].name
-  Call,                       // kids[0] = callee, kids[1..] = positional args, kw = keyword args
-  Subscript,                  // kids[0] = value, kids[1] = index (Tuple for a, b)
-  Slice,                      // kids: lower, upper, step (Ex::None placeholder when absent; flags in ival)
-  Unary,                      // op: Neg, Pos, Not, Invert; kids[0] = operand
-  Bin,                        // op: a binary Operator; kids: left, right
-  Compare,                    // kids: operands; cmp: one per comparison
-  BoolOp,                     // op: And or Or; kids: operands
-  IfExp,                      // kids: body, test, orelse
-  Lambda, Dict, Star,         // parsed only to be rejected with a clear message
+  Name,
+  Int,
+  Float,
+  Str,
+  True,
+  False,
+  None,
+  Ellipsis,
+  Tuple,
+  List,
+  ListComp,   // kids: elements; comp: kids[0] = element, comps = generators
+  Attr,       // kids[0].name
+  Call,       // kids[0] = callee, kids[1..] = positional args, kw = keyword args
+  Subscript,  // kids[0] = value, kids[1] = index (Tuple for a, b)
+  Slice,      // kids: lower, upper, step (Ex::None placeholder when absent; flags in ival)
+  Unary,      // op: Neg, Pos, Not, Invert; kids[0] = operand
+  Bin,        // op: a binary Operator; kids: left, right
+  Compare,    // kids: operands; cmp: one per comparison
+  BoolOp,     // op: And or Or; kids: operands
+  IfExp,      // kids: body, test, orelse
+  Lambda,
+  Dict,
+  Star,  // parsed only to be rejected with a clear message
 };
 
 // The operator of an Ex::Unary, Ex::Bin, Ex::BoolOp or St::AugAssign.
 enum class Operator : std::uint8_t {
   None,
   // binary
-  Add, Sub, Mul, Div, FloorDiv, Mod, Pow, MatMul, BitAnd, BitOr, BitXor, LShift, RShift,
+  Add,
+  Sub,
+  Mul,
+  Div,
+  FloorDiv,
+  Mod,
+  Pow,
+  MatMul,
+  BitAnd,
+  BitOr,
+  BitXor,
+  LShift,
+  RShift,
   // unary
-  Neg, Pos, Not, Invert,
+  Neg,
+  Pos,
+  Not,
+  Invert,
   // boolean
-  And, Or,
+  And,
+  Or,
 };
 // One comparison of an Ex::Compare.
 enum class Comparison : std::uint8_t { Lt, Le, Gt, Ge, Eq, Ne, In, NotIn, Is, IsNot };
@@ -59,10 +86,10 @@ struct Expr {
   Operator op = Operator::None;
   std::int64_t ival = 0;
   double fval = 0;
-  std::string name;                // Name id, Attr attribute, Str value
+  std::string name;  // Name id, Attr attribute, Str value
   std::vector<Expr> kids;
-  std::vector<Comparison> cmp;     // Compare: one per pair of operands
-  std::vector<Keyword> kw;         // Call: keyword arguments
+  std::vector<Comparison> cmp;  // Compare: one per pair of operands
+  std::vector<Keyword> kw;      // Call: keyword arguments
   std::vector<Comprehension> comps;
 
   Expr();
@@ -88,22 +115,22 @@ enum class St : std::uint8_t { Expr, Assign, AugAssign, Return, If, For, Def, Im
 struct Stmt {
   St kind = St::Pass;
   int line = 0, column = 0, end_line = 0;
-  Operator op = Operator::None;    // AugAssign operator (binary)
-  std::vector<Expr> targets;       // Assign: a = b = value (each target); AugAssign/For: one
-  Expr value;                      // Assign/AugAssign/Return/Expr value, If test, For iterable
-  bool has_value = false;          // Return with a value
-  std::vector<Stmt> body, orelse;  // If/For/Def
-  std::string name;                // Def name; Import: module; Other: keyword (while, class, ...)
-  std::string alias;               // Import: `as` alias
-  std::vector<std::string> params; // Def parameters
-  int num_defaults = 0;            // Def: parameters with defaults (rejected for constraints)
+  Operator op = Operator::None;     // AugAssign operator (binary)
+  std::vector<Expr> targets;        // Assign: a = b = value (each target); AugAssign/For: one
+  Expr value;                       // Assign/AugAssign/Return/Expr value, If test, For iterable
+  bool has_value = false;           // Return with a value
+  std::vector<Stmt> body, orelse;   // If/For/Def
+  std::string name;                 // Def name; Import: module; Other: keyword (while, class, ...)
+  std::string alias;                // Import: `as` alias
+  std::vector<std::string> params;  // Def parameters
+  int num_defaults = 0;             // Def: parameters with defaults (rejected for constraints)
   std::vector<Expr> defaults;
 };
 
 struct Module {
   std::vector<Stmt> body;
-  std::vector<std::string> lines;                      // source lines, for diagnostics and def source text
-  std::vector<std::pair<int, std::string>> comments;   // (line, text after '#') of whole-line comments
+  std::vector<std::string> lines;                     // source lines, for diagnostics and def source text
+  std::vector<std::pair<int, std::string>> comments;  // (line, text after '#') of whole-line comments
 };
 
 // Parse a source text; throws SyntaxError at the first error.

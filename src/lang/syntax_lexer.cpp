@@ -177,7 +177,8 @@ class Lexer {
         advance();
       }
     };
-    if (s_[pos_] == '0' && pos_ + 1 < s_.size() && std::string_view("xXoObB").find(s_[pos_ + 1]) != std::string_view::npos)
+    if (s_[pos_] == '0' && pos_ + 1 < s_.size() &&
+        std::string_view("xXoObB").find(s_[pos_ + 1]) != std::string_view::npos)
       fail(l, co, "hexadecimal, octal and binary literals are not supported");
     take_digits();
     if (pos_ < s_.size() && s_[pos_] == '.') {
@@ -198,7 +199,8 @@ class Lexer {
       take_digits();
       if (digits.size() == before) fail(l, co, "invalid decimal literal");
     }
-    if (pos_ < s_.size() && (is_name_start(s_[pos_]))) fail(l, co, "invalid number literal (complex or suffixed numbers are not supported)");
+    if (pos_ < s_.size() && (is_name_start(s_[pos_])))
+      fail(l, co, "invalid number literal (complex or suffixed numbers are not supported)");
     Token t{Tk::Number, digits, l, co};
     if (is_float) {
       errno = 0;
@@ -216,8 +218,8 @@ class Lexer {
   }
 
   void op() {
-    static const char* ops[] = {"**=", "//=", ">>=", "<<=", "...", "**", "//", "==", "!=", "<=", ">=", "+=", "-=",
-                                "*=",  "/=",  "%=",  "@=",  "&=",  "|=", "^=", "->", ":=", "<<", ">>"};
+    static const char* ops[] = {"**=", "//=", ">>=", "<<=", "...", "**", "//", "==", "!=", "<=", ">=", "+=",
+                                "-=",  "*=",  "/=",  "%=",  "@=",  "&=", "|=", "^=", "->", ":=", "<<", ">>"};
     const int l = line_, co = col_;
     for (const char* o : ops) {
       const std::string_view ov(o);

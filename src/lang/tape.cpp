@@ -11,10 +11,10 @@ namespace rekep::lang {
 
 namespace ops {
 const char* name(Op o) {
-  static const char* names[] = {"neg", "abs", "sqrt", "square", "sin", "cos", "tan", "arcsin", "arccos",
-                                "arctan", "exp", "log", "sign", "not", "add", "sub", "mul", "div", "pow",
-                                "arctan2", "maximum", "minimum", "mod", "floordiv", "lt", "le", "gt", "ge",
-                                "eq", "ne", "and", "or", "select", "grasp"};
+  static const char* names[] = {
+      "neg",  "abs", "sqrt", "square", "sin", "cos", "tan", "arcsin",  "arccos",  "arctan",  "exp", "log",
+      "sign", "not", "add",  "sub",    "mul", "div", "pow", "arctan2", "maximum", "minimum", "mod", "floordiv",
+      "lt",   "le",  "gt",   "ge",     "eq",  "ne",  "and", "or",      "select",  "grasp"};
   return o < NumOps ? names[o] : "?";
 }
 }  // namespace ops
@@ -87,10 +87,22 @@ double Tape::gradient(const double* ee, const double* kp, GraspState held, Works
       case ops::Atan: g[n.a] += w / (1.0 + a * a); break;
       case ops::Exp: g[n.a] += w * y; break;
       case ops::Log: g[n.a] += w / a; break;
-      case ops::Add: g[n.a] += w; g[n.b] += w; break;
-      case ops::Sub: g[n.a] += w; g[n.b] -= w; break;
-      case ops::Mul: g[n.a] += w * v[n.b]; g[n.b] += w * a; break;
-      case ops::Div: g[n.a] += w / v[n.b]; g[n.b] -= w * y / v[n.b]; break;
+      case ops::Add:
+        g[n.a] += w;
+        g[n.b] += w;
+        break;
+      case ops::Sub:
+        g[n.a] += w;
+        g[n.b] -= w;
+        break;
+      case ops::Mul:
+        g[n.a] += w * v[n.b];
+        g[n.b] += w * a;
+        break;
+      case ops::Div:
+        g[n.a] += w / v[n.b];
+        g[n.b] -= w * y / v[n.b];
+        break;
       case ops::Pow: {
         const double b = v[n.b];
         if (b != 0) g[n.a] += w * b * ops::np_power(a, b - 1.0);
@@ -106,7 +118,10 @@ double Tape::gradient(const double* ee, const double* kp, GraspState held, Works
       }
       case ops::Maximum:
       case ops::Minimum:
-        if (y == a || std::isnan(a)) g[n.a] += w; else g[n.b] += w;
+        if (y == a || std::isnan(a))
+          g[n.a] += w;
+        else
+          g[n.b] += w;
         break;
       case ops::Mod: {
         double m;
@@ -115,7 +130,10 @@ double Tape::gradient(const double* ee, const double* kp, GraspState held, Works
         break;
       }
       case ops::Select:
-        if (v[n.c] != 0) g[n.a] += w; else g[n.b] += w;
+        if (v[n.c] != 0)
+          g[n.a] += w;
+        else
+          g[n.b] += w;
         break;
       default: break;  // sign, not, floordiv, comparisons, logic, grasp: zero derivative
     }

@@ -24,9 +24,9 @@ class Workspace;
 
 class Tape {
  public:
-  int num_keypoints() const { return k_; }                  // K the tape was compiled for
-  int num_inputs() const { return 3 + 3 * k_; }             // end_effector (3) then keypoints (3K)
-  std::size_t num_nodes() const { return nodes_.size(); }   // operations executed per evaluation
+  int num_keypoints() const { return k_; }                 // K the tape was compiled for
+  int num_inputs() const { return 3 + 3 * k_; }            // end_effector (3) then keypoints (3K)
+  std::size_t num_nodes() const { return nodes_.size(); }  // operations executed per evaluation
   std::size_t workspace_size() const { return static_cast<std::size_t>(num_inputs()) + consts_.size() + nodes_.size(); }
   bool depends_on_end_effector() const { return dep_ee_; }
   bool depends_on_keypoints() const { return dep_kp_; }

@@ -12,8 +12,8 @@ void Bounds::validate() const {
                                 std::to_string(upper.size()) + " upper values; expected the same count");
   for (Eigen::Index i = 0; i < lower.size(); ++i) {
     if (!std::isfinite(lower[i]) || !std::isfinite(upper[i]) || !(lower[i] < upper[i]))
-      throw std::invalid_argument("bounds[" + std::to_string(i) + "]: lower " + std::to_string(lower[i]) +
-                                  ", upper " + std::to_string(upper[i]) + "; expected finite lower < upper");
+      throw std::invalid_argument("bounds[" + std::to_string(i) + "]: lower " + std::to_string(lower[i]) + ", upper " +
+                                  std::to_string(upper[i]) + "; expected finite lower < upper");
   }
 }
 

@@ -111,8 +111,7 @@ Vec3 matrix_to_euler_xyz(const Mat3& R) {
   } else {
     // Extrinsic: the first (reversed) angle is set to 0, so the third of the returned triple is 0.
     a0 = 0.0;
-    a2 = !safe1 ? std::atan2(T(1, 0) - T(0, 1), T(0, 0) + T(1, 1))
-                : -std::atan2(T(1, 0) + T(0, 1), T(0, 0) - T(1, 1));
+    a2 = !safe1 ? std::atan2(T(1, 0) - T(0, 1), T(0, 0) + T(1, 1)) : -std::atan2(T(1, 0) + T(0, 1), T(0, 0) - T(1, 1));
   }
   auto wrap = [](double a) { return a < -M_PI ? a + 2 * M_PI : (a > M_PI ? a - 2 * M_PI : a); };
   return {wrap(a2), wrap(a1), wrap(a0)};
@@ -127,9 +126,8 @@ Mat3 quat_to_matrix(const Quat& q_in) {
   const double x2 = x * x, y2 = y * y, z2 = z * z, w2 = w * w;
   const double xy = x * y, zw = z * w, xz = x * z, yw = y * w, yz = y * z, xw = x * w;
   Mat3 m;
-  m << x2 - y2 - z2 + w2, 2 * (xy - zw), 2 * (xz + yw),
-       2 * (xy + zw), -x2 + y2 - z2 + w2, 2 * (yz - xw),
-       2 * (xz - yw), 2 * (yz + xw), -x2 - y2 + z2 + w2;
+  m << x2 - y2 - z2 + w2, 2 * (xy - zw), 2 * (xz + yw), 2 * (xy + zw), -x2 + y2 - z2 + w2, 2 * (yz - xw), 2 * (xz - yw),
+      2 * (yz + xw), -x2 - y2 + z2 + w2;
   return m;
 }
 
@@ -161,7 +159,9 @@ double rotation_distance(const Mat3& P, const Mat3& Q) {
   return std::acos(std::clamp(c, -1.0, 1.0));
 }
 
-double rotation_distance(const Quat& p, const Quat& q) { return rotation_distance(p.toRotationMatrix(), q.toRotationMatrix()); }
+double rotation_distance(const Quat& p, const Quat& q) {
+  return rotation_distance(p.toRotationMatrix(), q.toRotationMatrix());
+}
 
 Pose interpolate(const Pose& a, const Pose& b, double t) {
   Pose p;

@@ -22,17 +22,17 @@ struct Pose {
   Quat orientation = Quat::Identity();  // unit quaternion, child frame relative to parent
 
   static Pose identity() { return {}; }
-  static Pose from_matrix(const Mat4& T);    // rotation block orthonormal; quaternion sign as SciPy's from_matrix
-  static Pose from_pose7(const Pose7& p);    // quaternion normalised; throws std::invalid_argument if ~0 or NaN
-  static Pose from_pose6(const Pose6& p);    // Euler "xyz" extrinsic, exactly as SciPy's from_euler
+  static Pose from_matrix(const Mat4& T);  // rotation block orthonormal; quaternion sign as SciPy's from_matrix
+  static Pose from_pose7(const Pose7& p);  // quaternion normalised; throws std::invalid_argument if ~0 or NaN
+  static Pose from_pose6(const Pose6& p);  // Euler "xyz" extrinsic, exactly as SciPy's from_euler
 
   Mat4 matrix() const;
   Mat3 rotation() const { return orientation.toRotationMatrix(); }
-  Pose7 pose7() const;                       // [x y z qx qy qz qw], the quaternion as stored
-  Pose6 pose6() const;                       // Euler angles as SciPy's as_euler("xyz")
+  Pose7 pose7() const;  // [x y z qx qy qz qw], the quaternion as stored
+  Pose6 pose6() const;  // Euler angles as SciPy's as_euler("xyz")
 
   Pose inverse() const;
-  Pose operator*(const Pose& child) const;   // composition: this ∘ child
+  Pose operator*(const Pose& child) const;  // composition: this ∘ child
   Vec3 operator*(const Vec3& p) const { return orientation * p + position; }
 };
 

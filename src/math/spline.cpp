@@ -139,8 +139,8 @@ Quat RotationSpline::operator()(double t) const {
 
 std::vector<Pose> spline_interpolate_poses(const std::vector<Pose>& control, int num_steps, double min_separation) {
   if (control.empty()) throw std::invalid_argument("spline_interpolate_poses: no control poses");
-  if (num_steps < 2) throw std::invalid_argument("spline_interpolate_poses: num_steps must be ≥ 2, got " +
-                                                 std::to_string(num_steps));
+  if (num_steps < 2)
+    throw std::invalid_argument("spline_interpolate_poses: num_steps must be ≥ 2, got " + std::to_string(num_steps));
   for (std::size_t i = 0; i < control.size(); ++i)
     if (!control[i].position.allFinite() || !control[i].orientation.coeffs().allFinite())
       throw std::invalid_argument("spline_interpolate_poses: control pose " + std::to_string(i) + " is not finite");
@@ -193,8 +193,8 @@ std::vector<Pose> spline_interpolate_poses(const std::vector<Pose>& control, int
 
 std::vector<Pose> spline_path(const std::vector<Pose>& control, double pos_step, double rot_step) {
   if (control.empty()) throw std::invalid_argument("spline_path: no control poses");
-  return spline_interpolate_poses(control, linear_interpolation_steps(control.front(), control.back(), pos_step,
-                                                                       rot_step));
+  return spline_interpolate_poses(control,
+                                  linear_interpolation_steps(control.front(), control.back(), pos_step, rot_step));
 }
 
 }  // namespace rekep::math

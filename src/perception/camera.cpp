@@ -31,8 +31,8 @@ void CameraFrame::validate() const {
     if (m.empty()) throw std::invalid_argument(where + field + " is empty");
     if (m.rows != k.height || m.cols != k.width || m.type() != type)
       throw std::invalid_argument(where + field + " must be " + std::to_string(k.height) + "x" +
-                                  std::to_string(k.width) + " " + type_name + ", got " + std::to_string(m.rows) +
-                                  "x" + std::to_string(m.cols) + " of OpenCV type " + std::to_string(m.type()));
+                                  std::to_string(k.width) + " " + type_name + ", got " + std::to_string(m.rows) + "x" +
+                                  std::to_string(m.cols) + " of OpenCV type " + std::to_string(m.type()));
   };
   check(rgb, CV_8UC3, "rgb", "CV_8UC3");
   check(depth, CV_32FC1, "depth", "CV_32FC1");

@@ -23,14 +23,14 @@ struct Intrinsics {
 constexpr int kRobotSegment = -2;  // segmentation id of robot pixels (arms, grippers)
 
 struct CameraFrame {
-  std::string camera;               // name, unique in the scene
+  std::string camera;  // name, unique in the scene
   Intrinsics intrinsics;
   Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();  // extrinsics: camera → world
-  cv::Mat rgb;                      // CV_8UC3, RGB order, height × width
-  cv::Mat depth;                    // CV_32FC1, metres along the optical axis (z-depth); 0 or NaN = no return
-  cv::Mat segmentation;             // CV_32SC1, object id per pixel (-1 = background/unknown, kRobotSegment =
-                                    // the robot); may be empty
-  double time = 0.0;                // s, capture time
+  cv::Mat rgb;                                                          // CV_8UC3, RGB order, height × width
+  cv::Mat depth;         // CV_32FC1, metres along the optical axis (z-depth); 0 or NaN = no return
+  cv::Mat segmentation;  // CV_32SC1, object id per pixel (-1 = background/unknown, kRobotSegment =
+                         // the robot); may be empty
+  double time = 0.0;     // s, capture time
 
   // World point of pixel (u, v) with depth z (metres): world_from_camera · (z · pixel_ray(u, v)).
   Eigen::Vector3d back_project(int u, int v, double z) const {

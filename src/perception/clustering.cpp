@@ -15,10 +15,10 @@ namespace {
 
 // X = W·F restricted to the mask: the touched grid cells (local numbering) and each pixel's taps into them.
 struct MaskOperator {
-  RowsD F;                   // G × D features of the touched cells
-  std::vector<int> cell;     // N × 4 local cell indices
-  std::vector<double> w;     // N × 4 weights
-  Eigen::RowVectorXd mean;   // 1 × D mean pixel feature (used when centring)
+  RowsD F;                  // G × D features of the touched cells
+  std::vector<int> cell;    // N × 4 local cell indices
+  std::vector<double> w;    // N × 4 weights
+  Eigen::RowVectorXd mean;  // 1 × D mean pixel feature (used when centring)
   bool center = false;
 
   MaskOperator(const FeatureMap& fm, const std::vector<int>& pixels, bool centre) : center(centre) {
@@ -94,9 +94,9 @@ RowsD pca_project(const FeatureMap& features, const std::vector<int>& pixels, in
                   unsigned seed, int max_iterations) {
   const int D = features.dim;
   if (pixels.empty() || components < 1 || components > D)
-    throw std::invalid_argument("pca_project: need pixels and 1 ≤ components ≤ dim (" + std::to_string(D) +
-                                "), got " + std::to_string(pixels.size()) + " pixels, " +
-                                std::to_string(components) + " components");
+    throw std::invalid_argument("pca_project: need pixels and 1 ≤ components ≤ dim (" + std::to_string(D) + "), got " +
+                                std::to_string(pixels.size()) + " pixels, " + std::to_string(components) +
+                                " components");
   const MaskOperator X(features, pixels, center);
   if (X.g() <= 160 && D > X.g()) {
     // Few grid cells (a patch backbone's mask): exact in cell space. With C = L·Lᵀ (L = Q·Λ^½ from C's

@@ -17,14 +17,14 @@ enum class ImageNormalization { imagenet, unit };
 
 struct FeatureConfig {
   FeatureBackend backend = FeatureBackend::builtin;
-  std::string model;                 // DINOv2 ONNX file (backend dinov2); never downloaded by rekep
+  std::string model;  // DINOv2 ONNX file (backend dinov2); never downloaded by rekep
   ImageNormalization normalization = ImageNormalization::imagenet;
-  int input_width = 0;               // px fed to the model, multiple of 14; 0 = floor(image width / 14) · 14
-  int input_height = 0;              // px, likewise
+  int input_width = 0;   // px fed to the model, multiple of 14; 0 = floor(image width / 14) · 14
+  int input_height = 0;  // px, likewise
   // Built-in backend: weights of its three channel groups (docs/perception.md).
-  double colour_weight = 1.0;        // × RGB in [0, 1]
-  double normal_weight = 0.5;        // × unit surface normal (world frame)
-  double position_scale = 0.10;      // m; world position / position_scale; 0 = no position channels
+  double colour_weight = 1.0;    // × RGB in [0, 1]
+  double normal_weight = 0.5;    // × unit surface normal (world frame)
+  double position_scale = 0.10;  // m; world position / position_scale; 0 = no position channels
 
   template <class V>
   void visit(V& v) {
@@ -53,9 +53,9 @@ struct FeatureConfig {
 enum class ClusterMetric { euclidean_pca_xyz, cosine_pca };
 
 struct ProposerConfig {
-  int num_candidates_per_mask = 5;     // k of k-means
-  double min_dist_bt_keypoints = 0.06; // m, Mean Shift bandwidth (paper: 0.08)
-  double max_mask_ratio = 0.5;         // masks covering more of the image are skipped
+  int num_candidates_per_mask = 5;      // k of k-means
+  double min_dist_bt_keypoints = 0.06;  // m, Mean Shift bandwidth (paper: 0.08)
+  double max_mask_ratio = 0.5;          // masks covering more of the image are skipped
   ClusterMetric metric = ClusterMetric::euclidean_pca_xyz;
   bool pca_center = false;             // centre features before PCA (reference: torch.pca_lowrank(center=False))
   bool mask_center_in_bounds = false;  // paper: skip masks whose 3-D centre lies outside the workspace
@@ -102,7 +102,7 @@ struct RigidTrackerConfig {
   double hand_length = 0.26;         // m, hand box: from this far behind the fingertips (−x, end-effector frame)
   double hand_front = 0.02;          // m, … to this far in front of them (+x)
   double hand_half_width = 0.12;     // m, half extent along the closing direction (y)
-  double hand_half_thickness = 0.06; // m, half extent along z
+  double hand_half_thickness = 0.06;  // m, half extent along z
 
   template <class V>
   void visit(V& v) {
@@ -125,14 +125,12 @@ struct RigidTrackerConfig {
       config::non_negative);
     v("min_visible", min_visible, "fraction of the model that must be visible (fewer = occluded)",
       config::unit_interval);
-    v("occlusion_band", occlusion_band, "m, behind the measured depth by more than this = occluded",
-      config::positive);
+    v("occlusion_band", occlusion_band, "m, behind the measured depth by more than this = occluded", config::positive);
     v("reacquire_yaws", reacquire_yaws, "yaw hypotheses per candidate cluster when re-acquiring", config::at_least(1));
     v("hand_length", hand_length, "m, hand box reach behind the fingertips (end-effector -x)", config::non_negative);
     v("hand_front", hand_front, "m, hand box reach in front of the fingertips (+x)", config::non_negative);
     v("hand_half_width", hand_half_width, "m, hand box half extent along the closing direction", config::non_negative);
-    v("hand_half_thickness", hand_half_thickness, "m, hand box half extent along end-effector z",
-      config::non_negative);
+    v("hand_half_thickness", hand_half_thickness, "m, hand box half extent along end-effector z", config::non_negative);
   }
 };
 
@@ -146,7 +144,7 @@ struct TrackerConfig {
   double outlier_m = 2.0;          // matches farther than m median deviations from the median are rejected
   int filter_window = 10;          // uniform (moving-average) filter over this many frames
   TrackerMethod method = TrackerMethod::features;
-  RigidTrackerConfig rigid;        // method rigid
+  RigidTrackerConfig rigid;  // method rigid
 
   template <class V>
   void visit(V& v) {
@@ -162,9 +160,9 @@ struct TrackerConfig {
 };
 
 struct FusionConfig {
-  double surface_band = 0.005;   // m, a voxel centre this close in front of a measured surface is not carved free
-  double max_depth = 0.0;        // m, returns farther than this are ignored; 0 = no limit
-  bool carve = true;             // occupy the space hidden behind surfaces unless some camera sees it free
+  double surface_band = 0.005;  // m, a voxel centre this close in front of a measured surface is not carved free
+  double max_depth = 0.0;       // m, returns farther than this are ignored; 0 = no limit
+  bool carve = true;            // occupy the space hidden behind surfaces unless some camera sees it free
   // A voxel some camera saw free stays free while the robot or what it holds hides it from view (and no surface
   // is measured in it), instead of being carved: the arm over a container hides its inside from the camera that
   // saw it empty, and the other cameras see only its walls.

@@ -10,7 +10,7 @@ namespace rekep::perception {
 namespace {
 // Per voxel and fuse: seen free, hidden behind a surface, hidden behind excluded pixels, a surface in it.
 enum : unsigned char { kFree = 1, kBehind = 2, kHit = 4, kOccluded = 8 };
-}
+}  // namespace
 
 DepthFusion::DepthFusion(scene::GridSpec grid, FusionConfig config) : grid_(std::move(grid)), config_(config) {
   if (grid_.shape.minCoeff() < 1 || !(grid_.spacing.minCoeff() > 0))
@@ -20,7 +20,7 @@ DepthFusion::DepthFusion(scene::GridSpec grid, FusionConfig config) : grid_(std:
 }
 
 const std::vector<unsigned char>& DepthFusion::fuse(const std::vector<const CameraFrame*>& frames,
-                                                     const std::vector<int>& excluded_ids) {
+                                                    const std::vector<int>& excluded_ids) {
   state_.assign(std::size_t(grid_.size()), 0);
   const int nx = grid_.shape.x(), ny = grid_.shape.y(), nz = grid_.shape.z();
   const float band = float(config_.surface_band);

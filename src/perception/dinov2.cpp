@@ -41,8 +41,8 @@ Dinov2Features::Dinov2Features(const FeatureConfig& config) : config_(config), n
   try {
     net_->net = cv::dnn::readNetFromONNX(path);
   } catch (const cv::Exception& e) {
-    throw std::runtime_error("DINOv2 features: cannot load '" + path + "' as an ONNX network (" + e.what() +
-                             "); " + expected_shapes());
+    throw std::runtime_error("DINOv2 features: cannot load '" + path + "' as an ONNX network (" + e.what() + "); " +
+                             expected_shapes());
   }
   if (net_->net.empty())
     throw std::runtime_error("DINOv2 features: '" + path + "' holds no network; " + expected_shapes());
@@ -82,8 +82,8 @@ FeatureMap Dinov2Features::extract(const CameraFrame& frame) const {
     net_->net.setInput(blob);
     out = net_->net.forward();
   } catch (const cv::Exception& e) {
-    throw std::runtime_error("DINOv2 features: model '" + config_.model + "' rejected input " + fed + " (" +
-                             e.what() + "); " + expected_shapes() +
+    throw std::runtime_error("DINOv2 features: model '" + config_.model + "' rejected input " + fed + " (" + e.what() +
+                             "); " + expected_shapes() +
                              "; set features.input_width/input_height to the size it was exported with, and run "
                              "tools/dinov2_onnx_for_opencv.py on a PyTorch export (OpenCV 4.6 misreads its "
                              "(D,)-shaped LayerNorm constants)");

@@ -65,16 +65,16 @@ void min_max_normalise(RowsD& x) {
 
 }  // namespace
 
-Proposal KeypointProposer::propose(const CameraFrame& frame, const FeatureMap& features,
-                                   const std::vector<Mask>& masks, const Eigen::AlignedBox3d& workspace) const {
+Proposal KeypointProposer::propose(const CameraFrame& frame, const FeatureMap& features, const std::vector<Mask>& masks,
+                                   const Eigen::AlignedBox3d& workspace) const {
   frame.validate();
   const int W = frame.intrinsics.width, H = frame.intrinsics.height, k = config_.num_candidates_per_mask;
   if (features.image_width != W || features.image_height != H || features.dim < 1 ||
       features.grid.size() != std::size_t(features.cells()) * features.dim)
     throw std::invalid_argument("keypoint proposal: feature map (" + std::to_string(features.image_width) + "x" +
                                 std::to_string(features.image_height) + ", dim " + std::to_string(features.dim) +
-                                ") does not describe camera frame '" + frame.camera + "' (" + std::to_string(W) +
-                                "x" + std::to_string(H) + ")");
+                                ") does not describe camera frame '" + frame.camera + "' (" + std::to_string(W) + "x" +
+                                std::to_string(H) + ")");
   Proposal out;
   std::vector<Keypoint> candidates;
   for (std::size_t m = 0; m < masks.size(); ++m) {
@@ -125,8 +125,8 @@ Proposal KeypointProposer::propose(const CameraFrame& frame, const FeatureMap& f
       cv::Mat labels, cv_centres;
       cv::theRNG() = cv::RNG(std::uint64_t(config_.seed) + 1);
       cv::kmeans(data, k, labels,
-                 cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, config_.kmeans_iterations, 1e-4),
-                 1, cv::KMEANS_PP_CENTERS, cv_centres);
+                 cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, config_.kmeans_iterations, 1e-4), 1,
+                 cv::KMEANS_PP_CENTERS, cv_centres);
       label.assign(labels.begin<int>(), labels.end<int>());
       centres.resize(k, pca.cols());
       for (int c = 0; c < k; ++c)

@@ -243,8 +243,7 @@ bool RigidTracker::reacquire(const Model& m, const std::vector<const CameraFrame
   double best_score = -1;
   bool any = false;
   for (int seed = 0; seed < cells; ++seed) {
-    if (label[std::size_t(seed)] >= 0 || cell_start_[std::size_t(seed)] == cell_start_[std::size_t(seed) + 1])
-      continue;
+    if (label[std::size_t(seed)] >= 0 || cell_start_[std::size_t(seed)] == cell_start_[std::size_t(seed) + 1]) continue;
     // Flood fill over occupied cells (26-neighbourhood).
     std::vector<int> members;
     stack.assign(1, seed);
@@ -428,7 +427,8 @@ const RigidTrackResult& RigidTracker::update(const std::vector<const CameraFrame
       if (arms[a].held_group == m.group) by = int(a);
     // Grasped since the last update: the pose then (the last estimate) against the hand then.
     if (by >= 0 && m.held_by != by) {
-      const Eigen::Isometry3d then = std::size_t(by) < last_ee_.size() ? last_ee_[std::size_t(by)] : arms[std::size_t(by)].ee;
+      const Eigen::Isometry3d then =
+          std::size_t(by) < last_ee_.size() ? last_ee_[std::size_t(by)] : arms[std::size_t(by)].ee;
       m.ee_from_object = then.inverse() * m.pose;
     }
     m.held_by = by;

@@ -40,19 +40,19 @@ enum class TrackStatus { tracked, held, occluded, lost, reacquired };
 const char* to_string(TrackStatus s);
 
 struct GroupTrack {
-  int group = -1;                   // the group id (keypoint_object)
+  int group = -1;  // the group id (keypoint_object)
   TrackStatus status = TrackStatus::tracked;
-  double fitness = 0;               // inlier fraction of the visible model points, [0, 1]
-  int visible = 0;                  // model points a camera sees
+  double fitness = 0;  // inlier fraction of the visible model points, [0, 1]
+  int visible = 0;     // model points a camera sees
   int model_points = 0;
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // world from the registration frame
 };
 
 struct RigidTrackResult {
-  math::Points3 positions;          // K × 3, m, world (the last good estimate for lost keypoints)
-  std::vector<bool> found;          // K: tracked, held or re-acquired in this frame
-  std::vector<double> confidence;   // K: its group's fitness (0 for keypoints without a model)
-  std::vector<GroupTrack> groups;   // one per distinct group id ≥ 0, ascending
+  math::Points3 positions;         // K × 3, m, world (the last good estimate for lost keypoints)
+  std::vector<bool> found;         // K: tracked, held or re-acquired in this frame
+  std::vector<double> confidence;  // K: its group's fitness (0 for keypoints without a model)
+  std::vector<GroupTrack> groups;  // one per distinct group id ≥ 0, ascending
 };
 
 class RigidTracker {
@@ -76,9 +76,9 @@ class RigidTracker {
     int group = -1;
     std::vector<Eigen::Vector3f> points, colours;  // registration frame
     Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
-    float radius = 0;                               // m, largest distance of a point from the centroid
+    float radius = 0;  // m, largest distance of a point from the centroid
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-    int held_by = -1;                               // arm index while held
+    int held_by = -1;  // arm index while held
     Eigen::Isometry3d ee_from_object = Eigen::Isometry3d::Identity();
   };
   struct Fit {
@@ -89,7 +89,7 @@ class RigidTracker {
   };
   void scene_cloud(const std::vector<const CameraFrame*>& frames);
   void set_arms(const std::vector<ArmPrior>& arms);  // the hand boxes of this update
-  bool in_hand(const Eigen::Vector3f& p) const;       // p (world) inside some arm's hand box
+  bool in_hand(const Eigen::Vector3f& p) const;      // p (world) inside some arm's hand box
   int nearest(const Eigen::Vector3f& p, const Eigen::Vector3f& colour, float gate, float& distance) const;
   Fit icp(const Model& m, Eigen::Isometry3d pose, const std::vector<const CameraFrame*>& frames);
   Fit evaluate(const Model& m, const Eigen::Isometry3d& pose, const std::vector<const CameraFrame*>& frames);
@@ -98,17 +98,17 @@ class RigidTracker {
   RigidTrackerConfig config_;
   Eigen::AlignedBox3d region_;
   double support_z_ = 0;
-  math::Points3 initial_;           // K × 3, registration frame
-  std::vector<int> keypoint_model_; // K: index into models_, -1 = none
+  math::Points3 initial_;            // K × 3, registration frame
+  std::vector<int> keypoint_model_;  // K: index into models_, -1 = none
   std::vector<Model> models_;
   // Scene cloud in a dense grid of grid_cell over the region: points sorted by cell, cell_start_ offsets.
   Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
   std::vector<Eigen::Vector3f> scene_, scene_colour_, sorted_, sorted_colour_;
   std::vector<int> scene_cell_, cell_start_;
-  std::vector<Eigen::Isometry3f> ee_from_world_;  // per arm, this update
-  std::vector<Eigen::Isometry3d> last_ee_;        // per arm, the end-effector at the previous update
+  std::vector<Eigen::Isometry3f> ee_from_world_;      // per arm, this update
+  std::vector<Eigen::Isometry3d> last_ee_;            // per arm, the end-effector at the previous update
   std::vector<Eigen::Isometry3f> camera_from_world_;  // per frame, scratch
-  std::vector<unsigned char> visible_;  // per model point, scratch
+  std::vector<unsigned char> visible_;                // per model point, scratch
   RigidTrackResult result_;
 };
 

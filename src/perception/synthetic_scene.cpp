@@ -132,7 +132,8 @@ RenderedView SyntheticScene::render(const std::string& camera, const Intrinsics&
       f.depth.at<float>(v, u) = float(best);
       f.segmentation.at<int>(v, u) = s.object;
       view.primitive.at<int>(v, u) = hit;
-      view.local_points.at<cv::Vec3f>(v, u) = cv::Vec3f(float(hit_local.x()), float(hit_local.y()), float(hit_local.z()));
+      view.local_points.at<cv::Vec3f>(v, u) =
+          cv::Vec3f(float(hit_local.x()), float(hit_local.y()), float(hit_local.z()));
       cv::Vec3b c = s.colour;
       if (s.stripe_period > 0 && std::fmod(std::floor(hit_local.z() / (0.5 * s.stripe_period)), 2.0) != 0.0)
         c = s.stripe_colour;

@@ -15,13 +15,13 @@ namespace rekep::perception {
 struct Primitive {
   enum class Shape { box, sphere, cylinder };
   Shape shape = Shape::box;
-  int object = 0;                    // segmentation id written for its pixels (several primitives may share one)
+  int object = 0;  // segmentation id written for its pixels (several primitives may share one)
   Eigen::Isometry3d world_from_local = Eigen::Isometry3d::Identity();
   Eigen::Vector3d size{0.05, 0.05, 0.05};  // m; box: half extents; sphere: x = radius; cylinder: x = radius,
                                            // z = half length along local z
-  cv::Vec3b colour{200, 200, 200};   // RGB
-  cv::Vec3b stripe_colour{0, 0, 0};  // RGB of stripes across local z (texture), when stripe_period > 0
-  double stripe_period = 0.0;        // m
+  cv::Vec3b colour{200, 200, 200};         // RGB
+  cv::Vec3b stripe_colour{0, 0, 0};        // RGB of stripes across local z (texture), when stripe_period > 0
+  double stripe_period = 0.0;              // m
 
   // The shape as scene::Primitive (MuJoCo's size semantics), and the signed distance of a world point to it (m),
   // POSITIVE INSIDE (the ESDF convention), exact for each shape.
@@ -30,9 +30,9 @@ struct Primitive {
 };
 
 struct RenderedView {
-  CameraFrame frame;        // rgb (headlight-shaded), z-depth, segmentation (-1 = nothing hit)
-  cv::Mat local_points;     // CV_32FC3, the hit in its primitive's local frame (m); NaN where nothing is hit
-  cv::Mat primitive;        // CV_32SC1, index into SyntheticScene::primitives, -1 where nothing is hit
+  CameraFrame frame;     // rgb (headlight-shaded), z-depth, segmentation (-1 = nothing hit)
+  cv::Mat local_points;  // CV_32FC3, the hit in its primitive's local frame (m); NaN where nothing is hit
+  cv::Mat primitive;     // CV_32SC1, index into SyntheticScene::primitives, -1 where nothing is hit
 };
 
 struct SyntheticScene {

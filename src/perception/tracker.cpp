@@ -32,7 +32,8 @@ void KeypointTracker::validate(const std::vector<TrackedView>& views) const {
   if (views.empty()) throw std::invalid_argument("keypoint tracker: no camera views given");
   for (std::size_t i = 0; i < views.size(); ++i) {
     const TrackedView& v = views[i];
-    if (!v.frame || !v.features) throw std::invalid_argument("keypoint tracker: view " + std::to_string(i) + " is null");
+    if (!v.frame || !v.features)
+      throw std::invalid_argument("keypoint tracker: view " + std::to_string(i) + " is null");
     const FeatureMap& f = *v.features;
     const Intrinsics& k = v.frame->intrinsics;
     if (f.image_width != k.width || f.image_height != k.height || v.frame->depth.rows != k.height ||

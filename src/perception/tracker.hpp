@@ -19,14 +19,14 @@
 namespace rekep::perception {
 
 struct TrackedView {
-  const CameraFrame* frame = nullptr;      // depth and extrinsics used; pixels without depth are ignored
-  const FeatureMap* features = nullptr;    // of that frame
+  const CameraFrame* frame = nullptr;    // depth and extrinsics used; pixels without depth are ignored
+  const FeatureMap* features = nullptr;  // of that frame
 };
 
 struct TrackResult {
-  math::Points3 positions;      // K × 3, m, world: filtered estimates (the last one for lost keypoints)
-  std::vector<bool> found;      // K: matched in this frame
-  std::vector<int> matches;     // K: inliers used
+  math::Points3 positions;   // K × 3, m, world: filtered estimates (the last one for lost keypoints)
+  std::vector<bool> found;   // K: matched in this frame
+  std::vector<int> matches;  // K: inliers used
 };
 
 class KeypointTracker {
@@ -48,13 +48,13 @@ class KeypointTracker {
   };
   void validate(const std::vector<TrackedView>& views) const;
   TrackerConfig config_;
-  Eigen::MatrixXf reference_;           // K × D, unit rows (zero row = no reference)
+  Eigen::MatrixXf reference_;  // K × D, unit rows (zero row = no reference)
   std::vector<bool> has_reference_;
-  std::vector<std::vector<Match>> candidates_;  // per keypoint, reused
+  std::vector<std::vector<Match>> candidates_;         // per keypoint, reused
   std::vector<std::vector<Eigen::Vector3d>> history_;  // per keypoint ring of raw estimates
   std::vector<int> history_next_, history_size_;
-  Eigen::MatrixXf cell_dot_;            // cells × K, reused
-  Eigen::MatrixXf cell_gram_;           // cells × 6, reused
+  Eigen::MatrixXf cell_dot_;   // cells × K, reused
+  Eigen::MatrixXf cell_gram_;  // cells × 6, reused
   std::vector<float> scratch_, distance_;
   TrackResult result_;
 };

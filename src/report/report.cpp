@@ -46,7 +46,8 @@ json read_json(const fs::path& p) {
 std::string page(const std::string& title, const std::string& body) {
   return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + escape(title) +
          "</title><style>body{font-family:sans-serif;max-width:960px;margin:auto;padding:1em}"
-         "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 6px;text-align:left;vertical-align:top}"
+         "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px "
+         "6px;text-align:left;vertical-align:top}"
          ".success{color:#060;font-weight:bold}.failure{color:#a00;font-weight:bold}tr.fail,td.fail{background:#fee}"
          "pre{background:#f6f6f6;padding:8px;overflow:auto}img{max-width:100%}.out{color:#a00;font-weight:bold}"
          ".strip{display:flex;flex-wrap:wrap;gap:6px}.strip figure{margin:0}.strip img{width:226px}"
@@ -75,14 +76,16 @@ std::string base64(const std::string& bytes) {
   std::size_t i = 0;
   for (; i + 2 < bytes.size(); i += 3) {
     const unsigned v = unsigned(static_cast<unsigned char>(bytes[i])) << 16 |
-                       unsigned(static_cast<unsigned char>(bytes[i + 1])) << 8 | static_cast<unsigned char>(bytes[i + 2]);
+                       unsigned(static_cast<unsigned char>(bytes[i + 1])) << 8 |
+                       static_cast<unsigned char>(bytes[i + 2]);
     out += {kDigits[v >> 18], kDigits[(v >> 12) & 63], kDigits[(v >> 6) & 63], kDigits[v & 63]};
   }
   if (i + 1 == bytes.size()) {
     const unsigned v = unsigned(static_cast<unsigned char>(bytes[i])) << 16;
     out += {kDigits[v >> 18], kDigits[(v >> 12) & 63], '=', '='};
   } else if (i + 2 == bytes.size()) {
-    const unsigned v = unsigned(static_cast<unsigned char>(bytes[i])) << 16 | unsigned(static_cast<unsigned char>(bytes[i + 1])) << 8;
+    const unsigned v =
+        unsigned(static_cast<unsigned char>(bytes[i])) << 16 | unsigned(static_cast<unsigned char>(bytes[i + 1])) << 8;
     out += {kDigits[v >> 18], kDigits[(v >> 12) & 63], kDigits[(v >> 6) & 63], '='};
   }
   return out;
@@ -132,13 +135,15 @@ RunFolder read_run_folder(const fs::path& dir) {
 std::string outcome_section(const RunFolder& run) {
   const json& s = run.summary;
   const bool success = s.value("success", false);
-  std::string body = "<p class=\"instruction\">" + escape(s.value("instruction", std::string("(no instruction recorded)"))) +
-                     "</p><p class=\"outcome " + (success ? "success" : "failure") + "\">" +
-                     (success ? "Success" : "Failure") + " — task " + escape(s.value("task", std::string("?"))) + "</p>";
+  std::string body =
+      "<p class=\"instruction\">" + escape(s.value("instruction", std::string("(no instruction recorded)"))) +
+      "</p><p class=\"outcome " + (success ? "success" : "failure") + "\">" + (success ? "Success" : "Failure") +
+      " — task " + escape(s.value("task", std::string("?"))) + "</p>";
   const std::string failure = s.value("failure", std::string());
   if (!failure.empty()) body += "<p class=\"failure-reason\">" + escape(failure) + "</p>";
-  body += "<table class=\"criterion\"><tr><th>condition</th><th>kind</th><th>passed</th><th>measured (limit; "
-          "outside it in red)</th><th>message</th></tr>";
+  body +=
+      "<table class=\"criterion\"><tr><th>condition</th><th>kind</th><th>passed</th><th>measured (limit; "
+      "outside it in red)</th><th>message</th></tr>";
   for (const json& c : s.value("criterion", json::array())) {
     std::string measured;
     const json values = c.value("measured", json::object());  // items() of a temporary would dangle
@@ -149,15 +154,18 @@ std::string outcome_section(const RunFolder& run) {
       const bool out = (limit.contains("min") && !(v >= limit["min"].get<double>())) ||
                        (limit.contains("max") && !(v <= limit["max"].get<double>()));
       std::string bound;
-      if (limit.contains("min") && limit.contains("max")) bound = num(limit["min"]) + " to " + num(limit["max"]);
-      else if (limit.contains("min")) bound = "min " + num(limit["min"]);
-      else if (limit.contains("max")) bound = "max " + num(limit["max"]);
+      if (limit.contains("min") && limit.contains("max"))
+        bound = num(limit["min"]) + " to " + num(limit["max"]);
+      else if (limit.contains("min"))
+        bound = "min " + num(limit["min"]);
+      else if (limit.contains("max"))
+        bound = "max " + num(limit["max"]);
       measured += "<span class=\"" + std::string(out ? "out" : "in") + "\">" + escape(key) + " = " + num(value) +
                   (bound.empty() ? "" : " (" + bound + ")") + "</span><br>";
     }
     body += "<tr class=\"" + std::string(c.value("passed", false) ? "pass" : "fail") + "\"><td>" +
-            escape(c.value("name", std::string())) + "</td><td>" + escape(c.value("kind", std::string())) + "</td><td>" +
-            (c.value("passed", false) ? "yes" : "no") + "</td><td>" + measured + "</td><td>" +
+            escape(c.value("name", std::string())) + "</td><td>" + escape(c.value("kind", std::string())) +
+            "</td><td>" + (c.value("passed", false) ? "yes" : "no") + "</td><td>" + measured + "</td><td>" +
             escape(c.value("message", std::string())) + "</td></tr>";
   }
   return section("outcome", "Outcome", body + "</table>");
@@ -227,7 +235,8 @@ std::string program_section(const RunFolder& run) {
              num(first.value("time", json())) + " s to " + num(last.value("time", json())) + " s: " + escape(v.ended) +
              "</th></tr>";
     for (const char* kind : {"subgoal", "path"}) {
-      const json start = first["constraints"].value(kind, json::object()), end = last["constraints"].value(kind, json::object());
+      const json start = first["constraints"].value(kind, json::object()),
+                 end = last["constraints"].value(kind, json::object());
       for (const auto& [name, value] : start.items())
         table += "<tr><td>" + std::string(kind == std::string("subgoal") ? "sub-goal" : "path") + "</td><td>" +
                  escape(name) + "</td><td>" + num(constraint_value(value)) + "</td><td>" +
@@ -237,11 +246,13 @@ std::string program_section(const RunFolder& run) {
   std::string body = "<pre>" + escape(run.program) + "</pre>";
   if (table.empty()) return section("program", "Program", body + "<p>The log has no constraint values.</p>");
   return section("program", "Program",
-                 body + "<h3>Constraint values at the start and end of each stage visit</h3><p>A constraint holds at "
-                        "≤ 0. Sub-goal constraints are evaluated with the end-effector where the sub-goal puts it, "
-                        "path constraints where it is; a stage's path constraint above main.constraint_tolerance "
-                        "backtracks.</p><table class=\"constraints\"><tr><th>kind</th><th>constraint</th><th>at the "
-                        "start</th><th>at the end</th></tr>" + table + "</table>");
+                 body +
+                     "<h3>Constraint values at the start and end of each stage visit</h3><p>A constraint holds at "
+                     "≤ 0. Sub-goal constraints are evaluated with the end-effector where the sub-goal puts it, "
+                     "path constraints where it is; a stage's path constraint above main.constraint_tolerance "
+                     "backtracks.</p><table class=\"constraints\"><tr><th>kind</th><th>constraint</th><th>at the "
+                     "start</th><th>at the end</th></tr>" +
+                     table + "</table>");
 }
 
 std::string frames_section(const RunFolder& run) {
@@ -258,8 +269,9 @@ std::string frames_section(const RunFolder& run) {
     }
     caption += ", " + num(f.time) + " s";
     body += "<figure>" +
-            (f.jpeg.empty() ? "<p>" + escape(f.file) + " is missing</p>"
-                            : "<img alt=\"" + escape(caption) + "\" src=\"data:image/jpeg;base64," + base64(f.jpeg) + "\">") +
+            (f.jpeg.empty()
+                 ? "<p>" + escape(f.file) + " is missing</p>"
+                 : "<img alt=\"" + escape(caption) + "\" src=\"data:image/jpeg;base64," + base64(f.jpeg) + "\">") +
             "<figcaption>" + escape(caption) + "</figcaption></figure>";
   }
   return section("frames", "At the stage boundaries", body + "</div>");
@@ -306,8 +318,9 @@ std::string plots_section(const RunFolder& run) {
       for (Chart* c : {&subgoal, &path, &costs, &stages}) c->markers.push_back(m);
     }
   }
-  return section("plots", "Over time", svg_chart(subgoal) + "\n" + svg_chart(path) + "\n" + svg_chart(costs) + "\n" +
-                                           svg_chart(planning) + "\n" + svg_chart(stages));
+  return section("plots", "Over time",
+                 svg_chart(subgoal) + "\n" + svg_chart(path) + "\n" + svg_chart(costs) + "\n" + svg_chart(planning) +
+                     "\n" + svg_chart(stages));
 }
 
 std::string events_section(const RunFolder& run) {
@@ -363,7 +376,9 @@ fs::path write_run_report(const fs::path& dir) {
 
 std::string failure_cause(const std::string& failure) {
   // A number starts at a digit (or a sign before one) that does not continue a name such as stage2.
-  auto digit = [&](std::size_t i) { return i < failure.size() && std::isdigit(static_cast<unsigned char>(failure[i])); };
+  auto digit = [&](std::size_t i) {
+    return i < failure.size() && std::isdigit(static_cast<unsigned char>(failure[i]));
+  };
   auto in_name = [&](std::size_t i) {
     return i > 0 && (std::isalnum(static_cast<unsigned char>(failure[i - 1])) || failure[i - 1] == '_');
   };
@@ -376,7 +391,7 @@ std::string failure_cause(const std::string& failure) {
     }
     cause += '#';
     while (digit(i + 1) || (i + 1 < failure.size() && (failure[i + 1] == '.' || failure[i + 1] == 'e' ||
-                                                        (failure[i + 1] == '-' && failure[i] == 'e'))))
+                                                       (failure[i + 1] == '-' && failure[i] == 'e'))))
       ++i;
   }
   return cause;
@@ -389,20 +404,21 @@ fs::path trial_folder(const json& trial, const fs::path& dir) {
 }
 
 std::string trials_section(const json& results, const fs::path& dir) {
-  std::string body = "<table class=\"trials\"><tr><th>seed</th><th>outcome</th><th>failure</th><th>planning p50 (ms)"
-                     "</th><th>planning p95 (ms)</th><th>wall (s)</th><th>report</th></tr>";
+  std::string body =
+      "<table class=\"trials\"><tr><th>seed</th><th>outcome</th><th>failure</th><th>planning p50 (ms)"
+      "</th><th>planning p95 (ms)</th><th>wall (s)</th><th>report</th></tr>";
   for (const json& t : results.value("trials", json::array())) {
     const bool ok = t.value("success", false);
     const fs::path run = trial_folder(t, dir);
     const fs::path rel = fs::absolute(run).lexically_relative(fs::absolute(dir));  // both relative to the cwd
     const std::string link = (rel.empty() ? run : rel).string() + "/report.html";
-    const std::string failure = t.contains("error") ? "no summary: " + t.value("error", std::string())
-                                                      : t.value("failure", std::string());
+    const std::string failure =
+        t.contains("error") ? "no summary: " + t.value("error", std::string()) : t.value("failure", std::string());
     body += "<tr class=\"" + std::string(ok ? "pass" : "fail") + "\"><td>" + num(t.value("seed", json())) +
             "</td><td>" + (ok ? "success" : "failure") + "</td><td>" + escape(failure) + "</td><td>" +
             num(t.value("planning_ms_p50", json())) + "</td><td>" + num(t.value("planning_ms_p95", json())) +
-            "</td><td>" + num(t.value("wall_s", json())) + "</td><td><a href=\"" + escape(link) + "\">" +
-            escape(link) + "</a></td></tr>";
+            "</td><td>" + num(t.value("wall_s", json())) + "</td><td><a href=\"" + escape(link) + "\">" + escape(link) +
+            "</a></td></tr>";
   }
   return section("trials", "Trials", body + "</table>");
 }
@@ -416,7 +432,8 @@ bool read_planning_times(const fs::path& run, std::vector<double>& out) {
   if (!in) return false;
   for (std::string line; std::getline(in, line);) {
     const json e = json::parse(line, nullptr, false);
-    if (e.is_object() && e.value("event", std::string()) == "plan" && e.contains("planning_ms") && e["planning_ms"].is_number())
+    if (e.is_object() && e.value("event", std::string()) == "plan" && e.contains("planning_ms") &&
+        e["planning_ms"].is_number())
       out.push_back(e["planning_ms"].get<double>());
   }
   return true;
@@ -441,8 +458,8 @@ std::string planning_histogram(const std::vector<json>& trials) {
                                   ? " (" + std::to_string(trials.size() - found) + " trials' log.jsonl not found)"
                                   : "";
   return section("planning", "Planning time",
-                 svg_histogram(h) + "<p>" + std::to_string(h.values.size()) + " iterations of " + std::to_string(found) +
-                     " trials" + missing + ".</p>");
+                 svg_histogram(h) + "<p>" + std::to_string(h.values.size()) + " iterations of " +
+                     std::to_string(found) + " trials" + missing + ".</p>");
 }
 
 }  // namespace
@@ -483,12 +500,12 @@ fs::path write_eval_report(const fs::path& dir) {
 std::string suite_html(const json& suite, const fs::path& dir) {
   const json results = suite.value("results", json::array());  // by_task points into it
   std::map<std::string, std::map<bool, const json*>> by_task;
-  for (const json& r : results)
-    by_task[r.value("task", std::string("?"))][r.value("disturb", false)] = &r;
+  for (const json& r : results) by_task[r.value("task", std::string("?"))][r.value("disturb", false)] = &r;
   std::vector<json> all;
   int ok = 0, n = 0;
-  std::string body = "<table class=\"suite\"><tr><th>task</th><th>plain</th><th>disturbed</th><th>planning p95, "
-                     "median of the trials (ms)</th><th>wall, median (s)</th></tr>";
+  std::string body =
+      "<table class=\"suite\"><tr><th>task</th><th>plain</th><th>disturbed</th><th>planning p95, "
+      "median of the trials (ms)</th><th>wall, median (s)</th></tr>";
   for (const auto& [task, modes] : by_task) {
     std::vector<double> p95, wall;
     body += "<tr><td>" + escape(task) + "</td>";
@@ -512,10 +529,12 @@ std::string suite_html(const json& suite, const fs::path& dir) {
       all.insert(all.end(), listed.begin(), listed.end());
       const std::string link = task + "/" + setting + "/report.html";
       body += "<td class=\"" + std::string(successes == static_cast<int>(trials.size()) ? "pass" : "fail") +
-              "\"><a href=\"" + escape(link) + "\">" + std::to_string(successes) + "/" +
-              std::to_string(trials.size()) + "</a></td>";
+              "\"><a href=\"" + escape(link) + "\">" + std::to_string(successes) + "/" + std::to_string(trials.size()) +
+              "</a></td>";
     }
-    auto median = [](const std::vector<double>& v) { return v.empty() ? json() : json(math::median(v)); };  // as the CLI's table
+    auto median = [](const std::vector<double>& v) {
+      return v.empty() ? json() : json(math::median(v));
+    };  // as the CLI's table
     body += "<td>" + num(median(p95)) + "</td><td>" + num(median(wall)) + "</td></tr>";
   }
   body += "</table><p>" + std::to_string(ok) + "/" + std::to_string(n) + " successes over " +

@@ -55,8 +55,9 @@ std::string axes(const Range& xr, const Range& yr, X px, Y py, const std::string
   }
   svg += "<text x=\"" + num(kLeft + kPlotWidth / 2) + "\" y=\"" + num(kHeight - 6) +
          "\" font-size=\"12\" text-anchor=\"middle\">" + escape(x_label) + "</text>";
-  svg += "<text x=\"12\" y=\"" + num(kTop + kPlotHeight / 2) + "\" font-size=\"12\" text-anchor=\"middle\" transform=\"rotate(-90 12 " +
-         num(kTop + kPlotHeight / 2) + ")\">" + escape(y_label) + "</text>";
+  svg += "<text x=\"12\" y=\"" + num(kTop + kPlotHeight / 2) +
+         "\" font-size=\"12\" text-anchor=\"middle\" transform=\"rotate(-90 12 " + num(kTop + kPlotHeight / 2) +
+         ")\">" + escape(y_label) + "</text>";
   return svg;
 }
 
@@ -93,10 +94,10 @@ std::string svg_chart(const Chart& chart) {
   for (const Marker& m : chart.markers) {
     const bool right = px(m.x) > kLeft + 0.8 * kPlotWidth;  // its label to the left, clear of the legend
     svg += "<line class=\"marker\" x1=\"" + num(px(m.x)) + "\" x2=\"" + num(px(m.x)) + "\" y1=\"" + num(kTop) +
-           "\" y2=\"" + num(kTop + kPlotHeight) + "\" stroke=\"#999\" stroke-dasharray=\"3 3\"><title>" + escape(m.label) +
-           " at " + num(m.x) + "</title></line><text x=\"" + num(px(m.x) + (right ? -2 : 2)) + "\" y=\"" +
-           num(kTop + 10) + "\" font-size=\"10\" fill=\"#666\"" + (right ? " text-anchor=\"end\"" : "") + ">" +
-           escape(m.label) + "</text>";
+           "\" y2=\"" + num(kTop + kPlotHeight) + "\" stroke=\"#999\" stroke-dasharray=\"3 3\"><title>" +
+           escape(m.label) + " at " + num(m.x) + "</title></line><text x=\"" + num(px(m.x) + (right ? -2 : 2)) +
+           "\" y=\"" + num(kTop + 10) + "\" font-size=\"10\" fill=\"#666\"" + (right ? " text-anchor=\"end\"" : "") +
+           ">" + escape(m.label) + "</text>";
   }
   for (std::size_t i = 0; i < chart.series.size(); ++i) {
     const Series& s = chart.series[i];
@@ -109,9 +110,12 @@ std::string svg_chart(const Chart& chart) {
         gap = true;
         continue;
       }
-      if (gap) d += (d.empty() ? "M" : " M") + num(px(x)) + ' ' + num(py(y));
-      else if (s.steps) d += " L" + num(px(x)) + " " + num(py(last_y)) + " L" + num(px(x)) + " " + num(py(y));
-      else d += " L" + num(px(x)) + " " + num(py(y));
+      if (gap)
+        d += (d.empty() ? "M" : " M") + num(px(x)) + ' ' + num(py(y));
+      else if (s.steps)
+        d += " L" + num(px(x)) + " " + num(py(last_y)) + " L" + num(px(x)) + " " + num(py(y));
+      else
+        d += " L" + num(px(x)) + " " + num(py(y));
       last_y = y;
       gap = false;
       dots += "<circle cx=\"" + num(px(x)) + "\" cy=\"" + num(py(y)) + "\" r=\"2.5\" fill=\"" + colour + "\"><title>" +

@@ -18,17 +18,17 @@
 namespace rekep::robot {
 
 struct IkConfig {
-  double position_tolerance = 0.01;     // m, success when |p_target − p(q)| ≤ this ...
-  double orientation_tolerance = 0.05;  // rad, ... and the rotation distance ≤ this
-  int max_iterations = 30;              // damped least-squares iterations per descent (fewer if it stalls)
-  int num_restarts = 19;                // descents after the seed's, from fixed pseudo-random joints
-  double orientation_weight = 0.3;      // m/rad, weight of the rotation error against the position error
-  double damping = 1e-3;                // Levenberg–Marquardt damping floor (added to the error-based one)
-  double error_damping = 0.1;           // weight w of the error-based damping w·½|e|² (Sugihara's W_E = w·I)
-  double nullspace_gain = 0.05;         // pull toward the reset posture in the task's null space, at the first
-                                        // iteration of a descent; it decays as 1 / (1 + iteration)
-  double max_step = 1.0;                // rad, largest joint change of one iteration
-  int sampling_seed = 123456;           // seed of the restart joints (Lula's default)
+  double position_tolerance = 0.01;       // m, success when |p_target − p(q)| ≤ this ...
+  double orientation_tolerance = 0.05;    // rad, ... and the rotation distance ≤ this
+  int max_iterations = 30;                // damped least-squares iterations per descent (fewer if it stalls)
+  int num_restarts = 19;                  // descents after the seed's, from fixed pseudo-random joints
+  double orientation_weight = 0.3;        // m/rad, weight of the rotation error against the position error
+  double damping = 1e-3;                  // Levenberg–Marquardt damping floor (added to the error-based one)
+  double error_damping = 0.1;             // weight w of the error-based damping w·½|e|² (Sugihara's W_E = w·I)
+  double nullspace_gain = 0.05;           // pull toward the reset posture in the task's null space, at the first
+                                          // iteration of a descent; it decays as 1 / (1 + iteration)
+  double max_step = 1.0;                  // rad, largest joint change of one iteration
+  int sampling_seed = 123456;             // seed of the restart joints (Lula's default)
   bool closed_form_reachability = false;  // the solvers' reachability restarts in closed form (PandaClosedForm)
                                           // over bands of joint 7 instead of numeric descents (PandaIk)
   bool closed_form_failure_test = true;   // the solvers' reachability: after a failed seed descent, numeric

@@ -50,8 +50,10 @@ fs::path find_data(const fs::path& relative, const std::string& what) {
     if (fs::exists(p)) return p;
     tried += "\n  " + p.string();
   }
-  throw std::invalid_argument(what + " not found; looked in (REKEP_DATA_DIR, added roots, <prefix>/share/rekep, "
-                              "the source tree):" + tried);
+  throw std::invalid_argument(what +
+                              " not found; looked in (REKEP_DATA_DIR, added roots, <prefix>/share/rekep, "
+                              "the source tree):" +
+                              tried);
 }
 
 }  // namespace rekep::robot

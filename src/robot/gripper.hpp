@@ -11,8 +11,8 @@
 namespace rekep::robot {
 
 struct GripperPoints {
-  Eigen::Matrix3Xd points;       // m, EE frame (+x approach, +y closing axis), one column a point
-  Eigen::VectorXi geom;          // per point: geom id in the arm's full model (arms_mjcf, one arm, no prefix)
+  Eigen::Matrix3Xd points;  // m, EE frame (+x approach, +y closing axis), one column a point
+  Eigen::VectorXi geom;     // per point: geom id in the arm's full model (arms_mjcf, one arm, no prefix)
 };
 
 // Points on the surfaces of the hand's and fingers' collision geoms at gripper `opening` (m, 0..0.08), about

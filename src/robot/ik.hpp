@@ -9,12 +9,12 @@
 namespace rekep::robot {
 
 struct IkResult {
-  bool success = false;           // both errors under the tolerances
-  int iterations = 0;             // total iterations over all restarts
-  int restarts = 0;               // restarts used (0 = solved from the seed)
-  double position_error = 0.0;    // m, |p_target − p(q)|
-  double orientation_error = 0.0; // rad, rotation distance of target and R(q)
-  Eigen::VectorXd q;              // joint positions (rad), best found; size dof()
+  bool success = false;            // both errors under the tolerances
+  int iterations = 0;              // total iterations over all restarts
+  int restarts = 0;                // restarts used (0 = solved from the seed)
+  double position_error = 0.0;     // m, |p_target − p(q)|
+  double orientation_error = 0.0;  // rad, rotation distance of target and R(q)
+  Eigen::VectorXd q;               // joint positions (rad), best found; size dof()
 };
 
 class InverseKinematics {

@@ -44,8 +44,7 @@ Joints panda_reset_posture() {
 }
 
 PandaModel::PandaModel(const ArmPlacement& placement, const std::string& arm_file, ArmDetail detail)
-    : placement_(placement),
-      model_(load_mjcf(arms_mjcf({placement}, arm_file, detail), arm_file)),
+    : placement_(placement), model_(load_mjcf(arms_mjcf({placement}, arm_file, detail), arm_file)),
       reset_(panda_reset_posture()) {
   const mjModel* m = model_.get();
   const ArmNames names(placement.prefix);
@@ -71,8 +70,10 @@ PandaModel::PandaModel(const ArmPlacement& placement, const std::string& arm_fil
   for (int b = m->site_bodyid[ee_site_]; b > 0; b = m->body_parentid[b]) {
     Link link;
     link.offset = Eigen::Map<const math::Vec3>(m->body_pos + 3 * b);
-    link.rotation = math::Quat(m->body_quat[4 * b], m->body_quat[4 * b + 1], m->body_quat[4 * b + 2],
-                               m->body_quat[4 * b + 3]).normalized().toRotationMatrix();
+    link.rotation =
+        math::Quat(m->body_quat[4 * b], m->body_quat[4 * b + 1], m->body_quat[4 * b + 2], m->body_quat[4 * b + 3])
+            .normalized()
+            .toRotationMatrix();
     if (m->body_jntnum[b] > 1)
       throw ModelError(arm_file + ": body \"" + std::string(mj_id2name(m, mjOBJ_BODY, b)) + "\" has several joints");
     if (m->body_jntnum[b] == 1) {
@@ -96,8 +97,10 @@ PandaModel::PandaModel(const ArmPlacement& placement, const std::string& arm_fil
     chain_.insert(chain_.begin(), link);
   }
   site_offset_ = Eigen::Map<const math::Vec3>(m->site_pos + 3 * ee_site_);
-  site_rotation_ = math::Quat(m->site_quat[4 * ee_site_], m->site_quat[4 * ee_site_ + 1], m->site_quat[4 * ee_site_ + 2],
-                              m->site_quat[4 * ee_site_ + 3]).normalized().toRotationMatrix();
+  site_rotation_ = math::Quat(m->site_quat[4 * ee_site_], m->site_quat[4 * ee_site_ + 1],
+                              m->site_quat[4 * ee_site_ + 2], m->site_quat[4 * ee_site_ + 3])
+                       .normalized()
+                       .toRotationMatrix();
 
   // The reach bound from the joint anchors at the reset posture (the lengths do not depend on the joints).
   mjData* d = mj_makeData(m);

@@ -15,8 +15,8 @@ struct mjData_;
 namespace rekep::robot {
 
 constexpr int kArmDof = 7;
-using Joints = Eigen::Matrix<double, kArmDof, 1>;         // arm joint positions, rad
-using Jacobian = Eigen::Matrix<double, 6, kArmDof>;       // rows 0-2: linear (m/rad), 3-5: angular (rad/rad), world
+using Joints = Eigen::Matrix<double, kArmDof, 1>;    // arm joint positions, rad
+using Jacobian = Eigen::Matrix<double, 6, kArmDof>;  // rows 0-2: linear (m/rad), 3-5: angular (rad/rad), world
 
 // The reset posture of Franka (and of the reference's tests): [0, −π/4, 0, −3π/4, 0, π/2, π/4] rad.
 Joints panda_reset_posture();
@@ -39,7 +39,7 @@ class PandaModel {
   // World pose of the EE site at joints q and, when J is non-null, its Jacobian (column j = [a_j × (p − o_j); a_j]
   // from the world hinge axes a_j and anchors o_j). Thread-safe and allocation-free: the hot path of IK.
   math::Pose ee_pose(const Joints& q, Jacobian* J = nullptr) const;
-  int joint_id(int j) const { return joint_id_[j]; }        // j = 0..6
+  int joint_id(int j) const { return joint_id_[j]; }  // j = 0..6
   int qpos_address(int j) const { return qpos_adr_[j]; }
   // A bound on reach, for rejecting targets cheaply. The wrist point (joint 7's anchor) is fixed in the EE frame
   // (wrist_in_ee, m) and the shoulder point (joint 2's anchor, on joint 1's axis) is fixed in the world; at any
@@ -74,7 +74,7 @@ class PandaModel {
     bool permutation = false;  // rotation.col(j) = sign[j] · e_{column[j]}
     int column[3] = {0, 1, 2};
     double sign[3] = {1, 1, 1};
-    int axis_index = -1;       // axis = axis_sign · e_{axis_index}, or −1 for another axis
+    int axis_index = -1;  // axis = axis_sign · e_{axis_index}, or −1 for another axis
     double axis_sign = 1.0;
   };
   std::vector<Link> chain_;

@@ -21,8 +21,8 @@ using tinyxml2::XMLElement;
 using tinyxml2::XMLNode;
 
 // Attributes that name an element or refer to one by name; `class`/`childclass` (defaults) stay unprefixed.
-constexpr std::array<const char*, 12> kNameAttributes = {"name",  "joint", "joint1", "joint2", "body1", "body2",
-                                                         "body",  "site",  "tendon", "geom1",  "geom2", "target"};
+constexpr std::array<const char*, 12> kNameAttributes = {"name", "joint", "joint1", "joint2", "body1", "body2",
+                                                         "body", "site",  "tendon", "geom1",  "geom2", "target"};
 
 void parse(XMLDocument& doc, const std::string& xml, const std::string& source) {
   if (doc.Parse(xml.c_str(), xml.size()) != tinyxml2::XML_SUCCESS)
@@ -174,15 +174,9 @@ ModelPtr load_mjcf_file(const std::string& path) { return load_mjcf(read_text(pa
 
 ArmNames::ArmNames(const std::string& prefix)
     : gripper(prefix + "gripper"),
-      opening(prefix + "opening"),
-      finger_joint{prefix + "finger_joint1", prefix + "finger_joint2"},
-      finger_body{prefix + "finger1", prefix + "finger2"},
-      hand(prefix + "hand"),
-      ee(prefix + "ee"),
-      flange(prefix + "flange"),
-      base(prefix + "link0"),
-      velocity_limit(prefix + "velocity_limit"),
-      prefix_(prefix) {}
+      opening(prefix + "opening"), finger_joint{prefix + "finger_joint1", prefix + "finger_joint2"},
+      finger_body{prefix + "finger1", prefix + "finger2"}, hand(prefix + "hand"), ee(prefix + "ee"),
+      flange(prefix + "flange"), base(prefix + "link0"), velocity_limit(prefix + "velocity_limit"), prefix_(prefix) {}
 
 std::string ArmNames::joint(int i) const { return prefix_ + "joint" + std::to_string(i); }
 std::string ArmNames::actuator(int i) const { return prefix_ + "actuator" + std::to_string(i); }

@@ -22,8 +22,8 @@ class ModelError : public std::runtime_error {
 
 // One arm in a scene.
 struct ArmPlacement {
-  std::string prefix;                         // prepended to every name of the arm: "" (single arm), "left_", "right_"
-  math::Pose base = math::Pose::identity();   // world pose of the arm's base (link0), metres
+  std::string prefix;                        // prepended to every name of the arm: "" (single arm), "left_", "right_"
+  math::Pose base = math::Pose::identity();  // world pose of the arm's base (link0), metres
 };
 
 // Path of models/panda/arm.xml in the first data root holding it (robot/data_path.hpp: $REKEP_DATA_DIR, …,
@@ -70,11 +70,11 @@ struct ArmNames {
   std::string opening;                // tendon: finger_joint1 + finger_joint2 (m)
   std::string finger_joint[2];        // slide joints, 0..0.04 m each
   std::string finger_body[2];
-  std::string hand;                   // hand body (flange + 0 m, rotated −45° about the flange z)
-  std::string ee;                     // end-effector site: fingertip centre, +x approach, +y closing axis
-  std::string flange;                 // site on link7 at the flange
-  std::string base;                   // link0
-  std::string velocity_limit;         // custom numeric, 7 values (rad/s)
+  std::string hand;            // hand body (flange + 0 m, rotated −45° about the flange z)
+  std::string ee;              // end-effector site: fingertip centre, +x approach, +y closing axis
+  std::string flange;          // site on link7 at the flange
+  std::string base;            // link0
+  std::string velocity_limit;  // custom numeric, 7 values (rad/s)
  private:
   std::string prefix_;
 };

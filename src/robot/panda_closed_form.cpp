@@ -49,8 +49,8 @@ void cos_range(double lo, double hi, double shift, double& min, double& max) {
   const double a = lo + shift, b = hi + shift;
   min = std::min(std::cos(a), std::cos(b));
   max = std::max(std::cos(a), std::cos(b));
-  if (std::floor(b / (2 * M_PI)) * 2 * M_PI >= a) max = 1.0;                       // some 2πk in [a, b]
-  if (std::floor((b - M_PI) / (2 * M_PI)) * 2 * M_PI + M_PI >= a) min = -1.0;      // some π + 2πk in [a, b]
+  if (std::floor(b / (2 * M_PI)) * 2 * M_PI >= a) max = 1.0;                   // some 2πk in [a, b]
+  if (std::floor((b - M_PI) / (2 * M_PI)) * 2 * M_PI + M_PI >= a) min = -1.0;  // some π + 2πk in [a, b]
 }
 
 // The elbow triangle: in link 4's frame the shoulder O2 = Rz(−q4) P and the wrist O6 = W, so

@@ -14,7 +14,7 @@ namespace {
 
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
-constexpr double kAtLimit = 1e-9;           // rad, a joint this close to a limit counts as on it
+constexpr double kAtLimit = 1e-9;  // rad, a joint this close to a limit counts as on it
 
 // Rotation vector of target · current⁻¹ (world frame): the angular error, |w| = rotation distance (rad).
 math::Vec3 rotation_error(const math::Quat& target, const math::Quat& current) {
@@ -70,9 +70,7 @@ PandaIk::PandaIk(std::shared_ptr<const PandaModel> arm, const IkConfig& config)
 
 PandaIk::~PandaIk() = default;
 
-math::Pose PandaIk::forward(const Eigen::VectorXd& q) const {
-  return arm_->ee_pose(Joints(q));
-}
+math::Pose PandaIk::forward(const Eigen::VectorXd& q) const { return arm_->ee_pose(Joints(q)); }
 
 Joints PandaIk::seed_joints(const Eigen::VectorXd& seed) const {
   const bool seed_ok = seed.size() == kArmDof && seed.allFinite();

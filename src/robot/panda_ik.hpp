@@ -62,7 +62,7 @@ class PandaIk final : public InverseKinematics {
     static constexpr double kAt[3] = {1.0 / 6, 0.5, 5.0 / 6};
     int count = 0;
     int order[kMax] = {};
-    double lo = 0.0, width = 0.0;  // rad
+    double lo = 0.0, width = 0.0;                                                  // rad
     double angle(int d, double at) const { return lo + (order[d] + at) * width; }  // in the d-th nearest band
   };
   Bands bands(const Joints& q_seed) const;

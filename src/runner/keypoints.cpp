@@ -36,7 +36,8 @@ KeypointChoice choose_keypoints(sim::MujocoEnv& env, const std::optional<math::P
   std::ostringstream far;
   far << std::fixed << std::setprecision(1);
   for (std::size_t i = 0; i < c.folder_distance.size(); ++i)
-    if (c.folder_distance[i] > tolerance) far << (far.tellp() > 0 ? ", " : "") << i << ": " << 100 * c.folder_distance[i] << " cm";
+    if (c.folder_distance[i] > tolerance)
+      far << (far.tellp() > 0 ? ", " : "") << i << ": " << 100 * c.folder_distance[i] << " cm";
   std::ostringstream m;
   m << "the program folder's keypoints (metadata.json init_keypoint_positions) are not of this scene: "
     << "keypoint(s) farther than " << 100 * tolerance << " cm from its surfaces (" << far.str() << "); ";

@@ -19,10 +19,10 @@ namespace rekep::runner {
 
 struct KeypointChoice {
   enum Source { task, folder, folder_snapped } source = task;
-  math::Points3 positions;             // K × 3, world, m: what the run registers
-  std::vector<double> folder_distance; // m, per folder keypoint: distance to this scene's nearest object surface
-  std::string notice;                  // for the user when the folder's keypoints were ignored or snapped far
-  static const char* name(Source s);   // "task", "folder", "folder_snapped"
+  math::Points3 positions;              // K × 3, world, m: what the run registers
+  std::vector<double> folder_distance;  // m, per folder keypoint: distance to this scene's nearest object surface
+  std::string notice;                   // for the user when the folder's keypoints were ignored or snapped far
+  static const char* name(Source s);    // "task", "folder", "folder_snapped"
 };
 
 // The choice for `env` as it is now (after reset). `folder`: folder_keypoints() of the program.

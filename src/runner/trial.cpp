@@ -30,9 +30,9 @@ namespace fs = std::filesystem;
 namespace rekep::runner {
 
 Config task_config(const sim::Task& task, const std::string& user_file) {
-  Config cfg = task.config_yaml.empty() ? Config{}
-                                        : config::load_yaml(task.config_yaml, (task.dir / "task.yaml").string() +
-                                                                                  " (section config)");
+  Config cfg = task.config_yaml.empty()
+                   ? Config{}
+                   : config::load_yaml(task.config_yaml, (task.dir / "task.yaml").string() + " (section config)");
   return config::load_file_if_given(user_file, std::move(cfg));
 }
 
@@ -115,9 +115,9 @@ std::string program_text(const lang::Program& program) {
     for (int a = 0; a < program.num_arms; ++a) {
       const lang::ArmStage& st = program.at(s, a);
       text += "\n# ---- stage " + std::to_string(s + 1) +
-              (program.num_arms > 1 ? (a == 0 ? ", left arm" : ", right arm") : std::string()) +
-              ": grasp keypoint " + std::to_string(st.grasp_keypoint) + ", release keypoint " +
-              std::to_string(st.release_keypoint) + " (-1 = none)\n";
+              (program.num_arms > 1 ? (a == 0 ? ", left arm" : ", right arm") : std::string()) + ": grasp keypoint " +
+              std::to_string(st.grasp_keypoint) + ", release keypoint " + std::to_string(st.release_keypoint) +
+              " (-1 = none)\n";
       for (const auto* list : {&st.subgoal, &st.path})
         for (const lang::Constraint& c : *list) text += c.source + (c.source.ends_with('\n') ? "" : "\n");
     }
@@ -163,8 +163,10 @@ agent::Summary run_trial(const TrialRequest& request) {
   agent::RunLog log(r.out);
   perceived.set_log(&log);
   if (world_keypoints)
-    log.append({{"event", "keypoints"}, {"source", KeypointChoice::name(choice.source)},
-                {"folder_distance", choice.folder_distance}, {"notice", choice.notice}});
+    log.append({{"event", "keypoints"},
+                {"source", KeypointChoice::name(choice.source)},
+                {"folder_distance", choice.folder_distance},
+                {"notice", choice.notice}});
   {
     std::ofstream c(fs::path(r.out) / "config.yaml");
     c << config::dump_yaml(cfg);
@@ -181,7 +183,8 @@ agent::Summary run_trial(const TrialRequest& request) {
         m.position = kp.row(i).transpose();
         const Eigen::Vector3d c = frames[0].world_from_camera.inverse() * m.position;
         const auto& in = frames[0].intrinsics;
-        m.pixel = Eigen::Vector2i(int(std::lround(in.fx * c.x() / c.z() + in.cx)), int(std::lround(in.fy * c.y() / c.z() + in.cy)));
+        m.pixel = Eigen::Vector2i(int(std::lround(in.fx * c.x() / c.z() + in.cx)),
+                                  int(std::lround(in.fy * c.y() / c.z() + in.cy)));
         marks.push_back(m);
       }
       cv::Mat bgr;
@@ -205,7 +208,8 @@ agent::Summary run_trial(const TrialRequest& request) {
   const auto still = [&](int stage, const std::string& at) {
     const std::string file = "frames/" + std::to_string(++stills) + ".jpg";
     try {
-      env.save_still(fs::path(r.out) / file, std::max(1, cfg.env.video_width / 2), std::max(1, cfg.env.video_height / 2));
+      env.save_still(fs::path(r.out) / file, std::max(1, cfg.env.video_width / 2),
+                     std::max(1, cfg.env.video_height / 2));
       stills_index << nlohmann::json{{"file", file}, {"stage", stage}, {"time", env.time()}, {"at", at}}.dump() << "\n"
                    << std::flush;
     } catch (const std::exception& e) {
@@ -237,8 +241,12 @@ agent::Summary run_trial(const TrialRequest& request) {
       if (std::isfinite(l.max)) j["max"] = l.max;
       if (j.empty()) limits.erase(l.key);
     }
-    s.criterion.push_back({{"name", c.name}, {"kind", c.kind}, {"passed", c.passed}, {"measured", measured},
-                           {"limits", limits}, {"message", c.message}});
+    s.criterion.push_back({{"name", c.name},
+                           {"kind", c.kind},
+                           {"passed", c.passed},
+                           {"measured", measured},
+                           {"limits", limits},
+                           {"message", c.message}});
   }
   if (r.video) {
     s.video = video.path.filename().string();
@@ -246,7 +254,8 @@ agent::Summary run_trial(const TrialRequest& request) {
     s.video_note = video.note;
   }
   rusage usage{};
-  if (getrusage(RUSAGE_SELF, &usage) == 0) s.peak_rss_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;  // KiB on Linux
+  if (getrusage(RUSAGE_SELF, &usage) == 0)
+    s.peak_rss_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;  // KiB on Linux
   log.write_summary(s);
   report::write_run_report(r.out);
   return s;

@@ -20,18 +20,18 @@
 namespace rekep::runner {
 
 struct TrialRequest {
-  std::string task = "pen";          // a name under tasks/ of a data root (data_path.hpp), or a task folder
-  std::string program;               // answer .md/.txt or a cached folder; empty = the task's cached program
+  std::string task = "pen";  // a name under tasks/ of a data root (data_path.hpp), or a task folder
+  std::string program;       // answer .md/.txt or a cached folder; empty = the task's cached program
   // The paper's "auto" mode: keypoints proposed on the VLM camera and the program from a live VLM query
   // (generate_program into out/program), instead of the annotated keypoints and the cached program.
   bool auto_program = false;
-  std::string config_file;           // YAML over the defaults; empty = defaults
-  std::optional<std::uint64_t> seed; // object poses drawn from the task's ranges; none = the scene's poses
-  bool disturb = false;              // apply the task's disturbances
-  int disturb_stage = 0;             // with disturb: only the disturbances of this stage (0 = all)
-  std::string out;                   // run folder (docs/run-log.md: log.jsonl, summary.json, report.html, …)
+  std::string config_file;            // YAML over the defaults; empty = defaults
+  std::optional<std::uint64_t> seed;  // object poses drawn from the task's ranges; none = the scene's poses
+  bool disturb = false;               // apply the task's disturbances
+  int disturb_stage = 0;              // with disturb: only the disturbances of this stage (0 = all)
+  std::string out;                    // run folder (docs/run-log.md: log.jsonl, summary.json, report.html, …)
   bool video = false;
-  bool quiet = false;                // no progress on stderr
+  bool quiet = false;  // no progress on stderr
 };
 
 // Runs it, writes the run folder, returns the summary (success from the task's criterion).
@@ -63,7 +63,7 @@ Config task_config(const sim::Task& task, const std::string& user_file);
 struct TaskProposal {
   perception::CameraFrame frame;
   perception::Proposal proposal;
-  std::string features;                  // the feature backend's name
+  std::string features;  // the feature backend's name
   double features_ms = 0, proposal_ms = 0;
   int num_arms = 1;
 };

@@ -30,8 +30,7 @@ GridSpec GridSpec::covering(const Eigen::Vector3d& min, const Eigen::Vector3d& m
 
 Esdf::Esdf(GridSpec spec, std::vector<double> values, double outside_value)
     : spec_(std::move(spec)), values_(std::move(values)), outside_(outside_value) {
-  if (spec_.shape.minCoeff() < 1)
-    throw std::invalid_argument("Esdf: grid shape must be at least 1 on every axis");
+  if (spec_.shape.minCoeff() < 1) throw std::invalid_argument("Esdf: grid shape must be at least 1 on every axis");
   if (long(values_.size()) != spec_.size())
     throw std::invalid_argument("Esdf: expected " + std::to_string(spec_.size()) + " values (shape " +
                                 std::to_string(spec_.shape.x()) + "x" + std::to_string(spec_.shape.y()) + "x" +
@@ -195,7 +194,7 @@ __attribute__((target("avx2"), always_inline)) inline __m256d gather(const doubl
 // Each lane's two z-neighbouring samples values[lane[l] + offset] and the next one, one 16-byte load a lane,
 // transposed into a vector of the first samples and one of the second (cheaper than two gathers).
 __attribute__((target("avx2"), always_inline)) inline void pairs(const double* values, const int lane[4], long offset,
-                                                                __m256d& first, __m256d& second) {
+                                                                 __m256d& first, __m256d& second) {
   const __m128d p0 = _mm_loadu_pd(values + lane[0] + offset), p1 = _mm_loadu_pd(values + lane[1] + offset),
                 p2 = _mm_loadu_pd(values + lane[2] + offset), p3 = _mm_loadu_pd(values + lane[3] + offset);
   const __m256d l02 = _mm256_insertf128_pd(_mm256_castpd128_pd256(p0), p2, 1),
@@ -220,8 +219,7 @@ __attribute__((target("avx2"))) void Esdf::sum_above_avx2(const Eigen::Matrix3d&
   const Lattice& g = lattice_;
   const double* values = values_.data();
   const double* blocks = block_max_.data();
-  const __m256d zero = _mm256_setzero_pd(), lvl = _mm256_set1_pd(level),
-                outside_d = _mm256_set1_pd(outside_ - level);
+  const __m256d zero = _mm256_setzero_pd(), lvl = _mm256_set1_pd(level), outside_d = _mm256_set1_pd(outside_ - level);
   __m256d r[3][3], tv[3], origin[3], inv[3], top[3];
   __m128i cell_top[3];
   for (int a = 0; a < 3; ++a) {
@@ -252,8 +250,8 @@ __attribute__((target("avx2"))) void Esdf::sum_above_avx2(const Eigen::Matrix3d&
     __m256d inside = _mm256_castsi256_pd(_mm256_set1_epi64x(-1)), u[3];
     for (int a = 0; a < 3; ++a) {
       u[a] = _mm256_mul_pd(_mm256_sub_pd(w[a], origin[a]), inv[a]);
-      inside = _mm256_and_pd(inside, _mm256_and_pd(_mm256_cmp_pd(u[a], zero, _CMP_GE_OQ),
-                                                   _mm256_cmp_pd(u[a], top[a], _CMP_LE_OQ)));
+      inside = _mm256_and_pd(
+          inside, _mm256_and_pd(_mm256_cmp_pd(u[a], zero, _CMP_GE_OQ), _mm256_cmp_pd(u[a], top[a], _CMP_LE_OQ)));
     }
     __m128i c[3];
     __m256d f[3];
@@ -289,8 +287,8 @@ __attribute__((target("avx2"))) void Esdf::sum_above_avx2(const Eigen::Matrix3d&
         const __m256d dz0 = lerp(_mm256_sub_pd(v001, v000), _mm256_sub_pd(v011, v010), f[1]),
                       dz1 = lerp(_mm256_sub_pd(v101, v100), _mm256_sub_pd(v111, v110), f[1]);
         grad[0] = _mm256_and_pd(active, _mm256_mul_pd(_mm256_sub_pd(v1, v0), inv[0]));
-        grad[1] = _mm256_and_pd(active, _mm256_mul_pd(lerp(_mm256_sub_pd(v01, v00), _mm256_sub_pd(v11, v10), f[0]),
-                                                      inv[1]));
+        grad[1] =
+            _mm256_and_pd(active, _mm256_mul_pd(lerp(_mm256_sub_pd(v01, v00), _mm256_sub_pd(v11, v10), f[0]), inv[1]));
         grad[2] = _mm256_and_pd(active, _mm256_mul_pd(lerp(dz0, dz1, f[0]), inv[2]));
       }
     }

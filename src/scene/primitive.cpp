@@ -14,8 +14,7 @@ using Eigen::Vector3d;
 // Standard signed distance (positive OUTSIDE) in the geom frame; the public functions flip the sign.
 double outside_distance_local(Shape s, const Vector3d& size, const Vector3d& p) {
   switch (s) {
-    case Shape::sphere:
-      return p.norm() - size.x();
+    case Shape::sphere: return p.norm() - size.x();
     case Shape::capsule: {
       const Vector3d q(p.x(), p.y(), p.z() - std::clamp(p.z(), -size.y(), size.y()));
       return q.norm() - size.x();
@@ -76,14 +75,10 @@ Vector3d closest_local(Shape s, const Vector3d& size, const Vector3d& p) {
 
 double Primitive::bounding_radius() const {
   switch (shape) {
-    case Shape::sphere:
-      return size.x();
-    case Shape::capsule:
-      return size.x() + size.y();
-    case Shape::cylinder:
-      return std::hypot(size.x(), size.y());
-    case Shape::box:
-      return size.norm();
+    case Shape::sphere: return size.x();
+    case Shape::capsule: return size.x() + size.y();
+    case Shape::cylinder: return std::hypot(size.x(), size.y());
+    case Shape::box: return size.norm();
   }
   return 0.0;
 }

@@ -10,25 +10,25 @@ struct SimConfig {
   double command_rate = 20.0;           // Hz, joint-target commands (physics runs at the scene's timestep)
   double interpolate_pos_step = 0.005;  // m, interpolation step of an end-effector target (paper A.2)
   double interpolate_rot_step = 0.017453292519943295;  // rad (1°)
-  double settle_time = 1.0;             // s, longest wait after the last interpolated pose
-  double position_tolerance = 0.02;     // m, "reached" for ordinary actions
-  double rotation_tolerance = 0.09;     // rad
-  double precise_position_tolerance = 0.005;  // m, "reached" for precise actions (last of a path)
-  double precise_rotation_tolerance = 0.035;  // rad
-  double ik_position_tolerance = 0.001;  // m, IK tolerance of the controller (tighter than the planner's)
-  double ik_orientation_tolerance = 0.005;  // rad
-  double max_joint_jump = 0.5;          // rad, an IK answer further than this from the last command is not
-                                        // stepped to: the arm re-configures to it through joint space instead
-  double reconfigure_speed = 1.0;       // rad/s, fastest joint of such a re-configuration
+  double settle_time = 1.0;                            // s, longest wait after the last interpolated pose
+  double position_tolerance = 0.02;                    // m, "reached" for ordinary actions
+  double rotation_tolerance = 0.09;                    // rad
+  double precise_position_tolerance = 0.005;           // m, "reached" for precise actions (last of a path)
+  double precise_rotation_tolerance = 0.035;           // rad
+  double ik_position_tolerance = 0.001;                // m, IK tolerance of the controller (tighter than the planner's)
+  double ik_orientation_tolerance = 0.005;             // rad
+  double max_joint_jump = 0.5;     // rad, an IK answer further than this from the last command is not
+                                   // stepped to: the arm re-configures to it through joint space instead
+  double reconfigure_speed = 1.0;  // rad/s, fastest joint of such a re-configuration
   // Re-configure through the reset posture (the arm raised above the table) instead of straight across in joint
   // space, which sweeps the forearm through whatever lies between the two branches.
   bool reconfigure_via_reset = true;
-  double gripper_time = 0.5;            // s, open_gripper / close_gripper duration
-  double grasp_margin = 0.003;          // m, an object "lies between the fingers" within this distance
-  double esdf_voxel_size = 0.01;        // m
-  double esdf_move_tolerance = 0.005;   // m, object motion that makes the cached ESDF stale (×10 rad)
-  int held_object_points = 40;          // collision points sampled on a held object's surface
-  double video_fps = 30.0;              // frames per simulated second
+  double gripper_time = 0.5;                  // s, open_gripper / close_gripper duration
+  double grasp_margin = 0.003;                // m, an object "lies between the fingers" within this distance
+  double esdf_voxel_size = 0.01;              // m
+  double esdf_move_tolerance = 0.005;         // m, object motion that makes the cached ESDF stale (×10 rad)
+  int held_object_points = 40;                // collision points sampled on a held object's surface
+  double video_fps = 30.0;                    // frames per simulated second
   int video_width = 640, video_height = 480;  // pixels
 
   template <class V>

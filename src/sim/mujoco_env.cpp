@@ -61,7 +61,8 @@ void MujocoEnv::reset(std::optional<std::uint64_t> seed) {
         if (!r) continue;
         poses[o].position.x() = draw(r->x);
         poses[o].position.y() = draw(r->y);
-        poses[o].orientation = math::Quat(Eigen::AngleAxisd(draw(r->yaw), Eigen::Vector3d::UnitZ())) * defaults[o].orientation;
+        poses[o].orientation =
+            math::Quat(Eigen::AngleAxisd(draw(r->yaw), Eigen::Vector3d::UnitZ())) * defaults[o].orientation;
       }
       bool ok = true;
       for (std::size_t a = 0; a < poses.size(); ++a)
@@ -109,7 +110,8 @@ math::Points3 MujocoEnv::register_keypoints(const math::Points3& keypoints) {
   std::vector<Impl::Keypoint> registered;
   for (Eigen::Index i = 0; i < keypoints.rows(); ++i) {
     const Eigen::Vector3d p = keypoints.row(i).transpose();
-    if (!p.allFinite()) throw std::invalid_argument("register_keypoints: keypoint " + std::to_string(i) + " is not finite");
+    if (!p.allFinite())
+      throw std::invalid_argument("register_keypoints: keypoint " + std::to_string(i) + " is not finite");
     double best = std::numeric_limits<double>::infinity();
     Eigen::Vector3d best_point = p;
     int best_object = -1;
@@ -163,7 +165,8 @@ agent::Observation MujocoEnv::observe() {
     const Impl::Arm& arm = s.arms[a];
     std::vector<Eigen::Vector3d> pts;
     const math::Pose e = obs.arms[a].ee_pose;  // the hand's points (fingers open: the conservative set)
-    for (Eigen::Index i = 0; i < arm.gripper_points.cols(); ++i) pts.push_back(e * Eigen::Vector3d(arm.gripper_points.col(i)));
+    for (Eigen::Index i = 0; i < arm.gripper_points.cols(); ++i)
+      pts.push_back(e * Eigen::Vector3d(arm.gripper_points.col(i)));
     if (arm.held >= 0) {
       const Impl::Object& o = s.objects[arm.held];
       const int per = std::max(4, s.cfg.held_object_points / int(o.geoms.size()));
@@ -180,12 +183,14 @@ agent::Observation MujocoEnv::observe() {
 }
 
 math::Pose MujocoEnv::object_pose(int object) const {
-  if (object < 0 || object >= int(impl_->objects.size())) throw std::out_of_range("object_pose: no object " + std::to_string(object));
+  if (object < 0 || object >= int(impl_->objects.size()))
+    throw std::out_of_range("object_pose: no object " + std::to_string(object));
   return impl_->free_pose(object);
 }
 
 void MujocoEnv::set_object_pose(int object, const math::Pose& pose) {
-  if (object < 0 || object >= int(impl_->objects.size())) throw std::out_of_range("set_object_pose: no object " + std::to_string(object));
+  if (object < 0 || object >= int(impl_->objects.size()))
+    throw std::out_of_range("set_object_pose: no object " + std::to_string(object));
   impl_->set_free_pose(object, pose);
   mj_forward(impl_->m(), impl_->d);
 }
@@ -204,7 +209,7 @@ const mjModel* MujocoEnv::model() const { return impl_->m(); }
 const mjData* MujocoEnv::data() const { return impl_->d; }
 
 std::vector<std::shared_ptr<const robot::InverseKinematics>> make_panda_iks(const Task& task,
-                                                                             const robot::IkConfig& ik) {
+                                                                            const robot::IkConfig& ik) {
   std::vector<std::shared_ptr<const robot::InverseKinematics>> iks;
   for (const TaskArm& a : task.arms)
     iks.push_back(std::make_shared<const robot::PandaIk>(std::make_shared<const robot::PandaModel>(placement(a)), ik));

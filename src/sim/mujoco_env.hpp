@@ -48,7 +48,7 @@ struct ConditionReport {
   bool passed = false;
   std::vector<std::pair<std::string, double>> measured;
   std::vector<Limit> limits;  // task.yaml's thresholds, by measured key; a key without a limit is information
-  std::string message;  // "<name> (<kind>): what failed, with the measured values"; empty when it passed
+  std::string message;        // "<name> (<kind>): what failed, with the measured values"; empty when it passed
   double value(const std::string& key) const;  // a measured value; throws std::out_of_range if not measured
 };
 
@@ -60,9 +60,9 @@ struct VideoFile {
 };
 
 struct SuccessReport {
-  bool success = false;                   // every condition passed
+  bool success = false;                     // every condition passed
   std::vector<ConditionReport> conditions;  // in task.yaml's order
-  std::string message;                    // the failed conditions' messages joined by "; "; empty on success
+  std::string message;                      // the failed conditions' messages joined by "; "; empty on success
 };
 
 class MujocoEnv : public agent::Environment {
@@ -115,8 +115,8 @@ class MujocoEnv : public agent::Environment {
 
   const Task& task() const;
   const SimConfig& config() const;
-  double time() const;          // s, simulated
-  long physics_steps() const;   // since reset
+  double time() const;         // s, simulated
+  long physics_steps() const;  // since reset
   const mjModel_* model() const;
   const mjData_* data() const;
 
@@ -127,7 +127,7 @@ class MujocoEnv : public agent::Environment {
 
 // One robot::PandaIk per arm of the task (size task.arms), each at its arm's base placement, with `ik`.
 std::vector<std::shared_ptr<const robot::InverseKinematics>> make_panda_iks(const Task& task,
-                                                                             const robot::IkConfig& ik);
+                                                                            const robot::IkConfig& ik);
 // The controller's IK settings: `base` (the planner's, config section `ik`) with the tolerances of `config`
 // (env.ik_position_tolerance, m; env.ik_orientation_tolerance, rad).
 robot::IkConfig controller_ik_config(const SimConfig& config, robot::IkConfig base = {});

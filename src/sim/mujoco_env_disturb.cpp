@@ -49,7 +49,8 @@ void MujocoEnv::Impl::apply_disturbances() {
       for (const Waypoint& w : dd.waypoints) {
         math::Pose p = w.initial ? initial_poses[dd.object] : math::Pose{};
         if (!w.initial) {
-          p.position = w.position ? *w.position : start.position + sign.cwiseProduct(w.offset.value_or(Eigen::Vector3d::Zero()));
+          p.position =
+              w.position ? *w.position : start.position + sign.cwiseProduct(w.offset.value_or(Eigen::Vector3d::Zero()));
           p.orientation = w.euler ? math::euler_xyz_to_quat(*w.euler)
                                   : math::Quat(Eigen::AngleAxisd(w.yaw, Eigen::Vector3d::UnitZ())) * start.orientation;
         }

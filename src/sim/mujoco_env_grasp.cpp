@@ -104,7 +104,8 @@ void MujocoEnv::Impl::update_grasps() {
 }
 
 bool MujocoEnv::is_grasping(int object) const {
-  return std::any_of(impl_->arms.begin(), impl_->arms.end(), [&](const Impl::Arm& a) { return a.held == object && object >= 0; });
+  return std::any_of(impl_->arms.begin(), impl_->arms.end(),
+                     [&](const Impl::Arm& a) { return a.held == object && object >= 0; });
 }
 
 }  // namespace rekep::sim

@@ -55,10 +55,10 @@ struct MujocoEnv::Impl {
     std::shared_ptr<const robot::InverseKinematics> ik;
     int qpos[internal::kArmDof] = {}, dof[internal::kArmDof] = {}, act[internal::kArmDof] = {};
     int finger_qpos[2] = {}, gripper_act = -1, ee_site = -1, hand_body = -1, base_body = -1;
-    std::vector<int> finger_geoms;                  // collision geoms of the fingers
-    Eigen::Matrix3Xd gripper_points;                // m, EE frame: robot::gripper_collision_points (open hand)
+    std::vector<int> finger_geoms;                 // collision geoms of the fingers
+    Eigen::Matrix3Xd gripper_points;               // m, EE frame: robot::gripper_collision_points (open hand)
     Eigen::Vector3d pad_half{0.0225, 0.01, 0.01};  // m, half extent of the finger pads in the EE frame (x, -, z)
-    std::vector<int> weld;                          // equality id per object
+    std::vector<int> weld;                         // equality id per object
     Eigen::VectorXd q_cmd;
     double grip_cmd = internal::kOpenWidth;
     double closing_since = -1;  // s, time the close command started; -1 = not closing
@@ -67,10 +67,10 @@ struct MujocoEnv::Impl {
   };
   struct Object {
     int body = -1, qpos = -1, dof = -1;
-    std::vector<int> geoms;                   // collision geoms
-    std::vector<int> contype;                 // their contype as the scene defines it
-    double released_at = -1;                  // s, time of the last release (-1: none pending)
-    std::vector<Eigen::Vector3d> surface;     // body frame, for collision points while held
+    std::vector<int> geoms;                // collision geoms
+    std::vector<int> contype;              // their contype as the scene defines it
+    double released_at = -1;               // s, time of the last release (-1: none pending)
+    std::vector<Eigen::Vector3d> surface;  // body frame, for collision points while held
   };
   struct Keypoint {
     int object = -1;
@@ -89,43 +89,43 @@ struct MujocoEnv::Impl {
   mjData* video_data = nullptr;  // scratch copy of d that video frames are rendered from
   std::vector<Arm> arms;
   std::vector<Object> objects;
-  std::vector<int> geom_object;          // per geom: object id or -1
-  std::vector<int> static_geoms;         // ESDF geoms that are not objects (table, …)
-  std::vector<int> camera_ids;           // per task camera
+  std::vector<int> geom_object;   // per geom: object id or -1
+  std::vector<int> static_geoms;  // ESDF geoms that are not objects (table, …)
+  std::vector<int> camera_ids;    // per task camera
   int substeps = 25;
   long steps = 0;
   int stage = 0;
   double stage_start = 0;
   std::vector<DisturbanceState> disturbances;
-  std::vector<bool> grasp_blocked;       // per object: a release disturbance is moving it
-  std::vector<bool> scripted;            // per object: a disturbance is moving it now
+  std::vector<bool> grasp_blocked;  // per object: a release disturbance is moving it
+  std::vector<bool> scripted;       // per object: a disturbance is moving it now
   // Per success condition, what is measured over the run (since reset): not_disturbed's bodies and maxima,
   // upright's largest tilt away from its frame object, particles_in's bodies.
   struct Monitor {
-    std::vector<int> bodies;              // body ids (not_disturbed, particles_in)
-    std::vector<int> body_object;         // per body: its object index or -1 (not_disturbed)
-    std::vector<char> watched_geom;       // per geom: in a watched body's subtree (not_disturbed)
-    std::vector<math::Pose> reference;    // per body: pose at reset or after a scripted disturbance of it
+    std::vector<int> bodies;                           // body ids (not_disturbed, particles_in)
+    std::vector<int> body_object;                      // per body: its object index or -1 (not_disturbed)
+    std::vector<char> watched_geom;                    // per geom: in a watched body's subtree (not_disturbed)
+    std::vector<math::Pose> reference;                 // per body: pose at reset or after a scripted disturbance of it
     double displacement = 0, rotation = 0, force = 0;  // maxima since reset: m, rad, N
-    double force_time = 0;                // s, when the largest contact force acted (not_disturbed)
-    std::string force_pair;               // the two geoms of that contact, robot side first
-    double tilt = 0;                      // upright: largest tilt since reset while away from the frame object, rad
-    double contact_time = 0;              // s, simulated time with the arms overlapping (no_self_collision)
-    int contacts = 0;                     // physics steps with an overlap (no_self_collision)
-    double depth = 0;                     // m, deepest overlap since reset (no_self_collision)
+    double force_time = 0;                             // s, when the largest contact force acted (not_disturbed)
+    std::string force_pair;                            // the two geoms of that contact, robot side first
+    double tilt = 0;          // upright: largest tilt since reset while away from the frame object, rad
+    double contact_time = 0;  // s, simulated time with the arms overlapping (no_self_collision)
+    int contacts = 0;         // physics steps with an overlap (no_self_collision)
+    double depth = 0;         // m, deepest overlap since reset (no_self_collision)
   };
-  std::vector<Monitor> monitors;          // per task.success entry
+  std::vector<Monitor> monitors;  // per task.success entry
   struct Carried {
     int object = -1, qpos = -1, dof = -1;  // the carrying object; the carried body's free joint addresses
   };
-  std::vector<Carried> carried;           // bodies that follow their object's drawn pose at reset
-  std::vector<char> arm_geom;             // per geom: part of an arm (its bodies below the arm's base)
-  std::vector<int> geom_arm;              // per geom: the index of the arm it belongs to, or -1
+  std::vector<Carried> carried;                       // bodies that follow their object's drawn pose at reset
+  std::vector<char> arm_geom;                         // per geom: part of an arm (its bodies below the arm's base)
+  std::vector<int> geom_arm;                          // per geom: the index of the arm it belongs to, or -1
   std::vector<std::vector<int>> arm_collision_geoms;  // per arm: its collision geoms (no_self_collision)
-  std::vector<math::Pose> initial_poses;  // per object: its pose once reset() settled (waypoint `initial`)
+  std::vector<math::Pose> initial_poses;              // per object: its pose once reset() settled (waypoint `initial`)
   std::vector<Keypoint> keypoints;
   std::shared_ptr<const scene::Esdf> esdf;
-  std::vector<math::Pose> esdf_poses;    // object poses the cached ESDF was built for
+  std::vector<math::Pose> esdf_poses;  // object poses the cached ESDF was built for
   std::vector<int> esdf_held;
   std::unique_ptr<Renderer> renderer;
   cv::VideoWriter video;

@@ -27,8 +27,8 @@ std::string read_file(const std::filesystem::path& p) {
 math::Pose body_pose(const mjData* d, int body) {
   math::Pose p;
   p.position = Eigen::Vector3d(d->xpos[3 * body], d->xpos[3 * body + 1], d->xpos[3 * body + 2]);
-  p.orientation = math::Quat(d->xquat[4 * body], d->xquat[4 * body + 1], d->xquat[4 * body + 2],
-                             d->xquat[4 * body + 3]);
+  p.orientation =
+      math::Quat(d->xquat[4 * body], d->xquat[4 * body + 1], d->xquat[4 * body + 2], d->xquat[4 * body + 3]);
   return p;
 }
 
@@ -111,8 +111,8 @@ void MujocoEnv::Impl::build() {
   std::string welds = "<equality>";
   for (const TaskArm& a : task.arms)
     for (const TaskObject& o : task.objects)
-      welds += "<weld name=\"" + a.prefix + "grasp_" + o.name + "\" body1=\"" + a.prefix + "hand\" body2=\"" +
-               o.name + "\" active=\"false\"/>";
+      welds += "<weld name=\"" + a.prefix + "grasp_" + o.name + "\" body1=\"" + a.prefix + "hand\" body2=\"" + o.name +
+               "\" active=\"false\"/>";
   welds += "</equality>";
   const std::size_t end = scene.rfind("</mujoco>");
   if (end == std::string::npos) throw TaskError(task.scene.string() + ": not an MJCF document (no </mujoco>)");
@@ -158,7 +158,8 @@ void MujocoEnv::Impl::build() {
       }
     }
     arm.gripper_points = robot::gripper_collision_points().points;
-    for (const TaskObject& o : task.objects) arm.weld.push_back(id(mjOBJ_EQUALITY, task.arms[a].prefix + "grasp_" + o.name, "equality"));
+    for (const TaskObject& o : task.objects)
+      arm.weld.push_back(id(mjOBJ_EQUALITY, task.arms[a].prefix + "grasp_" + o.name, "equality"));
   }
 
   geom_object.assign(mm->ngeom, -1);
@@ -176,13 +177,13 @@ void MujocoEnv::Impl::build() {
       geom_object[g] = int(i);
       if (!collides(mm, g)) continue;
       if (!is_primitive(mm->geom_type[g]))
-        throw TaskError(task.scene.string() + ": geom '" + geom_name(mm, g) +
-                        "' of object '" + task.objects[i].name +
+        throw TaskError(task.scene.string() + ": geom '" + geom_name(mm, g) + "' of object '" + task.objects[i].name +
                         "': only sphere, capsule, cylinder and box geoms are supported");
       o.geoms.push_back(g);
       o.contype.push_back(mm->geom_contype[g]);
     }
-    if (o.geoms.empty()) throw TaskError(task.scene.string() + ": object '" + task.objects[i].name + "' has no collision geoms");
+    if (o.geoms.empty())
+      throw TaskError(task.scene.string() + ": object '" + task.objects[i].name + "' has no collision geoms");
     objects.push_back(std::move(o));
   }
   arm_geom.assign(mm->ngeom, 0);
@@ -218,7 +219,8 @@ std::vector<int> MujocoEnv::Impl::loose_bodies(const std::string& prefix) const 
   std::vector<int> out;
   for (int b = 1; b < mm->nbody; ++b) {
     const char* n = mj_id2name(mm, mjOBJ_BODY, b);
-    const bool free = mm->body_parentid[b] == 0 && mm->body_jntnum[b] > 0 && mm->jnt_type[mm->body_jntadr[b]] == mjJNT_FREE;
+    const bool free =
+        mm->body_parentid[b] == 0 && mm->body_jntnum[b] > 0 && mm->jnt_type[mm->body_jntadr[b]] == mjJNT_FREE;
     if (free && n && std::string(n).rfind(prefix, 0) == 0 && task.object_index(n) < 0) out.push_back(b);
   }
   return out;
@@ -232,8 +234,8 @@ void MujocoEnv::Impl::build_carried() {
       carried.push_back({int(i), m()->jnt_qposadr[j], m()->jnt_dofadr[j]});
     }
     if (carried.empty() || carried.back().object != int(i))
-      throw TaskError((task.dir / "task.yaml").string() + ": objects[" + std::to_string(i) + "].carries: no free body of the scene is named '" +
-                      task.objects[i].carries + "…'");
+      throw TaskError((task.dir / "task.yaml").string() + ": objects[" + std::to_string(i) +
+                      "].carries: no free body of the scene is named '" + task.objects[i].carries + "…'");
   }
 }
 
@@ -254,12 +256,12 @@ std::shared_ptr<const scene::Esdf> MujocoEnv::Impl::scene_esdf() {
     for (int g : objects[o].geoms) prims.push_back(primitive(m(), d, g));
   }
   // Largest first: the table's distance then prunes most of the small geoms (union_signed_distance).
-  std::sort(prims.begin(), prims.end(),
-            [](const scene::Primitive& a, const scene::Primitive& b) { return a.bounding_radius() > b.bounding_radius(); });
+  std::sort(prims.begin(), prims.end(), [](const scene::Primitive& a, const scene::Primitive& b) {
+    return a.bounding_radius() > b.bounding_radius();
+  });
   const scene::GridSpec spec = scene::GridSpec::covering(task.workspace_min, task.workspace_max, cfg.esdf_voxel_size);
-  esdf = std::make_shared<const scene::Esdf>(scene::Esdf::from_function(spec, [&](const Eigen::Vector3d& p) {
-    return prims.empty() ? -1.0 : scene::union_signed_distance(prims, p);
-  }));
+  esdf = std::make_shared<const scene::Esdf>(scene::Esdf::from_function(
+      spec, [&](const Eigen::Vector3d& p) { return prims.empty() ? -1.0 : scene::union_signed_distance(prims, p); }));
   esdf_poses = poses;
   esdf_held = held;
   return esdf;

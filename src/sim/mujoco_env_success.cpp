@@ -183,14 +183,20 @@ SuccessReport MujocoEnv::check_success() const {
         const double tilt = std::acos(std::clamp(std::abs((obj.orientation * c.axis).z()), 0.0, 1.0));
         const Eigen::Vector3d a = obj * c.end_a, b = obj * c.end_b;
         const Eigen::Vector3d lower = frame.inverse() * (a.z() < b.z() ? a : b);
-        r.measured = {{"tilt_deg", tilt * kRadToDeg}, {"lower_end_radius", lower.head<2>().norm()}, {"lower_end_height", lower.z()}};
-        r.limits = {{"tilt_deg", -INFINITY, c.max_tilt * kRadToDeg}, {"lower_end_radius", -INFINITY, c.opening_radius},
+        r.measured = {{"tilt_deg", tilt * kRadToDeg},
+                      {"lower_end_radius", lower.head<2>().norm()},
+                      {"lower_end_height", lower.z()}};
+        r.limits = {{"tilt_deg", -INFINITY, c.max_tilt * kRadToDeg},
+                    {"lower_end_radius", -INFINITY, c.opening_radius},
                     {"lower_end_height", c.bottom_height - 0.005, c.rim_height}};
-        if (tilt > c.max_tilt) m << "tilted " << tilt * kRadToDeg << " deg from vertical (max " << c.max_tilt * kRadToDeg << "); ";
+        if (tilt > c.max_tilt)
+          m << "tilted " << tilt * kRadToDeg << " deg from vertical (max " << c.max_tilt * kRadToDeg << "); ";
         if (lower.head<2>().norm() > c.opening_radius)
-          m << "lower end " << lower.head<2>().norm() << " m from the container axis (opening radius " << c.opening_radius << "); ";
+          m << "lower end " << lower.head<2>().norm() << " m from the container axis (opening radius "
+            << c.opening_radius << "); ";
         if (lower.z() < c.bottom_height - 0.005 || lower.z() > c.rim_height)
-          m << "lower end at height " << lower.z() << " m (opening spans " << c.bottom_height << ".." << c.rim_height << "); ";
+          m << "lower end at height " << lower.z() << " m (opening spans " << c.bottom_height << ".." << c.rim_height
+            << "); ";
         break;
       }
       case ConditionKind::inside_region: {
@@ -201,33 +207,43 @@ SuccessReport MujocoEnv::check_success() const {
           const double out = outside_box(local, c.box_min, c.box_max);
           if (out > worst) worst = out, worst_local = local;
         }
-        r.measured = {{"outside", worst}, {"worst_x", worst_local.x()}, {"worst_y", worst_local.y()}, {"worst_z", worst_local.z()}};
+        r.measured = {{"outside", worst},
+                      {"worst_x", worst_local.x()},
+                      {"worst_y", worst_local.y()},
+                      {"worst_z", worst_local.z()}};
         r.limits = {{"outside", -INFINITY, 0.0}};
         if (worst > 0)
           m << "a point is " << worst << " m outside the region (at " << vec_text(worst_local) << " in "
-            << s.task.objects[c.frame].name << "'s frame; region " << vec_text(c.box_min) << ".." << vec_text(c.box_max) << "); ";
+            << s.task.objects[c.frame].name << "'s frame; region " << vec_text(c.box_min) << ".." << vec_text(c.box_max)
+            << "); ";
         break;
       }
       case ConditionKind::not_disturbed:
-        r.measured = {{"displacement", mon.displacement}, {"rotation_deg", mon.rotation * kRadToDeg}, {"contact_force", mon.force},
+        r.measured = {{"displacement", mon.displacement},
+                      {"rotation_deg", mon.rotation * kRadToDeg},
+                      {"contact_force", mon.force},
                       {"contact_force_time_s", mon.force_time}};
-        r.limits = {{"displacement", -INFINITY, c.max_displacement}, {"rotation_deg", -INFINITY, c.max_rotation * kRadToDeg},
+        r.limits = {{"displacement", -INFINITY, c.max_displacement},
+                    {"rotation_deg", -INFINITY, c.max_rotation * kRadToDeg},
                     {"contact_force", -INFINITY, c.max_contact_force}};
-        if (mon.displacement > c.max_displacement) m << "moved " << mon.displacement << " m (max " << c.max_displacement << "); ";
+        if (mon.displacement > c.max_displacement)
+          m << "moved " << mon.displacement << " m (max " << c.max_displacement << "); ";
         if (mon.rotation > c.max_rotation)
           m << "turned " << mon.rotation * kRadToDeg << " deg (max " << c.max_rotation * kRadToDeg << "); ";
         if (mon.force > c.max_contact_force)
-          m << "the arm pushed them with " << mon.force << " N (max " << c.max_contact_force << ") at " << mon.force_time
-            << " s, " << mon.force_pair << "; ";
+          m << "the arm pushed them with " << mon.force << " N (max " << c.max_contact_force << ") at "
+            << mon.force_time << " s, " << mon.force_pair << "; ";
         break;
       case ConditionKind::particles_in: {
         int in = 0;
-        for (int b : mon.bodies) in += outside_box(frame.inverse() * body_pose(s.d, b).position, c.box_min, c.box_max) == 0;
+        for (int b : mon.bodies)
+          in += outside_box(frame.inverse() * body_pose(s.d, b).position, c.box_min, c.box_max) == 0;
         const double fraction = double(in) / double(mon.bodies.size());
         r.measured = {{"fraction", fraction}, {"inside", in}, {"particles", double(mon.bodies.size())}};
         r.limits = {{"fraction", c.min_fraction, INFINITY}};
         if (fraction < c.min_fraction)
-          m << in << " of " << mon.bodies.size() << " particles inside (" << fraction << ", min " << c.min_fraction << "); ";
+          m << in << " of " << mon.bodies.size() << " particles inside (" << fraction << ", min " << c.min_fraction
+            << "); ";
         break;
       }
       case ConditionKind::aligned: {
@@ -237,17 +253,22 @@ SuccessReport MujocoEnv::check_success() const {
           const Eigen::Vector3d v = frame.inverse() * (obj * p) - c.line_point;
           worst = std::max(worst, (v - v.dot(u) * u).norm());
         }
-        const Eigen::Vector3d dir = (frame.inverse().orientation * (obj.orientation * (c.points.back() - c.points.front()))).normalized();
+        const Eigen::Vector3d dir =
+            (frame.inverse().orientation * (obj.orientation * (c.points.back() - c.points.front()))).normalized();
         const double angle = std::acos(std::clamp(std::abs(dir.dot(u)), 0.0, 1.0));
         r.measured = {{"distance", worst}, {"angle_deg", angle * kRadToDeg}};
         r.limits = {{"distance", -INFINITY, c.max_distance}, {"angle_deg", -INFINITY, c.max_angle * kRadToDeg}};
-        if (worst > c.max_distance) m << "a point lies " << worst << " m from the line (max " << c.max_distance << "); ";
-        if (angle > c.max_angle) m << "at " << angle * kRadToDeg << " deg to the line (max " << c.max_angle * kRadToDeg << "); ";
+        if (worst > c.max_distance)
+          m << "a point lies " << worst << " m from the line (max " << c.max_distance << "); ";
+        if (angle > c.max_angle)
+          m << "at " << angle * kRadToDeg << " deg to the line (max " << c.max_angle * kRadToDeg << "); ";
         break;
       }
       case ConditionKind::no_self_collision:
-        r.measured = {{"depth", mon.depth}, {"contact_time_s", mon.contact_time},
-                      {"contact_steps", double(mon.contacts)}, {"depth_time_s", mon.force_time}};
+        r.measured = {{"depth", mon.depth},
+                      {"contact_time_s", mon.contact_time},
+                      {"contact_steps", double(mon.contacts)},
+                      {"depth_time_s", mon.force_time}};
         r.limits = {{"contact_steps", -INFINITY, 0.0}};
         if (mon.contacts > 0)
           m << "the arms overlapped for " << mon.contact_time << " s, deepest " << mon.depth << " m at "

@@ -31,7 +31,8 @@ int MujocoEnv::Impl::camera(const std::string& name) const {
   const int c = mj_name2id(m(), mjOBJ_CAMERA, name.c_str());
   if (c < 0) {
     std::string names;
-    for (int i = 0; i < m()->ncam; ++i) names += std::string(names.empty() ? "" : ", ") + mj_id2name(m(), mjOBJ_CAMERA, i);
+    for (int i = 0; i < m()->ncam; ++i)
+      names += std::string(names.empty() ? "" : ", ") + mj_id2name(m(), mjOBJ_CAMERA, i);
     throw std::invalid_argument("unknown camera '" + name + "' (the scene has: " + names + ")");
   }
   return c;
@@ -57,7 +58,9 @@ cv::Mat MujocoEnv::Impl::frame_of_copy(int cam, int width, int height) {
   return bgr;
 }
 
-void MujocoEnv::Impl::write_video_frame() { video.write(frame_of_copy(video_camera, cfg.video_width, cfg.video_height)); }
+void MujocoEnv::Impl::write_video_frame() {
+  video.write(frame_of_copy(video_camera, cfg.video_width, cfg.video_height));
+}
 
 std::vector<perception::CameraFrame> MujocoEnv::capture(const std::vector<std::string>& cameras) {
   Impl& s = *impl_;
@@ -84,9 +87,10 @@ VideoFile MujocoEnv::start_video(const fs::path& mp4, const std::string& camera)
     const char* extension;
     const char* description;
   };
-  static constexpr Candidate kCandidates[] = {{"avc1", ".mp4", "H.264 (avc1) in MP4"},
-                                              {"VP90", ".webm", "VP9 in WebM"},
-                                              {"mp4v", ".mp4", "MPEG-4 Part 2 (mp4v) in MP4, which browsers do not play"}};
+  static constexpr Candidate kCandidates[] = {
+      {"avc1", ".mp4", "H.264 (avc1) in MP4"},
+      {"VP90", ".webm", "VP9 in WebM"},
+      {"mp4v", ".mp4", "MPEG-4 Part 2 (mp4v) in MP4, which browsers do not play"}};
   std::string tried;
   for (const Candidate& c : kCandidates) {
     fs::path file = mp4;
@@ -103,8 +107,10 @@ VideoFile MujocoEnv::start_video(const fs::path& mp4, const std::string& camera)
     fs::remove(file);  // a failed open may leave an empty file behind
     tried += (tried.empty() ? "" : ", ") + std::string(c.description);
   }
-  throw std::runtime_error(mp4.string() + ": cannot open a video file for writing: OpenCV's FFmpeg backend has "
-                           "no encoder for " + tried);
+  throw std::runtime_error(mp4.string() +
+                           ": cannot open a video file for writing: OpenCV's FFmpeg backend has "
+                           "no encoder for " +
+                           tried);
 }
 
 perception::CameraFrame MujocoEnv::render(const std::string& camera, int width, int height, bool segmentation) {

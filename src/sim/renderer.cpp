@@ -17,8 +17,7 @@ namespace {
 // The process's surfaceless EGL display, initialised once (Mesa's EGL_MESA_platform_surfaceless).
 EGLDisplay surfaceless_display() {
   static EGLDisplay dpy = [] {
-    auto get_display =
-        reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
+    auto get_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
     if (!get_display) return EGL_NO_DISPLAY;
     EGLDisplay d = get_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
     EGLint major = 0, minor = 0;
@@ -66,9 +65,25 @@ Renderer::Renderer(mjModel* m, int max_width, int max_height, std::vector<int> g
                       std::to_string(m->ngeom) + " geoms");
   r.dpy = surfaceless_display();
   if (r.dpy == EGL_NO_DISPLAY) throw RenderError(egl_error("eglGetPlatformDisplayEXT(surfaceless)/eglInitialize"));
-  const EGLint attr[] = {EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_ALPHA_SIZE, 8,
-                         EGL_DEPTH_SIZE, 24, EGL_STENCIL_SIZE, 8, EGL_COLOR_BUFFER_TYPE, EGL_RGB_BUFFER,
-                         EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
+  const EGLint attr[] = {EGL_RED_SIZE,
+                         8,
+                         EGL_GREEN_SIZE,
+                         8,
+                         EGL_BLUE_SIZE,
+                         8,
+                         EGL_ALPHA_SIZE,
+                         8,
+                         EGL_DEPTH_SIZE,
+                         24,
+                         EGL_STENCIL_SIZE,
+                         8,
+                         EGL_COLOR_BUFFER_TYPE,
+                         EGL_RGB_BUFFER,
+                         EGL_SURFACE_TYPE,
+                         EGL_PBUFFER_BIT,
+                         EGL_RENDERABLE_TYPE,
+                         EGL_OPENGL_BIT,
+                         EGL_NONE};
   EGLConfig cfg;
   EGLint n = 0;
   if (!eglChooseConfig(r.dpy, attr, &cfg, 1, &n) || n < 1) throw RenderError(egl_error("eglChooseConfig"));
@@ -91,7 +106,8 @@ Renderer::Renderer(mjModel* m, int max_width, int max_height, std::vector<int> g
   mjr_makeContext(m, &r.con, mjFONTSCALE_100);
   r.context_made = true;
   mjr_setBuffer(mjFB_OFFSCREEN, &r.con);
-  if (r.con.currentBuffer != mjFB_OFFSCREEN) throw RenderError("offscreen rendering unavailable: no offscreen framebuffer");
+  if (r.con.currentBuffer != mjFB_OFFSCREEN)
+    throw RenderError("offscreen rendering unavailable: no offscreen framebuffer");
   r.rgb.resize(std::size_t(r.max_w) * r.max_h * 3);
   r.depth.resize(std::size_t(r.max_w) * r.max_h);
 }
@@ -118,8 +134,8 @@ Eigen::Isometry3d Renderer::world_from_camera(const mjData* d, int camera_id) {
     for (int j = 0; j < 3; ++j) R(i, j) = d->cam_xmat[9 * camera_id + 3 * i + j];
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = R * Eigen::Vector3d(1, -1, -1).asDiagonal();
-  T.translation() = Eigen::Vector3d(d->cam_xpos[3 * camera_id], d->cam_xpos[3 * camera_id + 1],
-                                    d->cam_xpos[3 * camera_id + 2]);
+  T.translation() =
+      Eigen::Vector3d(d->cam_xpos[3 * camera_id], d->cam_xpos[3 * camera_id + 1], d->cam_xpos[3 * camera_id + 2]);
   return T;
 }
 
@@ -129,8 +145,8 @@ perception::CameraFrame Renderer::render(const mjData* d, int camera_id, int wid
     throw RenderError("render: camera id " + std::to_string(camera_id) + " out of range (model has " +
                       std::to_string(r.m->ncam) + " cameras)");
   if (width < 1 || height < 1 || width > r.max_w || height > r.max_h)
-    throw RenderError("render: " + std::to_string(width) + "x" + std::to_string(height) +
-                      " exceeds the renderer's " + std::to_string(r.max_w) + "x" + std::to_string(r.max_h));
+    throw RenderError("render: " + std::to_string(width) + "x" + std::to_string(height) + " exceeds the renderer's " +
+                      std::to_string(r.max_w) + "x" + std::to_string(r.max_h));
   r.make_current();
   perception::CameraFrame f;
   const char* name = mj_id2name(r.m, mjOBJ_CAMERA, camera_id);

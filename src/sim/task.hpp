@@ -19,19 +19,19 @@ class TaskError : public std::runtime_error {
 };
 
 struct TaskArm {
-  std::string prefix;                                   // name prefix of the arm's bodies/joints/actuators
+  std::string prefix;                                       // name prefix of the arm's bodies/joints/actuators
   Eigen::Vector3d base_position = Eigen::Vector3d::Zero();  // m, world
-  double base_yaw = 0.0;                                // rad, about world z
+  double base_yaw = 0.0;                                    // rad, about world z
 };
 
 struct TaskCamera {
-  std::string name;  // camera name in the scene MJCF
+  std::string name;               // camera name in the scene MJCF
   int width = 640, height = 480;  // pixels
 };
 
-struct PoseRange {                    // uniform draws for `eval`, applied to the scene's default pose
-  Eigen::Vector2d x{0, 0}, y{0, 0};   // m, world position of the body
-  Eigen::Vector2d yaw{0, 0};          // rad, rotation about world z composed onto the default orientation
+struct PoseRange {                   // uniform draws for `eval`, applied to the scene's default pose
+  Eigen::Vector2d x{0, 0}, y{0, 0};  // m, world position of the body
+  Eigen::Vector2d yaw{0, 0};         // rad, rotation about world z composed onto the default orientation
 };
 
 struct TaskObject {
@@ -41,7 +41,7 @@ struct TaskObject {
 };
 
 struct TaskKeypoint {
-  int object = -1;                         // index into Task::objects
+  int object = -1;                                  // index into Task::objects
   Eigen::Vector3d local = Eigen::Vector3d::Zero();  // m, in the object's body frame
 };
 
@@ -62,34 +62,41 @@ struct TaskKeypoint {
 //    self-collision), found after every physics step by MuJoCo's narrow phase (the arm model's geoms do not
 //    collide with another arm's in the physics). Measured: the deepest overlap, its time and geoms, and the
 //    simulated time spent overlapping.
-enum class ConditionKind { upright_in_container, inside_region, not_disturbed, particles_in, aligned, upright,
-                           no_self_collision };
+enum class ConditionKind {
+  upright_in_container,
+  inside_region,
+  not_disturbed,
+  particles_in,
+  aligned,
+  upright,
+  no_self_collision
+};
 
 const char* kind_name(ConditionKind k);
 
 struct SuccessCondition {
-  std::string name;                         // as task.yaml names it (default: the kind's name)
+  std::string name;  // as task.yaml names it (default: the kind's name)
   ConditionKind kind = ConditionKind::upright_in_container;
-  int object = -1;                          // index into Task::objects: the measured object (-1: none)
-  int frame = -1;                           // index into Task::objects: the reference frame (container, …)
-  bool released = false;                    // the object must not be held at the end
-  Eigen::Vector3d axis{0, 0, 1};            // unit, object frame (upright_in_container, upright)
-  Eigen::Vector3d end_a{0, 0, 0}, end_b{0, 0, 0};  // m, object frame: the two ends (upright_in_container)
-  double max_tilt = 0.0;                    // rad (upright_in_container, upright)
-  double opening_radius = 0.0;              // m, frame's frame (upright_in_container)
-  double bottom_height = 0.0, rim_height = 0.0;  // m, frame's z (upright_in_container)
-  std::vector<Eigen::Vector3d> points;      // m, object frame (inside_region, aligned)
+  int object = -1;                                     // index into Task::objects: the measured object (-1: none)
+  int frame = -1;                                      // index into Task::objects: the reference frame (container, …)
+  bool released = false;                               // the object must not be held at the end
+  Eigen::Vector3d axis{0, 0, 1};                       // unit, object frame (upright_in_container, upright)
+  Eigen::Vector3d end_a{0, 0, 0}, end_b{0, 0, 0};      // m, object frame: the two ends (upright_in_container)
+  double max_tilt = 0.0;                               // rad (upright_in_container, upright)
+  double opening_radius = 0.0;                         // m, frame's frame (upright_in_container)
+  double bottom_height = 0.0, rim_height = 0.0;        // m, frame's z (upright_in_container)
+  std::vector<Eigen::Vector3d> points;                 // m, object frame (inside_region, aligned)
   Eigen::Vector3d box_min{0, 0, 0}, box_max{0, 0, 0};  // m, frame's frame (inside_region, particles_in)
-  std::vector<std::string> bodies;          // MJCF body names (not_disturbed)
-  double max_displacement = INFINITY;       // m (not_disturbed)
-  double max_rotation = INFINITY;           // rad (not_disturbed)
-  double max_contact_force = INFINITY;      // N, robot (arms, held objects) against the bodies (not_disturbed)
-  std::string particles;                    // name prefix of the particle bodies (particles_in)
-  double min_fraction = 0.0;                // (particles_in)
+  std::vector<std::string> bodies;                     // MJCF body names (not_disturbed)
+  double max_displacement = INFINITY;                  // m (not_disturbed)
+  double max_rotation = INFINITY;                      // rad (not_disturbed)
+  double max_contact_force = INFINITY;  // N, robot (arms, held objects) against the bodies (not_disturbed)
+  std::string particles;                // name prefix of the particle bodies (particles_in)
+  double min_fraction = 0.0;            // (particles_in)
   Eigen::Vector3d line_point{0, 0, 0}, line_direction{1, 0, 0};  // m / unit, frame's frame (aligned)
-  double max_distance = 0.0;                // m (aligned)
-  double max_angle = 0.0;                   // rad (aligned)
-  double near_radius = 0.0;                 // m, horizontal (upright)
+  double max_distance = 0.0;                                     // m (aligned)
+  double max_angle = 0.0;                                        // rad (aligned)
+  double near_radius = 0.0;                                      // m, horizontal (upright)
 };
 
 struct Waypoint {
@@ -114,10 +121,10 @@ struct Disturbance {
 };
 
 struct Task {
-  std::filesystem::path dir;        // folder of task.yaml
+  std::filesystem::path dir;  // folder of task.yaml
   std::string name, instruction;
-  std::filesystem::path scene;      // absolute path of the scene MJCF (objects, table, cameras, lights)
-  std::filesystem::path program;    // absolute path of the cached program (may not exist), or empty
+  std::filesystem::path scene;    // absolute path of the scene MJCF (objects, table, cameras, lights)
+  std::filesystem::path program;  // absolute path of the cached program (may not exist), or empty
   Eigen::Vector3d workspace_min = Eigen::Vector3d::Zero(), workspace_max = Eigen::Vector3d::Zero();  // m
   std::vector<TaskArm> arms;
   std::vector<TaskCamera> cameras;

@@ -95,31 +95,31 @@ struct SubgoalSolverConfig {
   int max_collision_points = 60;       // farthest-point sampled down to this many
   double constraint_tolerance = 1e-4;  // a constraint counts as satisfied at ≤ this
   double collision_weight = 0.8;
-  double collision_margin = 0.10;      // m, added to the ESDF value (inside positive)
-  double init_pose_weight = 1.0;       // ‖p − p_ee‖ + init_pose_rot_weight · angle(R, R_ee)
-  double init_pose_rot_weight = 1.5;   // m/rad
-  double reachability_weight = 1.0;    // × number of IK descents
-  int ik_max_descents = 20;            // cost of a failed IK
-  double reset_weight = 0.2;           // × clip(‖q − q_reset‖ (wrist roll excluded), 0, reset_clip)
-  double reset_clip = 3.0;             // rad; also the cost of a failed IK
-  double grasp_weight = 10.0;          // grasp stages: × (1 − x_axis · (0, 0, −1))
+  double collision_margin = 0.10;     // m, added to the ESDF value (inside positive)
+  double init_pose_weight = 1.0;      // ‖p − p_ee‖ + init_pose_rot_weight · angle(R, R_ee)
+  double init_pose_rot_weight = 1.5;  // m/rad
+  double reachability_weight = 1.0;   // × number of IK descents
+  int ik_max_descents = 20;           // cost of a failed IK
+  double reset_weight = 0.2;          // × clip(‖q − q_reset‖ (wrist roll excluded), 0, reset_clip)
+  double reset_clip = 3.0;            // rad; also the cost of a failed IK
+  double grasp_weight = 10.0;         // grasp stages: × (1 − x_axis · (0, 0, −1))
   // Grasp stages: × (y_axis · object axis)², fingers closing across the object to grasp. Not in the reference
   // (OmniGibson's assisted grasp holds at any yaw; the paper takes grasps from a grasp detector): our stand-in
   // for the detector's choice of yaw. 0 = the reference's behaviour.
   double grasp_axis_weight = 5.0;
-  double constraint_weight = 200.0;    // × Σ max(0, c) over sub-goal and path constraints
-  double consistency_weight = 0.0;     // paper A.8: × distance to the previous solution (reference: absent)
-  double consistency_rot_weight = 1.5; // m/rad
-  double self_collision_weight = 1.0;  // two arms: × Σ max(0, self_collision_margin − ‖a − b‖)
+  double constraint_weight = 200.0;     // × Σ max(0, c) over sub-goal and path constraints
+  double consistency_weight = 0.0;      // paper A.8: × distance to the previous solution (reference: absent)
+  double consistency_rot_weight = 1.5;  // m/rad
+  double self_collision_weight = 1.0;   // two arms: × Σ max(0, self_collision_margin − ‖a − b‖)
   // m. The points are the hand's surface (and a held object's) farthest-point sampled to max_collision_points,
   // about 3 cm apart on a Panda hand: two hands whose samples keep 5 cm apart can still overlap between them
   // (pen_two_arms seed 1 at 0.05, in a build where the arms collided physically: the hands met above the holder
   // and the left one stopped 4-6 cm short). 0.08 leaves the sampling's gap and about 5 cm.
   double self_collision_margin = 0.08;
   double self_collision_tolerance = 0.01;  // m, two arms' points closer than this make a solution infeasible
-  double nonfinite_penalty = 1.0;      // a constraint returning NaN/inf counts as this violation
+  double nonfinite_penalty = 1.0;          // a constraint returning NaN/inf counts as this violation
   Reachability reachability = Reachability::descents;
-  bool paper_initial_guess = false;    // paper: x0 = centre of the bounds; reference: the current pose
+  bool paper_initial_guess = false;  // paper: x0 = centre of the bounds; reference: the current pose
 
   template <class V>
   void visit(V& v) {
@@ -157,20 +157,20 @@ struct SubgoalSolverConfig {
 };
 
 struct PathSolverConfig {
-  AnnealingConfig annealing;            // first solve: pure annealing (no local search), as the reference
+  AnnealingConfig annealing;  // first solve: pure annealing (no local search), as the reference
   LocalSearchConfig local;
-  bool global_local_search = false;     // the reference's path annealing runs no local search
+  bool global_local_search = false;  // the reference's path annealing runs no local search
   int max_collision_points = 60;
   double constraint_tolerance = 1e-4;
-  double opt_pos_step_size = 0.20;      // m, control-point density
-  double opt_rot_step_size = 0.78;      // rad
-  int min_control_points = 3;           // including start and goal
+  double opt_pos_step_size = 0.20;  // m, control-point density
+  double opt_rot_step_size = 0.78;  // rad
+  int min_control_points = 3;       // including start and goal
   int max_control_points = 6;
   double opt_interpolate_pos_step_size = 0.02;  // m, dense checking step
   double opt_interpolate_rot_step_size = 0.10;  // rad
   double collision_weight = 0.5;
-  double collision_margin = 0.20;       // m
-  double collision_ignore_radius = 0.0; // m, paper: 0.05 (skip samples this close to start/goal); reference: 0
+  double collision_margin = 0.20;        // m
+  double collision_ignore_radius = 0.0;  // m, paper: 0.05 (skip samples this close to start/goal); reference: 0
   // Not in the reference: × Σ max(0, ESDF + penetration_clearance) over the same samples and points, a steep
   // term for points (hand and held object) inside the scene or within the clearance of it. The collision term's
   // 0.20 m margin charges a path through a thin wall about as much as one passing beside it; this one does not.
@@ -182,8 +182,8 @@ struct PathSolverConfig {
   double penetration_clearance = 0.03;  // m
   double penetration_ramp = 0.0;        // m
   double length_weight = 4.0;
-  double length_rot_weight = 1.0;       // m/rad
-  double reachability_weight = 1.0;     // × IK descents per control point (start and goal included)
+  double length_rot_weight = 1.0;    // m/rad
+  double reachability_weight = 1.0;  // × IK descents per control point (start and goal included)
   int ik_max_descents = 20;
   double constraint_weight = 200.0;
   double consistency_weight = 0.0;      // paper A.9: × mean distance to the previous dense path
@@ -198,7 +198,7 @@ struct PathSolverConfig {
   // Two arms' paths solved together (solve_paths_together, path.hpp): rounds of alternating solves, each arm
   // against the other's latest path (the first against the other's straight line); 1 = arm 0, then arm 1.
   int bimanual_rounds = 2;
-  double warm_noise = 0.01;             // normalised std of the noise on poses appended to a warm start
+  double warm_noise = 0.01;  // normalised std of the noise on poses appended to a warm start
   double nonfinite_penalty = 1.0;
   Reachability reachability = Reachability::descents;
   ExecutedPath executed_path = ExecutedPath::spline;  // the reference's; the stow_book task asks for polyline
@@ -227,8 +227,10 @@ struct PathSolverConfig {
       "weight of points inside the scene or within penetration_clearance of it (0 = reference)", config::non_negative);
     v("penetration_clearance", penetration_clearance, "m, distance from the scene the penetration term starts at",
       config::non_negative);
-    v("penetration_ramp", penetration_ramp, "m, end-effector distance from start/goal over which that clearance "
-      "grows from 0", config::non_negative);
+    v("penetration_ramp", penetration_ramp,
+      "m, end-effector distance from start/goal over which that clearance "
+      "grows from 0",
+      config::non_negative);
     v("length_weight", length_weight, "path length weight", config::non_negative);
     v("length_rot_weight", length_rot_weight, "m/rad, rotation part of the length", config::non_negative);
     v("reachability_weight", reachability_weight, "weight of the IK descent count per control point",

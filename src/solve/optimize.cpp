@@ -92,8 +92,8 @@ class Annealer {
  public:
   Annealer(const Objective& f, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi, const AnnealingConfig& cfg,
            const LocalSearchConfig* local, const BoundedObjective* bounded)
-      : f_(f), bounded_(cfg.lazy_rejection && cfg.accept < 1.0 ? bounded : nullptr), lo_(lo), hi_(hi),
-        range_(hi - lo), cfg_(cfg), local_(local), rng_(std::uint64_t(cfg.seed)), n_(int(lo.size())), k_(100 * n_) {
+      : f_(f), bounded_(cfg.lazy_rejection && cfg.accept < 1.0 ? bounded : nullptr), lo_(lo), hi_(hi), range_(hi - lo),
+        cfg_(cfg), local_(local), rng_(std::uint64_t(cfg.seed)), n_(int(lo.size())), k_(100 * n_) {
     const double q = cfg.visit_param;
     factor2_ = std::exp((4.0 - q) * std::log(q - 1.0));
     factor3_ = std::exp((2.0 - q) * std::log(2.0) / (q - 1.0));

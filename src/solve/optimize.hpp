@@ -17,13 +17,13 @@ using Objective = std::function<double(const double* x, double* grad)>;
 using BoundedObjective = std::function<double(const double* x, double bound)>;
 
 struct OptimizeResult {
-  Eigen::VectorXd x;        // best point found
-  double value = 0.0;       // f(x)
-  int evaluations = 0;      // objective calls (with or without gradient: one each)
-  int iterations = 0;       // annealing: global iterations; SLSQP: unused
-  int local_searches = 0;   // annealing: SLSQP runs started (reused ones included)
-  int restarts = 0;         // annealing: re-annealings from a random point
-  std::string message;      // why it stopped
+  Eigen::VectorXd x;       // best point found
+  double value = 0.0;      // f(x)
+  int evaluations = 0;     // objective calls (with or without gradient: one each)
+  int iterations = 0;      // annealing: global iterations; SLSQP: unused
+  int local_searches = 0;  // annealing: SLSQP runs started (reused ones included)
+  int restarts = 0;        // annealing: re-annealings from a random point
+  std::string message;     // why it stopped
 };
 
 // Local minimisation from x0 by SLSQP within [lower, upper] (bounds ignored when `bounded` is false). Returns

@@ -53,7 +53,7 @@ void executed_path(const std::vector<math::Pose>& control, double pos_step, doub
       widest_turn = std::max(widest_turn, math::rotation_distance(probe[i - 1].orientation, probe[i].orientation));
     }
     const int r = std::max(1, int(std::ceil(8 * std::max(widest / cfg.opt_interpolate_pos_step_size,
-                                                             widest_turn / cfg.opt_interpolate_rot_step_size))));
+                                                         widest_turn / cfg.opt_interpolate_rot_step_size))));
     fine = math::spline_interpolate_poses(control, r * (n - 1) + 1);
     for (int i = 0; i < n; ++i) index[std::size_t(i)] = std::size_t(i) * std::size_t(r);
   } else {
@@ -88,9 +88,9 @@ PathObjective::PathObjective(const PathProblem& p, const PathSolverConfig& cfg, 
   if (p.ik && cfg.reachability == Reachability::descents)
     fixed_reachability_ = cfg.reachability_weight * (descents_at(*p.ik, p.start, p.joints, cfg.ik_max_descents) +
                                                      descents_at(*p.ik, p.goal, p.joints, cfg.ik_max_descents));
-  for (double w : {cfg.collision_weight, cfg.length_weight, cfg.length_rot_weight, cfg.reachability_weight,
-                   cfg.constraint_weight, cfg.consistency_weight, cfg.table_clearance_weight,
-                   cfg.self_collision_weight, cfg.penetration_weight})
+  for (double w :
+       {cfg.collision_weight, cfg.length_weight, cfg.length_rot_weight, cfg.reachability_weight, cfg.constraint_weight,
+        cfg.consistency_weight, cfg.table_clearance_weight, cfg.self_collision_weight, cfg.penetration_weight})
     nonnegative_ = nonnegative_ && w >= 0.0;
   if (previous_dense) previous_ = *previous_dense;
   values_.assign(p.path_constraints.size(), 0.0);
@@ -208,18 +208,18 @@ double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, do
         const bool near_end = r > 0 && ((ps - pos_.front()).norm() < r || (ps - pos_.back()).norm() < r);
         if (!near_end && cfg_.collision_weight != 0.0) {
           Vec3 ct = Vec3::Zero(), cb = Vec3::Zero();
-          c.collision += cfg_.collision_weight * terms_.collision(Rs, ps, cfg_.collision_margin, g ? &ct : nullptr,
-                                                                  g ? &cb : nullptr);
+          c.collision += cfg_.collision_weight *
+                         terms_.collision(Rs, ps, cfg_.collision_margin, g ? &ct : nullptr, g ? &cb : nullptr);
           gt += cfg_.collision_weight * ct;
           gb += cfg_.collision_weight * cb;
         }
         if (!near_end && cfg_.penetration_weight != 0.0) {
           Vec3 ct = Vec3::Zero(), cb = Vec3::Zero();
           const double end = std::min((ps - pos_.front()).norm(), (ps - pos_.back()).norm());
-          const double clearance =
-              cfg_.penetration_clearance * (cfg_.penetration_ramp > 0 ? std::min(1.0, end / cfg_.penetration_ramp) : 1.0);
-          c.penetration += cfg_.penetration_weight * terms_.collision(Rs, ps, clearance, g ? &ct : nullptr,
-                                                                      g ? &cb : nullptr);
+          const double clearance = cfg_.penetration_clearance *
+                                   (cfg_.penetration_ramp > 0 ? std::min(1.0, end / cfg_.penetration_ramp) : 1.0);
+          c.penetration +=
+              cfg_.penetration_weight * terms_.collision(Rs, ps, clearance, g ? &ct : nullptr, g ? &cb : nullptr);
           gt += cfg_.penetration_weight * ct;
           gb += cfg_.penetration_weight * cb;
         }
@@ -297,8 +297,8 @@ double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, do
     }
     ik_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   }
-  c.total = c.collision + c.penetration + c.length + c.reachability + c.path_constraints + c.consistency + c.table_clearance +
-            c.self_collision;
+  c.total = c.collision + c.penetration + c.length + c.reachability + c.path_constraints + c.consistency +
+            c.table_clearance + c.self_collision;
   if (!std::isfinite(c.total)) c.total = kNonFiniteCost;
   if (g)
     for (int j = 0; j < n_; ++j) {

@@ -26,19 +26,19 @@
 namespace rekep::solve {
 
 struct PathProblem {
-  math::Pose start;                   // current end-effector pose (world)
-  math::Pose goal;                    // the sub-goal (world)
-  Eigen::VectorXd joints;             // current joint positions (rad): the IK seed
-  math::Points3 keypoints;            // K × 3 scene keypoints (world, m)
-  std::vector<bool> movable;          // K flags: moves with the gripper
+  math::Pose start;           // current end-effector pose (world)
+  math::Pose goal;            // the sub-goal (world)
+  Eigen::VectorXd joints;     // current joint positions (rad): the IK seed
+  math::Points3 keypoints;    // K × 3 scene keypoints (world, m)
+  std::vector<bool> movable;  // K flags: moves with the gripper
   ConstraintList path_constraints;
   const scene::Esdf* esdf = nullptr;
-  math::Points3 collision_points;     // N × 3 world points at the start pose (FPS to the config's max)
+  math::Points3 collision_points;  // N × 3 world points at the start pose (FPS to the config's max)
   Eigen::Vector3d bounds_min = math::kReferenceBoundsMin;  // m, workspace
   Eigen::Vector3d bounds_max = math::kReferenceBoundsMax;
   const robot::InverseKinematics* ik = nullptr;  // null: no reachability term
-  double dense_pos_step = 0.05;       // m, executed path sampling (the agent's interpolate_pos_step_size)
-  double dense_rot_step = 0.34;       // rad
+  double dense_pos_step = 0.05;                  // m, executed path sampling (the agent's interpolate_pos_step_size)
+  double dense_rot_step = 0.34;                  // rad
   // Two arms (paper A.9, "self-collision ... pairwise distance between the two sequences"): the other arm's
   // planned end-effector positions (world, m). Every interior dense sample pays self_collision_weight ×
   // Σ_q max(0, self_collision_margin − ‖p − q‖). Empty: no term (one arm, or the arm planned first).
@@ -60,16 +60,16 @@ struct PathCost {
 };
 
 struct PathResult {
-  std::vector<math::Pose> control;          // start, the N − 2 solved poses, goal
-  std::vector<math::Pose> path;             // the executed path (splines), from start to goal
+  std::vector<math::Pose> control;  // start, the N − 2 solved poses, goal
+  std::vector<math::Pose> path;     // the executed path (splines), from start to goal
   // Per sample of `path`: the poses the motion passes between the previous sample and this one (world), on the
   // curve PathSolverConfig::executed_path names; all empty for `spline` (the reference: straight between them).
   std::vector<std::vector<math::Pose>> via;
-  Eigen::VectorXd x;                        // normalised variables (warm start of the next solve)
+  Eigen::VectorXd x;  // normalised variables (warm start of the next solve)
   PathCost cost;
-  std::vector<double> max_violations;       // per path constraint, largest raw value over interior samples
-  bool ik_success = true;                   // every solved control pose reachable (true when no IK)
-  bool feasible = false;                    // every constraint ≤ tolerance at every interior sample
+  std::vector<double> max_violations;  // per path constraint, largest raw value over interior samples
+  bool ik_success = true;              // every solved control pose reachable (true when no IK)
+  bool feasible = false;               // every constraint ≤ tolerance at every interior sample
   std::string reason;
   bool global = false;
   int evaluations = 0;
@@ -107,7 +107,7 @@ class PathObjective {
   bool nonnegative_ = true;        // every weight ≥ 0, so partial sums bound the total from below
   IkMemo* memo_;
   std::vector<math::Vec3> previous_;
-  std::vector<double> values_;     // per-constraint scratch
+  std::vector<double> values_;  // per-constraint scratch
   std::vector<math::Vec3> pos_, gp_, gd_;
   std::vector<math::Mat3> rot_, E_;
 };

@@ -58,15 +58,15 @@ std::vector<double> read_f64(const std::filesystem::path& dir, const std::string
   const std::size_t bytes = out.size() * sizeof(double);
   std::size_t got = 0;
   while (got < bytes) {
-    const int n = gzread(gz, reinterpret_cast<char*>(out.data()) + got, unsigned(std::min<std::size_t>(bytes - got, 1 << 30)));
+    const int n =
+        gzread(gz, reinterpret_cast<char*>(out.data()) + got, unsigned(std::min<std::size_t>(bytes - got, 1 << 30)));
     if (n <= 0) break;
     got += std::size_t(n);
   }
   gzclose(gz);
   if (got != std::size_t(expected) * sizeof(double))
-    fail(file.string(), "expected " + std::to_string(expected) + " float64 values (" +
-                            std::to_string(expected * 8) + " bytes) for the case's sdf_shape, got " +
-                            std::to_string(got) + " bytes");
+    fail(file.string(), "expected " + std::to_string(expected) + " float64 values (" + std::to_string(expected * 8) +
+                            " bytes) for the case's sdf_shape, got " + std::to_string(got) + " bytes");
   out.resize(std::size_t(expected));
   return out;
 }
@@ -122,8 +122,8 @@ ProblemSet load_problems(const std::string& dir_name) {
     pc.keypoints = kp.bottomRows(kp.rows() - 1);
     const json& mask = field(c, "keypoint_movable_mask", cw);
     if (!mask.is_array() || Eigen::Index(mask.size()) != kp.rows())
-      fail(cw + ".keypoint_movable_mask", "expected " + std::to_string(kp.rows()) +
-                                              " booleans (one per row of keypoints_with_ee_row0)");
+      fail(cw + ".keypoint_movable_mask",
+           "expected " + std::to_string(kp.rows()) + " booleans (one per row of keypoints_with_ee_row0)");
     for (std::size_t i = 1; i < mask.size(); ++i) pc.movable.push_back(mask[i].get<bool>());
     pc.grasp_stage = field(c, "is_grasp_stage", cw).get<bool>();
     pc.collision_points = c.contains("collision_points_fps60")

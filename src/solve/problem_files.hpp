@@ -18,17 +18,17 @@
 namespace rekep::solve {
 
 struct ProblemCase {
-  std::string name;                   // the key in "cases", e.g. "stage1"
-  int stage = 1;                      // 1-based
-  int program_stage = 1;              // 1-based stage of the constraint program to use
-  math::Pose ee_pose;                 // current end-effector pose (world)
-  Eigen::VectorXd joints;             // rad
-  math::Points3 keypoints;            // K × 3 scene keypoints (the file's rows 1 …)
-  std::vector<bool> movable;          // K flags (the file's mask without its end-effector entry)
+  std::string name;           // the key in "cases", e.g. "stage1"
+  int stage = 1;              // 1-based
+  int program_stage = 1;      // 1-based stage of the constraint program to use
+  math::Pose ee_pose;         // current end-effector pose (world)
+  Eigen::VectorXd joints;     // rad
+  math::Points3 keypoints;    // K × 3 scene keypoints (the file's rows 1 …)
+  std::vector<bool> movable;  // K flags (the file's mask without its end-effector entry)
   bool grasp_stage = false;
-  math::Points3 collision_points;     // the file's collision_points_fps60 (else collision_points)
+  math::Points3 collision_points;  // the file's collision_points_fps60 (else collision_points)
   std::vector<std::string> grasped_objects;
-  std::vector<char> held;             // K: keypoint's object is grasped (for get_grasping_cost_by_keypoint_idx)
+  std::vector<char> held;  // K: keypoint's object is grasped (for get_grasping_cost_by_keypoint_idx)
   scene::Esdf esdf;
 };
 

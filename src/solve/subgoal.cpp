@@ -22,8 +22,8 @@ math::Points3 sample_collision_points(const math::Points3& points, int max_point
   return out;
 }
 
-SubgoalObjective::SubgoalObjective(const SubgoalProblem& p, const SubgoalSolverConfig& cfg,
-                                   const math::Pose* previous, const SubgoalProblem* other_arm, IkMemo* memo)
+SubgoalObjective::SubgoalObjective(const SubgoalProblem& p, const SubgoalSolverConfig& cfg, const math::Pose* previous,
+                                   const SubgoalProblem* other_arm, IkMemo* memo)
     : p_(p), cfg_(cfg),
       terms_(p.ee_pose, p.keypoints, p.movable, sample_collision_points(p.collision_points, cfg.max_collision_points),
              p.esdf, other_arm ? &other_arm->ee_pose : nullptr, other_arm ? &other_arm->movable : nullptr),
@@ -77,9 +77,8 @@ double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* co
     return n + rot_w * a;
   };
 
-  c.collision = weighted(cfg_.collision_weight, [&](Vec3* wt, Vec3* wb) {
-    return terms_.collision(R, t, cfg_.collision_margin, wt, wb);
-  });
+  c.collision = weighted(cfg_.collision_weight,
+                         [&](Vec3* wt, Vec3* wb) { return terms_.collision(R, t, cfg_.collision_margin, wt, wb); });
   c.init_pose = weighted(cfg_.init_pose_weight, [&](Vec3* wt, Vec3* wb) {
     return pose_distance(p_.ee_pose.position, R_ee_, cfg_.init_pose_rot_weight, wt, wb);
   });
@@ -103,7 +102,8 @@ double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* co
     PoseTerms::Carrier local;
     if (other) local.R = other->R, local.t = other->t;
     const double v = weighted(cfg_.constraint_weight, [&](Vec3* wt, Vec3* wb) {
-      return terms_.constraints(cs, R, t, cfg_.nonfinite_penalty, nullptr, &c.nonfinite, wt, wb, other ? &local : nullptr);
+      return terms_.constraints(cs, R, t, cfg_.nonfinite_penalty, nullptr, &c.nonfinite, wt, wb,
+                                other ? &local : nullptr);
     });
     if (other && g) {
       other->g_t += cfg_.constraint_weight * local.g_t;
@@ -182,8 +182,7 @@ void SubgoalObjective::add_pose_gradient(const double* x, const Vec3& g_t, const
   add_gradient(so3::EulerMap(v.tail<3>()).E, g_t, g_body, grad);
 }
 
-SubgoalSolver::SubgoalSolver(SubgoalSolverConfig cfg)
-    : cfg_(std::move(cfg)), memo_(cfg_.annealing, cfg_.local) {}
+SubgoalSolver::SubgoalSolver(SubgoalSolverConfig cfg) : cfg_(std::move(cfg)), memo_(cfg_.annealing, cfg_.local) {}
 
 void SubgoalSolver::reset() { has_last_ = false; }
 
@@ -194,7 +193,8 @@ std::string check_problem(const SubgoalProblem& p) {
   std::ostringstream why;
   if (!p.ee_pose.position.allFinite() || !p.ee_pose.orientation.coeffs().allFinite())
     why << "current end-effector pose is not finite";
-  else if (!p.bounds_min.allFinite() || !p.bounds_max.allFinite() || !(p.bounds_min.array() < p.bounds_max.array()).all())
+  else if (!p.bounds_min.allFinite() || !p.bounds_max.allFinite() ||
+           !(p.bounds_min.array() < p.bounds_max.array()).all())
     why << "workspace bounds are not finite or min ≥ max";
   else if (p.movable.size() != std::size_t(p.keypoints.rows()))
     why << "movable mask has " << p.movable.size() << " entries for " << p.keypoints.rows() << " keypoints";
@@ -212,8 +212,9 @@ SubgoalResult describe(const SubgoalProblem& p, SubgoalObjective& obj, const Sub
   r.pose = obj.pose(r.x.data());
   obj.evaluate(r.x.data(), nullptr, &r.cost, INFINITY, carrier);
   r.ik_ms = obj.ik_seconds * 1e3;
-  PoseTerms terms(p.ee_pose, p.keypoints, p.movable, sample_collision_points(p.collision_points, cfg.max_collision_points),
-                  p.esdf, other ? &other->ee_pose : nullptr, other ? &other->movable : nullptr);
+  PoseTerms terms(p.ee_pose, p.keypoints, p.movable,
+                  sample_collision_points(p.collision_points, cfg.max_collision_points), p.esdf,
+                  other ? &other->ee_pose : nullptr, other ? &other->movable : nullptr);
   const Mat3 R = r.pose.rotation();
   r.subgoal_violations.assign(p.subgoal_constraints.size(), 0.0);
   r.path_violations.assign(p.path_constraints.size(), 0.0);
@@ -224,8 +225,8 @@ SubgoalResult describe(const SubgoalProblem& p, SubgoalObjective& obj, const Sub
   if (p.esdf && terms.collision_local().rows() > 0) {  // else 0: nothing to collide
     r.max_penetration = -INFINITY;
     for (Eigen::Index i = 0; i < terms.collision_local().rows(); ++i)
-      r.max_penetration = std::max(
-          r.max_penetration, p.esdf->value(R * terms.collision_local().row(i).transpose() + r.pose.position));
+      r.max_penetration =
+          std::max(r.max_penetration, p.esdf->value(R * terms.collision_local().row(i).transpose() + r.pose.position));
   }
 
   std::ostringstream why;
@@ -292,9 +293,9 @@ SubgoalResult SubgoalSolver::solve(const SubgoalProblem& p, bool from_scratch) {
   memo_.clear();  // another solve, another seed
   SubgoalObjective obj(p, cfg_, has_last_ ? &last_pose_ : nullptr, nullptr, &memo_);
   const bool global = from_scratch || !has_last_;
-  const Eigen::VectorXd x0 = !global                   ? Eigen::VectorXd(last_x_)
+  const Eigen::VectorXd x0 = !global                    ? Eigen::VectorXd(last_x_)
                              : cfg_.paper_initial_guess ? Eigen::VectorXd(Eigen::VectorXd::Zero(6))
-                                                       : Eigen::VectorXd(obj.normalise(p.ee_pose));
+                                                        : Eigen::VectorXd(obj.normalise(p.ee_pose));
   const OptimizeResult o = minimize(obj, x0, global, cfg_);
   r = describe(p, obj, cfg_, o.x);
   r.global = global;
@@ -314,8 +315,8 @@ SubgoalResult SubgoalSolver::solve(const SubgoalProblem& p, bool from_scratch) {
 BimanualSubgoalObjective::BimanualSubgoalObjective(const SubgoalProblem& a, const SubgoalProblem& b,
                                                    const SubgoalSolverConfig& cfg, const math::Pose* previous_a,
                                                    const math::Pose* previous_b, std::array<IkMemo*, 2> memos)
-    : cfg_(cfg),
-      arms_{SubgoalObjective(a, cfg, previous_a, &b, memos[0]), SubgoalObjective(b, cfg, previous_b, &a, memos[1])} {
+    : cfg_(cfg), arms_{SubgoalObjective(a, cfg, previous_a, &b, memos[0]),
+                       SubgoalObjective(b, cfg, previous_b, &a, memos[1])} {
   for (int k = 0; k < 2; ++k) {  // each arm's points: the centroid and the radius of a ball holding them all
     const math::Points3& q = arms_[std::size_t(k)].collision_local();
     centre_[k] = q.rows() > 0 ? Vec3(q.colwise().mean().transpose()) : Vec3::Zero();
@@ -400,8 +401,7 @@ double BimanualSubgoalObjective::evaluate(const double* x, double* grad, Bimanua
 }
 
 BimanualSubgoalSolver::BimanualSubgoalSolver(SubgoalSolverConfig cfg)
-    : cfg_(std::move(cfg)),
-      memos_{IkMemo(cfg_.annealing, cfg_.local), IkMemo(cfg_.annealing, cfg_.local)} {}
+    : cfg_(std::move(cfg)), memos_{IkMemo(cfg_.annealing, cfg_.local), IkMemo(cfg_.annealing, cfg_.local)} {}
 
 void BimanualSubgoalSolver::reset() { has_last_ = false; }
 
@@ -423,9 +423,12 @@ BimanualSubgoalResult BimanualSubgoalSolver::solve(const SubgoalProblem& a, cons
                                {&memos_[0], &memos_[1]});
   const bool global = from_scratch || !has_last_;
   Eigen::VectorXd x0(12);
-  if (!global) x0 = last_x_;
-  else if (cfg_.paper_initial_guess) x0.setZero();
-  else x0 << obj.arm(0).normalise(a.ee_pose), obj.arm(1).normalise(b.ee_pose);
+  if (!global)
+    x0 = last_x_;
+  else if (cfg_.paper_initial_guess)
+    x0.setZero();
+  else
+    x0 << obj.arm(0).normalise(a.ee_pose), obj.arm(1).normalise(b.ee_pose);
   const OptimizeResult o = minimize(obj, x0, global, cfg_);
   const Eigen::VectorXd x = o.x.cwiseMax(-1.0).cwiseMin(1.0);
   for (int k = 0; k < 2; ++k) {

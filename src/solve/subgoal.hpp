@@ -26,11 +26,11 @@
 namespace rekep::solve {
 
 struct SubgoalProblem {
-  math::Pose ee_pose;                 // current end-effector pose (world)
-  Eigen::VectorXd joints;             // current joint positions (rad): the IK seed
-  math::Points3 keypoints;            // K × 3 scene keypoints (world, m), without the end-effector row
-  std::vector<bool> movable;          // K flags: the keypoint's object is grasped and moves with the gripper
-  bool grasp_stage = false;           // adds the top-down approach preference
+  math::Pose ee_pose;         // current end-effector pose (world)
+  Eigen::VectorXd joints;     // current joint positions (rad): the IK seed
+  math::Points3 keypoints;    // K × 3 scene keypoints (world, m), without the end-effector row
+  std::vector<bool> movable;  // K flags: the keypoint's object is grasped and moves with the gripper
+  bool grasp_stage = false;   // adds the top-down approach preference
   // Grasp stages: the principal axis (world, unit) of the object to grasp near the grasp point, e.g. from its
   // keypoints; the fingers should close across it (closing axis EE +y ⟂ axis). Zero: unknown, no term.
   math::Vec3 grasp_axis = math::Vec3::Zero();
@@ -52,18 +52,18 @@ struct SubgoalCost {
 };
 
 struct SubgoalResult {
-  math::Pose pose;                          // the sub-goal (world); the caller applies any pre-grasp offset
-  Eigen::Matrix<double, 6, 1> x;            // normalised variables (the warm start of the next solve)
-  SubgoalCost cost;                         // weighted terms at the solution
-  std::vector<double> subgoal_violations;   // raw c_i at the solution, one per sub-goal constraint
+  math::Pose pose;                         // the sub-goal (world); the caller applies any pre-grasp offset
+  Eigen::Matrix<double, 6, 1> x;           // normalised variables (the warm start of the next solve)
+  SubgoalCost cost;                        // weighted terms at the solution
+  std::vector<double> subgoal_violations;  // raw c_i at the solution, one per sub-goal constraint
   std::vector<double> path_violations;
-  double max_penetration = 0;               // m, largest ESDF value over the collision points (> 0: inside)
-  bool feasible = false;                    // constraints ≤ tolerance, finite, IK success
-  std::string reason;                       // why not feasible ("" when feasible)
-  bool global = false;                      // dual annealing was run (first solve)
-  int evaluations = 0;                      // objective calls (the budget's, reused local searches and polish included)
+  double max_penetration = 0;  // m, largest ESDF value over the collision points (> 0: inside)
+  bool feasible = false;       // constraints ≤ tolerance, finite, IK success
+  std::string reason;          // why not feasible ("" when feasible)
+  bool global = false;         // dual annealing was run (first solve)
+  int evaluations = 0;         // objective calls (the budget's, reused local searches and polish included)
   double wall_ms = 0;
-  double ik_ms = 0;                         // of which in IK
+  double ik_ms = 0;  // of which in IK
   std::string optimizer_message;
 };
 
@@ -82,10 +82,10 @@ class SubgoalObjective {
   // `other`: the other arm's candidate pose for the keypoints it holds; the gradient w.r.t. it is added there.
   double evaluate(const double* x, double* grad, SubgoalCost* cost = nullptr, double bound = INFINITY,
                   PoseTerms::Carrier* other = nullptr);
-  math::Pose pose(const double* x) const;           // the candidate pose of x
+  math::Pose pose(const double* x) const;                            // the candidate pose of x
   Eigen::Matrix<double, 6, 1> normalise(const math::Pose& p) const;  // clipped into [−1, 1]
-  double ik_seconds = 0;                            // accumulated time in IK
-  int ik_calls = 0;                                 // IK solves (a pose met before is answered from memory)
+  double ik_seconds = 0;                                             // accumulated time in IK
+  int ik_calls = 0;  // IK solves (a pose met before is answered from memory)
   // h > 0: evaluate's gradient also carries the reset-posture term's, by a forward difference of step h per
   // variable (the IK at x + h·e_i; backward where that answer needs another descent count; 0 where neither
   // matches) — the polish (config.hpp, PolishConfig). 0 (the default): that term has no gradient.
@@ -172,8 +172,8 @@ class BimanualSubgoalObjective {
  private:
   const SubgoalSolverConfig& cfg_;
   std::array<SubgoalObjective, 2> arms_;
-  std::array<math::Vec3, 2> centre_;       // per arm: its collision points' centroid (its EE frame)
-  std::array<double, 2> radius_{};         // and the largest distance of a point from it (m)
+  std::array<math::Vec3, 2> centre_;         // per arm: its collision points' centroid (its EE frame)
+  std::array<double, 2> radius_{};           // and the largest distance of a point from it (m)
   mutable std::vector<math::Vec3> world_b_;  // arm 1's points at the candidate (self_collision's scratch: one
                                              // objective per thread)
 };

@@ -160,8 +160,8 @@ IkMemo::Answer reachability(const robot::InverseKinematics& ik, const math::Vec3
   a.restarts = r.restarts;
   const Eigen::VectorXd& q0 = ik.reset_posture();
   const auto n = q0.size() - 1;  // the last joint (wrist roll) is excluded, as the reference
-  a.reset_distance = r.success && r.q.size() == q0.size() && n > 0 ? (r.q.head(n) - q0.head(n)).norm()
-                                                                    : INFINITY;  // → reset_clip
+  a.reset_distance =
+      r.success && r.q.size() == q0.size() && n > 0 ? (r.q.head(n) - q0.head(n)).norm() : INFINITY;  // → reset_clip
   if (memo) memo->insert(x, a);
   return a;
 }

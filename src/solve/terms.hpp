@@ -37,15 +37,14 @@ class PoseTerms {
   };
 
   // Σ_points max(0, sdf(R q + t) + margin) (sdf positive inside obstacles, m); g_t and g_body both or neither.
-  double collision(const math::Mat3& R, const math::Vec3& t, double margin, math::Vec3* g_t,
-                   math::Vec3* g_body) const;
+  double collision(const math::Mat3& R, const math::Vec3& t, double margin, math::Vec3* g_t, math::Vec3* g_body) const;
 
   // Σ_i max(0, c_i(ee', kp')) with ee' = t and movable keypoints moved rigidly; a non-finite c_i costs
   // `penalty` and counts in *nonfinite. values (size cs.size(), may be null) receives every raw c_i. With
   // `other`, the other arm's held keypoints move with other->R, other->t (else they stay where observed), and
   // with g_t the gradient w.r.t. that pose is added to other->g_t, other->g_body.
-  double constraints(const ConstraintList& cs, const math::Mat3& R, const math::Vec3& t, double penalty,
-                     double* values, int* nonfinite, math::Vec3* g_t, math::Vec3* g_body, Carrier* other = nullptr);
+  double constraints(const ConstraintList& cs, const math::Mat3& R, const math::Vec3& t, double penalty, double* values,
+                     int* nonfinite, math::Vec3* g_t, math::Vec3* g_body, Carrier* other = nullptr);
 
   int num_keypoints() const { return int(kp_.rows()); }
   const math::Points3& collision_local() const { return collision_local_; }
@@ -53,14 +52,14 @@ class PoseTerms {
 
  private:
   const scene::Esdf* esdf_;
-  math::Points3 collision_local_;     // N × 3, in the current EE frame
-  math::Points3 kp_;                  // K × 3 world keypoints, movable rows rewritten per evaluation
-  std::vector<int> movable_;          // rows of kp_ that follow the pose
-  math::Points3 movable_local_;       // those rows in the current EE frame
-  std::vector<int> carried_;          // rows the other arm holds
-  math::Points3 carried_local_;       // those rows in the other arm's current EE frame
-  math::Points3 carried_observed_;    // and where they were observed (world)
-  std::vector<double> d_kp_;          // 3K gradient buffer
+  math::Points3 collision_local_;   // N × 3, in the current EE frame
+  math::Points3 kp_;                // K × 3 world keypoints, movable rows rewritten per evaluation
+  std::vector<int> movable_;        // rows of kp_ that follow the pose
+  math::Points3 movable_local_;     // those rows in the current EE frame
+  std::vector<int> carried_;        // rows the other arm holds
+  math::Points3 carried_local_;     // those rows in the other arm's current EE frame
+  math::Points3 carried_observed_;  // and where they were observed (world)
+  std::vector<double> d_kp_;        // 3K gradient buffer
 };
 
 // The reachability answers of one solve by a pose's exact normalised variables (6 doubles, bit for bit). Within a
@@ -79,7 +78,7 @@ class IkMemo {
   // Room for a global solve's answers: the annealing budget plus a local search's overshoot.
   IkMemo(const AnnealingConfig& annealing, const LocalSearchConfig& local)
       : IkMemo(std::max(0, annealing.max_evaluations) + 2 * std::max(0, local.max_evaluations)) {}
-  void clear();                       // forget every pose (a new solve: another seed), O(1)
+  void clear();  // forget every pose (a new solve: another seed), O(1)
   const Answer* find(const double* x) const;
   void insert(const double* x, const Answer& a);
 

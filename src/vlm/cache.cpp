@@ -59,8 +59,8 @@ void check_keypoint_list(const nlohmann::json& v, const std::string& name, int l
   const std::string where = name + " (line " + std::to_string(line) + ")";
   if (!v.is_array()) throw std::runtime_error(where + " is not a list");
   if (static_cast<int>(v.size()) != num_stages)
-    throw std::runtime_error(where + " has " + std::to_string(v.size()) + " entries but num_stages = " +
-                             std::to_string(num_stages) + "; write one entry a stage");
+    throw std::runtime_error(where + " has " + std::to_string(v.size()) +
+                             " entries but num_stages = " + std::to_string(num_stages) + "; write one entry a stage");
   for (std::size_t s = 0; s < v.size(); ++s) {
     const nlohmann::json& e = v[s];
     const bool pair = e.is_array() && e.size() == 2 && e[0].is_number_integer() && e[1].is_number_integer();

@@ -181,8 +181,7 @@ std::string http_what(long status, const std::string& url, const std::string& mo
     case 404:
       return "not found (HTTP 404)" + at + ": " + msg + " (is the model '" + model +
              "' served there, and is the base URL right?)";
-    default:
-      return "HTTP " + std::to_string(status) + at + ": " + msg;
+    default: return "HTTP " + std::to_string(status) + at + ": " + msg;
   }
 }
 
@@ -200,7 +199,8 @@ std::variant<ChatResult, Failure> read_answer(Attempt& a, const std::string& url
   Answer answer;
   if (a.sse) {
     a.events.finish();
-    if (a.events.malformed()) return Failure{ErrorKind::malformed, "malformed answer from " + url + ": " + *a.events.malformed()};
+    if (a.events.malformed())
+      return Failure{ErrorKind::malformed, "malformed answer from " + url + ": " + *a.events.malformed()};
     if (a.events.server_error())
       return Failure{ErrorKind::server, "server error in the stream from " + url + ": " + *a.events.server_error()};
     if (!a.events.complete())
@@ -213,10 +213,10 @@ std::variant<ChatResult, Failure> read_answer(Attempt& a, const std::string& url
     if (c.server_error) return Failure{ErrorKind::server, "server error from " + url + ": " + *c.server_error};
     answer = std::move(*c.answer);
     if (answer.content.size() > a.max_content)
-      return Failure{ErrorKind::too_long, "answer from " + url + " too long for max_tokens " +
-                                              std::to_string(a.options->max_tokens) + ": " +
-                                              std::to_string(answer.content.size()) + " bytes of answer text, past the bound of " +
-                                              std::to_string(a.max_content) + " (not retried)"};
+      return Failure{ErrorKind::too_long,
+                     "answer from " + url + " too long for max_tokens " + std::to_string(a.options->max_tokens) + ": " +
+                         std::to_string(answer.content.size()) + " bytes of answer text, past the bound of " +
+                         std::to_string(a.max_content) + " (not retried)"};
   }
   r.content = std::move(answer.content);
   r.finish_reason = std::move(answer.finish_reason);
@@ -237,8 +237,8 @@ std::pair<std::size_t, std::size_t> answer_bound(const ClientOptions& o) {
 std::string base64_encode(const std::vector<std::uint8_t>& bytes) {
   // OpenSSL's EVP_EncodeBlock (libcrypto, already linked by libcurl): RFC 4648 with padding, no line breaks.
   std::string out(4 * ((bytes.size() + 2) / 3), '\0');
-  const int n = EVP_EncodeBlock(reinterpret_cast<unsigned char*>(out.data()), bytes.data(),
-                                static_cast<int>(bytes.size()));
+  const int n =
+      EVP_EncodeBlock(reinterpret_cast<unsigned char*>(out.data()), bytes.data(), static_cast<int>(bytes.size()));
   out.resize(static_cast<std::size_t>(n));
   return out;
 }
@@ -313,8 +313,8 @@ ChatResult ChatClient::complete(const std::vector<ChatMessage>& messages) const 
       outcome = Failure{ErrorKind::malformed, "malformed answer from " + url + ": " + *a.events.malformed()};
     } else if (rc == CURLE_OPERATION_TIMEDOUT && since(t0) >= o.deadline - 0.01) {
       throw VlmError(ErrorKind::deadline, "no complete answer from " + url + " within the deadline of " +
-                                              secs(o.deadline) + " (" + std::to_string(attempt + 1) +
-                                              " attempt(s), " + std::to_string(a.events.answer().content.size()) +
+                                              secs(o.deadline) + " (" + std::to_string(attempt + 1) + " attempt(s), " +
+                                              std::to_string(a.events.answer().content.size()) +
                                               " chars of the last one received)");
     } else if (rc != CURLE_OK) {
       const std::string why = std::string(curl_easy_strerror(rc)) + (errbuf[0] ? std::string(": ") + errbuf : "");

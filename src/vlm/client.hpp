@@ -38,14 +38,14 @@ class VlmError : public std::runtime_error {
 };
 
 struct ChatMessage {
-  std::string role;                 // "user", "assistant" or "system"
+  std::string role;  // "user", "assistant" or "system"
   std::string text;
-  std::vector<std::uint8_t> png;    // optional image, PNG file bytes, sent as a base64 data URL after the text
+  std::vector<std::uint8_t> png;  // optional image, PNG file bytes, sent as a base64 data URL after the text
 };
 
 struct ClientOptions {
   std::string base_url = "https://api.openai.com/v1";  // without the trailing /chat/completions
-  std::string api_key;              // sent as "Authorization: Bearer"; may be empty for servers without auth
+  std::string api_key;  // sent as "Authorization: Bearer"; may be empty for servers without auth
   std::string model = "gpt-4o";
   double temperature = 0.0;
   int max_tokens = 2048;
@@ -56,11 +56,11 @@ struct ClientOptions {
   std::size_t max_answer_bytes = 1 << 20;  // the language's limit on an answer (lang::kMaxSourceBytes)
   std::size_t bytes_per_token = 32;        // generous: English and code run 3–5 bytes a token
   bool stream = true;
-  double connect_timeout = 10.0;    // s, per attempt
-  double deadline = 300.0;          // s, all attempts and waits together
-  int max_retries = 4;              // extra attempts after the first
-  double backoff_initial = 1.0;     // s, doubled each retry, capped by backoff_max
-  double backoff_max = 30.0;        // s
+  double connect_timeout = 10.0;  // s, per attempt
+  double deadline = 300.0;        // s, all attempts and waits together
+  int max_retries = 4;            // extra attempts after the first
+  double backoff_initial = 1.0;   // s, doubled each retry, capped by backoff_max
+  double backoff_max = 30.0;      // s
   // Called while an answer arrives (seconds since the query began, characters so far) and once at the end with
   // done = true; empty = silent.
   std::function<void(double seconds, std::size_t chars, bool done)> progress;
@@ -71,11 +71,11 @@ struct ClientOptions {
 };
 
 struct ChatResult {
-  std::string content;              // the answer text
-  std::string finish_reason;        // "stop", "length", ... (empty if the server sent none)
-  std::string model;                // as reported by the server
-  int attempts = 0;                 // HTTP requests made (1 = no retry)
-  double seconds = 0.0;             // wall time of the whole call, waits included
+  std::string content;                 // the answer text
+  std::string finish_reason;           // "stop", "length", ... (empty if the server sent none)
+  std::string model;                   // as reported by the server
+  int attempts = 0;                    // HTTP requests made (1 = no retry)
+  double seconds = 0.0;                // wall time of the whole call, waits included
   std::vector<std::string> retry_log;  // one line a failed attempt: what failed and how long we waited
 };
 

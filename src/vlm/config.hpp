@@ -14,19 +14,19 @@ enum class PromptStyle { reference, paper };
 
 struct GeneratorConfig {
   std::string base_url = "https://api.openai.com/v1";  // chat-completions root; OPENAI_BASE_URL overrides it
-  std::string model = "gpt-4o";      // the reference uses chatgpt-4o-latest; the issue asks for gpt-4o
+  std::string model = "gpt-4o";  // the reference uses chatgpt-4o-latest; the issue asks for gpt-4o
   double temperature = 0.0;
   int max_tokens = 2048;
-  bool stream = true;                // server-sent events, progress on stderr
-  int repair_rounds = 2;             // follow-up messages quoting the errors of an invalid answer
+  bool stream = true;     // server-sent events, progress on stderr
+  int repair_rounds = 2;  // follow-up messages quoting the errors of an invalid answer
   PromptStyle prompt_style = PromptStyle::reference;
-  std::string prompt_template;       // path of a user template with {instruction}; empty = built-in by style/arms
-  double connect_timeout = 10.0;     // s, TCP + TLS connect of one attempt
-  double deadline = 300.0;           // s, whole query (all attempts and waits) of one round
-  int max_retries = 4;               // extra attempts on 429, 5xx, dropped or refused connections
-  double backoff_initial = 1.0;      // s, wait before the first retry; doubles each retry
-  double backoff_max = 30.0;         // s, longest wait between attempts (a longer Retry-After is honoured
-                                     // as long as it fits the deadline)
+  std::string prompt_template;    // path of a user template with {instruction}; empty = built-in by style/arms
+  double connect_timeout = 10.0;  // s, TCP + TLS connect of one attempt
+  double deadline = 300.0;        // s, whole query (all attempts and waits) of one round
+  int max_retries = 4;            // extra attempts on 429, 5xx, dropped or refused connections
+  double backoff_initial = 1.0;   // s, wait before the first retry; doubles each retry
+  double backoff_max = 30.0;      // s, longest wait between attempts (a longer Retry-After is honoured
+                                  // as long as it fits the deadline)
 
   template <class V>
   void visit(V& v) {

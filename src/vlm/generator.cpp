@@ -21,10 +21,10 @@ struct QueryLog {
     j["model"] = client.model;
     j["temperature"] = client.temperature;
     j["max_tokens"] = client.max_tokens;
-    j["prompt_template"] = config.prompt_template.empty()
-                               ? std::string(config.prompt_style == PromptStyle::paper ? "builtin:paper"
-                                                                                       : "builtin:reference")
-                               : config.prompt_template;
+    j["prompt_template"] =
+        config.prompt_template.empty()
+            ? std::string(config.prompt_style == PromptStyle::paper ? "builtin:paper" : "builtin:reference")
+            : config.prompt_template;
     j["valid"] = false;
     j["rounds"] = nlohmann::ordered_json::array();
   }

@@ -61,9 +61,8 @@ std::string build_prompt(const std::string& prompt_template, const std::string& 
 std::string repair_message(const std::vector<std::string>& errors) {
   std::string m = "Your answer cannot be used: checking it found these errors:\n\n";
   for (const std::string& e : errors) m += "- " + e + "\n";
-  m +=
-      "\nPlease fix them and reply with the corrected complete answer, in the same format as before (a single "
-      "python code block with every definition the prompt asks for).";
+  m += "\nPlease fix them and reply with the corrected complete answer, in the same format as before (a single "
+       "python code block with every definition the prompt asks for).";
   return m;
 }
 

@@ -30,7 +30,7 @@ class EventStream {
   bool done() const { return done_; }  // saw "data: [DONE]"
   // Complete: [DONE] or a finish_reason arrived (a stream cut before either is a dropped connection).
   bool complete() const { return done_ || !answer_.finish_reason.empty(); }
-  const std::optional<std::string>& malformed() const { return malformed_; }      // why, with an excerpt
+  const std::optional<std::string>& malformed() const { return malformed_; }        // why, with an excerpt
   const std::optional<std::string>& server_error() const { return server_error_; }  // an {"error": ...} event
 
  private:

@@ -13,9 +13,10 @@ Validator lang_validator(int num_keypoints, int num_arms) {
     try {
       const lang::Program p = lang::parse_answer(answer, num_keypoints, "answer");
       if (p.num_arms != num_arms)
-        return {"module level: the answer is written for a " + std::string(p.num_arms == 2 ? "bimanual" : "single-arm") +
-                " robot (" + (p.num_arms == 2 ? "left_/right_stageN_..." : "stageN_...") +
-                " functions) but this robot has " + std::to_string(num_arms) + " arm(s)"};
+        return {"module level: the answer is written for a " +
+                std::string(p.num_arms == 2 ? "bimanual" : "single-arm") + " robot (" +
+                (p.num_arms == 2 ? "left_/right_stageN_..." : "stageN_...") + " functions) but this robot has " +
+                std::to_string(num_arms) + " arm(s)"};
       return {};
     } catch (const lang::LangError& e) {
       std::vector<std::string> errors;

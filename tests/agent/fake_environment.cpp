@@ -40,9 +40,7 @@ void FakeEnvironment::release(int arm) {
     if (o.held_by == arm) o.held_by = -1;
 }
 
-void FakeEnvironment::move_object(int o, const math::Vec3& by) {
-  objects_.at(o).keypoints.rowwise() += by.transpose();
-}
+void FakeEnvironment::move_object(int o, const math::Vec3& by) { objects_.at(o).keypoints.rowwise() += by.transpose(); }
 
 agent::Workspace FakeEnvironment::workspace() const {
   return {Eigen::Vector3d(-0.5, -0.5, 0.0), Eigen::Vector3d(0.5, 0.5, 0.6)};
@@ -91,8 +89,8 @@ void FakeEnvironment::move_arm(int arm, const math::Pose& target) {
 
 agent::ActionReport FakeEnvironment::execute(const agent::Action& action) {
   if (static_cast<int>(action.targets.size()) != num_arms())
-    throw std::invalid_argument("FakeEnvironment::execute: " + std::to_string(action.targets.size()) +
-                                " targets for " + std::to_string(num_arms()) + " arm(s)");
+    throw std::invalid_argument("FakeEnvironment::execute: " + std::to_string(action.targets.size()) + " targets for " +
+                                std::to_string(num_arms()) + " arm(s)");
   if (action.gripper == agent::Gripper::open)
     for (int a = 0; a < num_arms(); ++a) release(a);
   const agent::Workspace w = workspace();

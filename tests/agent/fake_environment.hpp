@@ -24,19 +24,19 @@ class FakeEnvironment : public agent::Environment {
   // One record per call the agent made, in order.
   struct Event {
     enum Kind { execute, open, close, sleep } kind;
-    int stage = 0;                    // the stage the agent was in (set_stage)
-    int arm = -1;                     // open/close: the arm
-    agent::Action action;             // execute: what was asked
-    int grasped = -1;                 // close: the object the gripper took, -1 = nothing within grasp_radius
+    int stage = 0;         // the stage the agent was in (set_stage)
+    int arm = -1;          // open/close: the arm
+    agent::Action action;  // execute: what was asked
+    int grasped = -1;      // close: the object the gripper took, -1 = nothing within grasp_radius
   };
 
   // `start[a]`: arm a's end-effector position (pointing down); objects in the program's keypoint order
   // (object 0's keypoints first, then object 1's, …).
   FakeEnvironment(std::vector<math::Vec3> start, std::vector<Object> objects);
 
-  double action_time = 0.1;   // s an execute() takes
-  double grasp_radius = 0.08; // m, close_gripper takes the object with a keypoint nearest the fingers within this
-  bool frozen = false;        // execute() moves nothing and reports every target missed (a stuck robot)
+  double action_time = 0.1;    // s an execute() takes
+  double grasp_radius = 0.08;  // m, close_gripper takes the object with a keypoint nearest the fingers within this
+  bool frozen = false;         // execute() moves nothing and reports every target missed (a stuck robot)
   std::shared_ptr<const scene::Esdf> esdf;  // handed out by observe() (none: nothing to collide with)
   // Called after every execute() with the call's record (its index in events()); tests change the world here.
   std::function<void(FakeEnvironment&, const Event&)> after_execute;
@@ -47,8 +47,8 @@ class FakeEnvironment : public agent::Environment {
   std::vector<Event> events_of(Event::Kind kind) const;
   const math::Pose& ee(int arm) const { return ee_.at(arm); }
   Object& object(int o) { return objects_.at(o); }
-  math::Vec3 keypoint(int k) const;     // world, row k of the program's keypoints
-  void release(int arm);                // the gripper lets go (it stays open-handed: nothing held)
+  math::Vec3 keypoint(int k) const;  // world, row k of the program's keypoints
+  void release(int arm);             // the gripper lets go (it stays open-handed: nothing held)
   void move_object(int o, const math::Vec3& by);
 
   // agent::Environment

@@ -51,9 +51,8 @@ Outcome run(FakeEnvironment& env, const rekep::lang::Program& p, const Config& c
   env.register_keypoints(env.observe().keypoints);
   Agent agent(env, p, ik, cfg);
   agent.on_stage = [&env](int s) { env.set_stage(s); };
-  const fs::path dir = fs::temp_directory_path() /
-                       ("rekep_test_agent_" + std::to_string(::getpid()) + "_" +
-                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  const fs::path dir = fs::temp_directory_path() / ("rekep_test_agent_" + std::to_string(::getpid()) + "_" +
+                                                    ::testing::UnitTest::GetInstance()->current_test_info()->name());
   fs::remove_all(dir);
   Outcome r;
   {
@@ -67,7 +66,9 @@ Outcome run(FakeEnvironment& env, const rekep::lang::Program& p, const Config& c
 }
 
 // carry_block.md in `env`.
-Outcome carry_block(FakeEnvironment& env, const Config& cfg = {}) { return run(env, program("carry_block.md", 2), cfg); }
+Outcome carry_block(FakeEnvironment& env, const Config& cfg = {}) {
+  return run(env, program("carry_block.md", 2), cfg);
+}
 
 // The default configuration with one change.
 template <class F>
@@ -139,13 +140,15 @@ TEST(Agent, LogsEachConstraintsValueAtEveryIterationAndStageEnd) {
       EXPECT_NEAR(c["subgoal"]["stage1_subgoal_constraint1"].get<double>(), (at - block).norm(), 1e-12);
       EXPECT_TRUE(c["path"].empty());
     } else {
-      EXPECT_NEAR(c["subgoal"]["stage2_subgoal_constraint1"].get<double>(), (block - pad - Vec3(0, 0, 0.10)).norm(), 1e-12);
+      EXPECT_NEAR(c["subgoal"]["stage2_subgoal_constraint1"].get<double>(), (block - pad - Vec3(0, 0, 0.10)).norm(),
+                  1e-12);
       EXPECT_EQ(c["path"]["stage2_path_constraint1"], 0.0);  // held all along
     }
   }
   EXPECT_EQ(lines, r.summary.iterations + 2);  // and the two stage ends
   // At stage 2's end the block is where its sub-goal asks.
-  const auto end = std::find_if(r.log.rbegin(), r.log.rend(), [](const auto& l) { return l.value("event", "") == "stage_end"; });
+  const auto end =
+      std::find_if(r.log.rbegin(), r.log.rend(), [](const auto& l) { return l.value("event", "") == "stage_end"; });
   ASSERT_NE(end, r.log.rend());
   EXPECT_LT((*end)["constraints"]["subgoal"]["stage2_subgoal_constraint1"].get<double>(), 0.02);
 }
@@ -171,7 +174,7 @@ TEST(Agent, BacktracksWhenTheGraspedObjectIsDroppedMidStage) {
     if (l.value("event", "") == "backtrack") {
       EXPECT_EQ(l["stage"], 2);
       EXPECT_EQ(l["to_stage"], 1);
-      EXPECT_GT(l["violation"].get<double>(), 0.1);  // main.constraint_tolerance
+      EXPECT_GT(l["violation"].get<double>(), 0.1);                                    // main.constraint_tolerance
       EXPECT_EQ(l["constraints"]["path"]["stage2_path_constraint1"], l["violation"]);  // the one that broke
     }
   const auto closes = env.events_of(Event::close);

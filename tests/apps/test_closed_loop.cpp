@@ -12,8 +12,8 @@
 #include "runner/trial.hpp"
 
 namespace fs = std::filesystem;
-using rekep::runner::TrialRequest;
 using rekep::runner::run_trial;
+using rekep::runner::TrialRequest;
 
 namespace {
 
@@ -55,9 +55,11 @@ TEST(ClosedLoop, PenTaskSucceeds) {
   EXPECT_TRUE(j.contains("planning_ms_p95"));
   // One line per iteration (plan, backtrack or advance), plus a stage_end line per stage and the end line.
   const auto log = read_log(r.out);
-  const auto iterations = std::count_if(log.begin(), log.end(), [](const nlohmann::json& l) { return l.contains("iteration"); });
+  const auto iterations =
+      std::count_if(log.begin(), log.end(), [](const nlohmann::json& l) { return l.contains("iteration"); });
   EXPECT_EQ(iterations, s.iterations);
-  EXPECT_EQ(std::count_if(log.begin(), log.end(), [](const nlohmann::json& l) { return l["event"] == "stage_end"; }), 3);
+  EXPECT_EQ(std::count_if(log.begin(), log.end(), [](const nlohmann::json& l) { return l["event"] == "stage_end"; }),
+            3);
   EXPECT_EQ(log.back()["event"], "end");
   EXPECT_TRUE(log.front().contains("planning_ms"));
   EXPECT_TRUE(fs::exists(fs::path(r.out) / "overlay.png"));
@@ -172,6 +174,6 @@ TEST(ClosedLoop, TwoArmsSolveTogetherAndKeepApart) {
   const rekep::Config defaults;
   EXPECT_GE(closest, defaults.subgoal_solver.self_collision_tolerance);
   EXPECT_LT(closest, defaults.subgoal_solver.self_collision_margin);  // and the term was needed: the grippers
-                                                                     // came within its margin
+                                                                      // came within its margin
   fs::remove_all(r.out);
 }

@@ -13,9 +13,7 @@ namespace {
 using ConfigCli = vlm::testing::CliTest;
 const auto read = vlm::testing::read_file;
 
-double path_step(const std::string& yaml) {
-  return YAML::Load(yaml)["path_solver"]["opt_pos_step_size"].as<double>();
-}
+double path_step(const std::string& yaml) { return YAML::Load(yaml)["path_solver"]["opt_pos_step_size"].as<double>(); }
 
 TEST_F(ConfigCli, TaskSectionOverDefaultsThenUserFile) {
   ASSERT_EQ(rekep("config --dump"), 0) << read(dir / "stderr");
@@ -30,8 +28,7 @@ TEST_F(ConfigCli, TaskSectionOverDefaultsThenUserFile) {
     std::ofstream f(dir / "user.yaml");
     f << "path_solver:\n  opt_pos_step_size: 0.3\n";
   }
-  ASSERT_EQ(rekep("config --task pen --config " + (dir / "user.yaml").string() + " --dump"), 0)
-      << read(dir / "stderr");
+  ASSERT_EQ(rekep("config --task pen --config " + (dir / "user.yaml").string() + " --dump"), 0) << read(dir / "stderr");
   const YAML::Node both = YAML::Load(read(dir / "stdout"));
   EXPECT_DOUBLE_EQ(both["path_solver"]["opt_pos_step_size"].as<double>(), 0.3);
   EXPECT_DOUBLE_EQ(both["path_solver"]["opt_rot_step_size"].as<double>(), 0.45);

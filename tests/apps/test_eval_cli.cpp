@@ -14,9 +14,7 @@ namespace {
 using EvalCli = vlm::testing::CliTest;
 const auto read = vlm::testing::read_file;
 
-nlohmann::json results(const std::filesystem::path& dir) {
-  return nlohmann::json::parse(read(dir / "results.json"));
-}
+nlohmann::json results(const std::filesystem::path& dir) { return nlohmann::json::parse(read(dir / "results.json")); }
 
 TEST_F(EvalCli, ShardsRunTheirSeedsAndMergeIntoOneTable) {
   const std::string a = (dir / "a").string(), b = (dir / "b").string(), merged = (dir / "merged").string();

@@ -26,8 +26,9 @@ TEST_F(RangeChecksCli, RunAndConfigRejectAnOutOfRangeSettingNamingIt) {
   EXPECT_EQ(read(dir / "stdout"), "");
   // The dump states the ranges.
   ASSERT_EQ(rekep("config --dump"), 0) << read(dir / "stderr");
-  EXPECT_NE(read(dir / "stdout").find("max_iterations: 300  # loop iterations after which a run gives up; allowed [1, inf)"),
-            std::string::npos);
+  EXPECT_NE(
+      read(dir / "stdout").find("max_iterations: 300  # loop iterations after which a run gives up; allowed [1, inf)"),
+      std::string::npos);
 }
 
 TEST_F(RangeChecksCli, CheckRejectsAKeypointSliceEmptyForTheGivenCount) {
@@ -41,8 +42,9 @@ TEST_F(RangeChecksCli, CheckRejectsAKeypointSliceEmptyForTheGivenCount) {
   }
   const std::string answer = (dir / "answer.py").string();
   EXPECT_EQ(rekep("check " + answer + " -k 3"), 1);
-  EXPECT_NE(read(dir / "stderr").find(answer + ":3:60: error: in stage1_subgoal_constraint1: slice keypoints[3:7] is "
-                                                "out of range: 3 keypoints (indices 0..2)"),
+  EXPECT_NE(read(dir / "stderr")
+                .find(answer + ":3:60: error: in stage1_subgoal_constraint1: slice keypoints[3:7] is "
+                               "out of range: 3 keypoints (indices 0..2)"),
             std::string::npos)
       << read(dir / "stderr");
   // With 7 keypoints the slice selects four of them.

@@ -17,7 +17,8 @@ using ReleaseCli = vlm::testing::CliTest;
 const auto read = vlm::testing::read_file;
 
 TEST_F(ReleaseCli, TwoStageProgramLowersThePenIntoTheHolderBeforeLettingGo) {
-  const std::string program = std::string(REKEP_TEST_DATA) + "/programs/pen/two_stages.md", out = (dir / "run").string();
+  const std::string program = std::string(REKEP_TEST_DATA) + "/programs/pen/two_stages.md",
+                    out = (dir / "run").string();
   ASSERT_EQ(rekep("run --task pen --seed 0 --no-video --quiet --program " + program + " --out " + out), 0)
       << read(dir / "stderr");
   const nlohmann::json s = nlohmann::json::parse(read(fs::path(out) / "summary.json"));

@@ -24,8 +24,8 @@ namespace fs = std::filesystem;
 const auto read = vlm::testing::read_file;
 
 struct TaskProgram {
-  std::string task;   // folder name under tests/data/programs, a task under tasks/
-  fs::path program;   // a .md answer file
+  std::string task;  // folder name under tests/data/programs, a task under tasks/
+  fs::path program;  // a .md answer file
 };
 
 void PrintTo(const TaskProgram& p, std::ostream* os) { *os << p.program; }
@@ -45,7 +45,8 @@ class TaskPrograms : public vlm::testing::CliTest, public ::testing::WithParamIn
 TEST_P(TaskPrograms, MeetsTheTasksCriterionEightTimesInTen) {
   const TaskProgram& p = GetParam();
   const std::string out = (dir / "eval").string();
-  ASSERT_EQ(rekep("eval --task " + p.task + " --trials 10 --jobs 2 --program " + p.program.string() + " --out " + out), 0)
+  ASSERT_EQ(rekep("eval --task " + p.task + " --trials 10 --jobs 2 --program " + p.program.string() + " --out " + out),
+            0)
       << p.program << ": " << read(dir / "stderr");
   const nlohmann::json r = nlohmann::json::parse(read(fs::path(out) / "results.json"));
   EXPECT_GE(r["successes"].get<int>(), 8) << p.program << ":\n" << read(dir / "stdout");
@@ -75,7 +76,8 @@ TEST_P(TaskEvals, MeetsItsTargetsPlainAndDisturbed) {
   for (bool disturb : {false, true}) {
     if (disturb && task.disturbances.empty()) continue;
     const std::string out = (dir / (disturb ? "disturbed" : "plain")).string();
-    ASSERT_EQ(rekep("eval --task " + GetParam() + " --trials 10 --jobs 2 --out " + out + (disturb ? " --disturb" : "")), 0)
+    ASSERT_EQ(rekep("eval --task " + GetParam() + " --trials 10 --jobs 2 --out " + out + (disturb ? " --disturb" : "")),
+              0)
         << read(dir / "stderr");
     const nlohmann::json r = nlohmann::json::parse(read(fs::path(out) / "results.json"));
     EXPECT_GE(r["successes"].get<int>(), (two_arms ? 8 : 9) - (disturb ? 1 : 0)) << read(dir / "stdout");

@@ -55,8 +55,8 @@ TEST(Config, PartialFileKeepsOtherDefaults) {
 
 TEST(Config, LayersGoOverTheirBase) {
   // defaults < a task's section < the user's file: each layer changes only the keys it names.
-  const Config task = cfg::load_yaml("keypoint_proposer:\n  min_dist_bt_keypoints: 0.04\nmain:\n  grasp_depth: 0.2\n",
-                                     "task.yaml");
+  const Config task =
+      cfg::load_yaml("keypoint_proposer:\n  min_dist_bt_keypoints: 0.04\nmain:\n  grasp_depth: 0.2\n", "task.yaml");
   const Config user = cfg::load_yaml("main:\n  grasp_depth: 0.05\n", "user.yaml", task);
   EXPECT_DOUBLE_EQ(user.main.grasp_depth, 0.05);
   EXPECT_DOUBLE_EQ(user.keypoint_proposer.min_dist_bt_keypoints, 0.04);

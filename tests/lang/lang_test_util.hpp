@@ -35,7 +35,8 @@ inline const Constraint* find(const Program& p, const std::string& name) {
   return nullptr;
 }
 
-inline double eval(const Constraint& c, const std::vector<double>& ee, const std::vector<double>& kp, bool held_all = false) {
+inline double eval(const Constraint& c, const std::vector<double>& ee, const std::vector<double>& kp,
+                   bool held_all = false) {
   std::vector<char> held(kp.size() / 3, held_all ? 1 : 0);
   Workspace ws(c.tape.workspace_size());
   return c.tape.value(ee.data(), kp.data(), held, ws);
@@ -43,8 +44,8 @@ inline double eval(const Constraint& c, const std::vector<double>& ee, const std
 
 // A one-function program around `body` (indented code of stage1_subgoal_constraint1), compiled for k keypoints.
 inline Program one_function(const std::string& body, int k = 4, const std::string& prelude = "") {
-  const std::string text = prelude + "num_stages = 1\ndef stage1_subgoal_constraint1(end_effector, keypoints):\n" + body +
-                           "\ngrasp_keypoints = [-1]\nrelease_keypoints = [-1]\n";
+  const std::string text = prelude + "num_stages = 1\ndef stage1_subgoal_constraint1(end_effector, keypoints):\n" +
+                           body + "\ngrasp_keypoints = [-1]\nrelease_keypoints = [-1]\n";
   return parse_answer(text, k, "test");
 }
 

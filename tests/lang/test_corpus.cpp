@@ -75,14 +75,16 @@ TEST(Corpus, ValuesMatchNumPy) {
             continue;
           }
           if (got == want) ++exact;
-          EXPECT_NEAR(got, want, 1e-12 * std::max(1.0, std::fabs(want))) << it.key() << " input " << i << " grasped " << mode;
+          EXPECT_NEAR(got, want, 1e-12 * std::max(1.0, std::fabs(want)))
+              << it.key() << " input " << i << " grasped " << mode;
         }
       }
     }
   }
   EXPECT_GT(compared, 500u);
   // most values are bit-identical (elementwise ops and sequential reductions are what NumPy does)
-  EXPECT_GT(static_cast<double>(exact), 0.9 * static_cast<double>(compared)) << exact << " of " << compared << " bit-exact";
+  EXPECT_GT(static_cast<double>(exact), 0.9 * static_cast<double>(compared))
+      << exact << " of " << compared << " bit-exact";
   std::cout << "[ corpus ] " << exact << " of " << compared << " values bit-identical to NumPy\n";
 }
 
@@ -113,9 +115,11 @@ TEST(Corpus, GradientsMatchFiniteDifferences) {
           x[i] = x0;
           // skip kinks (abs, max, select) and domain edges: the one-sided slopes disagree there
           const double fr = (fp - val) / h, fl = (val - fm) / h;
-          if (!std::isfinite(fp) || !std::isfinite(fm) || std::fabs(fr - fl) > 1e-3 * std::max(1.0, std::fabs(fr))) continue;
+          if (!std::isfinite(fp) || !std::isfinite(fm) || std::fabs(fr - fl) > 1e-3 * std::max(1.0, std::fabs(fr)))
+            continue;
           const double fd = (fp - fm) / (2 * h);
-          EXPECT_NEAR(g[i], fd, 1e-5 * std::max(1.0, std::fabs(fd))) << e.path().filename() << " " << c->name << " d/dx[" << i << "]";
+          EXPECT_NEAR(g[i], fd, 1e-5 * std::max(1.0, std::fabs(fd)))
+              << e.path().filename() << " " << c->name << " d/dx[" << i << "]";
           ++checked;
         }
       }
@@ -142,7 +146,8 @@ TEST(Corpus, BadAnswersReportTheExpectedDiagnostic) {
       bool hit = false;
       for (const Diagnostic& d : err.diagnostics()) hit |= d.line == line && d.message.find(want) != std::string::npos;
       EXPECT_TRUE(hit) << "expected line " << line << ": " << want << "\ngot:\n" << err.what();
-      EXPECT_NE(std::string(err.what()).find(e.path().filename().string() + ":" + std::to_string(line) + ":"), std::string::npos);
+      EXPECT_NE(std::string(err.what()).find(e.path().filename().string() + ":" + std::to_string(line) + ":"),
+                std::string::npos);
     }
   }
   EXPECT_GE(n, 10);
@@ -199,13 +204,17 @@ TEST(Folder, BimanualLayout) {
 TEST(Folder, BrokenMetadataIsNamed) {
   const fs::path dir = fs::temp_directory_path() / "rekep_lang_badfolder";
   fs::create_directories(dir);
-  { std::ofstream(dir / "metadata.json") << "{\"num_stages\": 2, \"grasp_keypoints\": [1], \"release_keypoints\": [-1, -1]}"; }
+  {
+    std::ofstream(dir / "metadata.json")
+        << "{\"num_stages\": 2, \"grasp_keypoints\": [1], \"release_keypoints\": [-1, -1]}";
+  }
   try {
     load_folder(dir.string());
     ADD_FAILURE();
   } catch (const LangError& e) {
     EXPECT_NE(std::string(e.what()).find("metadata.json"), std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("\"grasp_keypoints\" has 1 entries but num_stages = 2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("\"grasp_keypoints\" has 1 entries but num_stages = 2"), std::string::npos)
+        << e.what();
   }
   fs::remove_all(dir);
 }

@@ -35,9 +35,7 @@ std::string error_of(const std::string& text) {
   return "";
 }
 
-double value_at(const Program& p, double x) {
-  return eval(p.at(0).subgoal.at(0), {0, 0, 0}, {x, 0, 0});
-}
+double value_at(const Program& p, double x) { return eval(p.at(0).subgoal.at(0), {0, 0, 0}, {x, 0, 0}); }
 
 TEST(Limits, FlatSumOfTwentyThousandTermsCompiles) {
   // 360 KB, the answer of the crash report: a left-deep chain walked in loops by every pass
@@ -60,7 +58,8 @@ TEST(Limits, AnswerBytesAtAndPastTheLimit) {
   at += std::string(compiler::kMaxSourceBytes - at.size(), 'x');  // a comment to the limit
   ASSERT_EQ(at.size(), compiler::kMaxSourceBytes);
   EXPECT_EQ(error_of(at), "");
-  EXPECT_EQ(error_of(at + "x"), "1048577 bytes: more than the limit of 1048576 bytes for an answer or a constraint file");
+  EXPECT_EQ(error_of(at + "x"),
+            "1048577 bytes: more than the limit of 1048576 bytes for an answer or a constraint file");
   // the 200,000-term answer (3.6 MB) of the crash report
   const std::string big = "```python\n" + program("    return " + repeat("keypoints[0][0]", 200000, " + ")) + "```\n";
   EXPECT_NE(error_of(big).find("more than the limit of 1048576 bytes"), std::string::npos);
@@ -92,10 +91,11 @@ TEST(Limits, ExpressionNestingAtAndPastTheLimit) {
             "syntax error: expression nested too deeply (found '1.0')");
   // the other recursive forms, far past the limit: refused, not a stack overflow
   const std::size_t far = 20000;
-  for (const std::string& e : {repeat("1.0", far, "**"), repeat("1.0 if keypoints[0][0] > 0 else ", far) + "2.0",
-                               repeat("abs(", far) + "1.0" + repeat(")", far), repeat("-", far) + "1.0",
-                               "keypoints[0][" + repeat("len(keypoints[", far) + "0" + repeat("])", far) + "]",
-                               "sum([1.0 " + repeat("for a in [1] ", far) + "])", repeat("(", far) + "1" + repeat(")", far)})
+  for (const std::string& e :
+       {repeat("1.0", far, "**"), repeat("1.0 if keypoints[0][0] > 0 else ", far) + "2.0",
+        repeat("abs(", far) + "1.0" + repeat(")", far), repeat("-", far) + "1.0",
+        "keypoints[0][" + repeat("len(keypoints[", far) + "0" + repeat("])", far) + "]",
+        "sum([1.0 " + repeat("for a in [1] ", far) + "])", repeat("(", far) + "1" + repeat(")", far)})
     EXPECT_NE(error_of(program("    return " + e)).find("nested too deeply"), std::string::npos) << e.substr(0, 60);
 }
 
@@ -124,11 +124,12 @@ TEST(Limits, ListsNestedOrLargePastTheLimit) {
 
 TEST(Limits, InputDependentReturnsAtAndPastTheLimit) {
   const auto returns = [](int n) {
-    return program("    x = keypoints[0][0]\n" + repeat("    if x > 0:\n        return 1.0\n", static_cast<std::size_t>(n)) +
-                   "    return 0.0");
+    return program("    x = keypoints[0][0]\n" +
+                   repeat("    if x > 0:\n        return 1.0\n", static_cast<std::size_t>(n)) + "    return 0.0");
   };
   EXPECT_EQ(error_of(returns(compiler::kMaxSplits)), "");
-  EXPECT_EQ(error_of(returns(compiler::kMaxSplits + 1)).rfind("more than 100 input-dependent `if`s that return", 0), 0u);
+  EXPECT_EQ(error_of(returns(compiler::kMaxSplits + 1)).rfind("more than 100 input-dependent `if`s that return", 0),
+            0u);
 }
 
 }  // namespace

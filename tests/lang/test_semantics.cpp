@@ -19,9 +19,9 @@ double run(const std::string& body, int k = 4, const std::string& prelude = "", 
 }
 
 TEST(Semantics, FloorModuloAndDivisionFollowPython) {
-  EXPECT_EQ(run("    return (end_effector[1] * 5) % 2"), 0.5);        // -7.5 % 2 == 0.5
-  EXPECT_EQ(run("    return (end_effector[1] * 5) // 2"), -4.0);      // -7.5 // 2 == -4
-  EXPECT_EQ(run("    return end_effector[2] % -0.75"), -0.25);        // 2 % -0.75 == -0.25
+  EXPECT_EQ(run("    return (end_effector[1] * 5) % 2"), 0.5);    // -7.5 % 2 == 0.5
+  EXPECT_EQ(run("    return (end_effector[1] * 5) // 2"), -4.0);  // -7.5 // 2 == -4
+  EXPECT_EQ(run("    return end_effector[2] % -0.75"), -0.25);    // 2 % -0.75 == -0.25
   EXPECT_EQ(run("    return -7 // 2 + (-7 % 3) + 7 / 2"), -4 + 2 + 3.5);
   EXPECT_EQ(run("    return 2 ** 10 + 2 ** -1"), 1024.5);
   EXPECT_EQ(run("    return end_effector[2] ** 3"), 8.0);
@@ -31,7 +31,7 @@ TEST(Semantics, BuiltinMaxKeepsTheFirstExtremeAndIgnoresNaN) {
   EXPECT_EQ(run("    return max(0, end_effector[1])"), 0.0);
   EXPECT_EQ(run("    return max(0, end_effector[0])"), 0.5);
   EXPECT_EQ(run("    return min(end_effector)"), -1.5);
-  EXPECT_EQ(run("    return max(0, np.arccos(end_effector[2]))"), 0.0);            // max(0, nan) == 0
+  EXPECT_EQ(run("    return max(0, np.arccos(end_effector[2]))"), 0.0);                  // max(0, nan) == 0
   EXPECT_TRUE(std::isnan(run("    return np.maximum(0, np.arccos(end_effector[2]))")));  // NumPy propagates
 }
 
@@ -65,7 +65,8 @@ TEST(Semantics, ReductionsBroadcastingAndLinearAlgebra) {
   EXPECT_EQ(run("    return np.cross(np.array([1.0, 0, 0]), np.array([0, 1.0, 0]))[2]"), 1.0);
   EXPECT_EQ(run("    return np.dot(end_effector, end_effector)"), 0.25 + 2.25 + 4.0);
   EXPECT_EQ(run("    return np.array([[1, 2], [3, 4]]) @ np.array([1, 1]) @ np.array([1, 10])", 4), 3 + 70);
-  EXPECT_EQ(run("    return np.sum(keypoints[:2] - end_effector)"), (0.25 + 1.25) - 1.0 + (-0.5 + 9.5) + 3.0 + (0.125 + 100.125) - 4.0);
+  EXPECT_EQ(run("    return np.sum(keypoints[:2] - end_effector)"),
+            (0.25 + 1.25) - 1.0 + (-0.5 + 9.5) + 3.0 + (0.125 + 100.125) - 4.0);
   EXPECT_EQ(run("    return np.clip(end_effector, -1, 1).sum()"), 0.5 - 1 + 1);
   EXPECT_DOUBLE_EQ(run("    return np.degrees(np.pi) + np.rad2deg(np.deg2rad(30))"), 210.0);
 }
@@ -75,13 +76,17 @@ TEST(Semantics, ControlFlowIsUnrolled) {
   EXPECT_EQ(run("    return sum(p[0] for p in keypoints if True)"), 0.25 + 1.25 + 2.25 + 3.25);
   EXPECT_EQ(run("    a, b = keypoints[0, :2]\n    return a - b"), 0.75);
   EXPECT_EQ(run("    v = np.zeros(3)\n    v[1] = end_effector[2]\n    v[::2] = 7\n    return v.sum()"), 16.0);
-  EXPECT_EQ(run("    out = []\n    for i, j in zip([0, 1], [2, 3]):\n        out.append(keypoints[j, 0] - keypoints[i, 0])\n    return out[0] + out[-1]"), 4.0);
+  EXPECT_EQ(run("    out = []\n    for i, j in zip([0, 1], [2, 3]):\n        out.append(keypoints[j, 0] - keypoints[i, "
+                "0])\n    return out[0] + out[-1]"),
+            4.0);
   EXPECT_EQ(run("    for i in range(10):\n        if i == 2:\n            break\n    return i"), 2.0);
-  EXPECT_EQ(run("    return helper(keypoints, 2)", 4, "def helper(kp, i, scale=2.0):\n    return kp[i, 0] * scale\n"), 4.5);
+  EXPECT_EQ(run("    return helper(keypoints, 2)", 4, "def helper(kp, i, scale=2.0):\n    return kp[i, 0] * scale\n"),
+            4.5);
 }
 
 TEST(Semantics, InputDependentIfBecomesASelectWithAWarning) {
-  const std::string body = "    d = end_effector[0] - keypoints[0, 0]\n    if d > 0:\n        return d\n    return -2 * d";
+  const std::string body =
+      "    d = end_effector[0] - keypoints[0, 0]\n    if d > 0:\n        return d\n    return -2 * d";
   const Program p = one_function(body);
   ASSERT_EQ(p.warnings.size(), 1u);
   EXPECT_TRUE(p.warnings[0].warning);
@@ -99,7 +104,8 @@ TEST(Semantics, InputDependentIfBecomesASelectWithAWarning) {
 
 TEST(Semantics, InputDependentIfAroundALoopWithBreak) {
   const std::string body =
-      "    t = 0.0\n    if end_effector[0] > 0:\n        for i in range(4):\n            if i == 2:\n                break\n"
+      "    t = 0.0\n    if end_effector[0] > 0:\n        for i in range(4):\n            if i == 2:\n                "
+      "break\n"
       "            t += keypoints[i, 0]\n    else:\n        t = 1.0\n    return t";
   EXPECT_EQ(run(body), 0.25 + 1.25);
 }
@@ -138,9 +144,10 @@ TEST(Semantics, EvaluationIsThreadSafeWithOneWorkspaceEach) {
 }
 
 TEST(Extraction, ProseAroundOneBlockAndBareCode) {
-  const std::string md = "Here is my plan.\n\n```python\nnum_stages = 1\n"
-                         "def stage1_subgoal_constraint1(end_effector, keypoints):\n    return keypoints[1, 0]\n"
-                         "grasp_keypoints = [-1]\nrelease_keypoints = [-1]\n```\nDone.\n";
+  const std::string md =
+      "Here is my plan.\n\n```python\nnum_stages = 1\n"
+      "def stage1_subgoal_constraint1(end_effector, keypoints):\n    return keypoints[1, 0]\n"
+      "grasp_keypoints = [-1]\nrelease_keypoints = [-1]\n```\nDone.\n";
   const Program p = parse_answer(md);
   EXPECT_EQ(p.num_keypoints, 2);  // inferred: highest index used + 1
   EXPECT_EQ(p.at(0).subgoal[0].line, 5);
@@ -155,7 +162,9 @@ TEST(Extraction, ProseAroundOneBlockAndBareCode) {
 }
 
 TEST(Lexer, ContinuationsCommentsTabsAndSemicolons) {
-  EXPECT_EQ(run("    a = (1 +\n         2)  # comment\n    b = 3 \\\n        + 4; c = [1,\n 2,]\n    return a + b + len(c)"), 12.0);
+  EXPECT_EQ(
+      run("    a = (1 +\n         2)  # comment\n    b = 3 \\\n        + 4; c = [1,\n 2,]\n    return a + b + len(c)"),
+      12.0);
   EXPECT_EQ(run("\tx = 1.5e1\n\treturn x"), 15.0);
   EXPECT_EQ(run("    s = 'a' \"b\"\n    '''doc\n    string'''\n    return 1"), 1.0);
 }
@@ -177,15 +186,20 @@ TEST(Checks, RejectionsNameTheFunctionLineAndColumn) {
   EXPECT_NE(d.message.find("keypoint index 4 is out of range"), std::string::npos);
   EXPECT_NE(error_of("    keypoints[0, 0] = 1\n    return 0").message.find("view of an input"), std::string::npos);
   EXPECT_NE(error_of("    v = keypoints[0]\n    v[0] = 1\n    return 0").message.find("view"), std::string::npos);
-  EXPECT_NE(error_of("    a = np.zeros(3)\n    b = a\n    b[0] = 1\n    return a[0]").message.find("also bound"), std::string::npos);
-  EXPECT_NE(error_of("    return keypoints + end_effector[:2]").message.find("could not be broadcast"), std::string::npos);
+  EXPECT_NE(error_of("    a = np.zeros(3)\n    b = a\n    b[0] = 1\n    return a[0]").message.find("also bound"),
+            std::string::npos);
+  EXPECT_NE(error_of("    return keypoints + end_effector[:2]").message.find("could not be broadcast"),
+            std::string::npos);
   EXPECT_NE(error_of("    return np.linalg.inv(keypoints)").message.find("linalg.inv"), std::string::npos);
   EXPECT_NE(error_of("    return keypoints.tolist()").message.find("'tolist'"), std::string::npos);
-  EXPECT_NE(error_of("    for i in range(100000):\n        pass\n    return 0").message.find("exceeds the limit"), std::string::npos);
-  EXPECT_NE(error_of("    if keypoints[0] > 0:\n        return 1\n    return 0").message.find("ambiguous"), std::string::npos);
+  EXPECT_NE(error_of("    for i in range(100000):\n        pass\n    return 0").message.find("exceeds the limit"),
+            std::string::npos);
+  EXPECT_NE(error_of("    if keypoints[0] > 0:\n        return 1\n    return 0").message.find("ambiguous"),
+            std::string::npos);
   EXPECT_NE(error_of("    return 1 / 0").message.find("division by zero"), std::string::npos);
   EXPECT_NE(error_of("    print(keypoints)\n    return 0").message.find("'print' is not allowed"), std::string::npos);
-  EXPECT_NE(error_of("    return [x for x in keypoints[:, 0] if x > 0][0]").message.find("unknown at compile time"), std::string::npos);
+  EXPECT_NE(error_of("    return [x for x in keypoints[:, 0] if x > 0][0]").message.find("unknown at compile time"),
+            std::string::npos);
   EXPECT_NE(error_of("    return (lambda x: x)(1)").message.find("lambda"), std::string::npos);
   EXPECT_NE(error_of("    x = 1.5\n    return keypoints[x]").message.find("valid indices"), std::string::npos);
 }

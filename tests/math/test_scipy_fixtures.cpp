@@ -21,7 +21,9 @@ const json& fixtures() {
   return j;
 }
 
-Quat quat_xyzw(const json& a) { return Quat(a[3].get<double>(), a[0].get<double>(), a[1].get<double>(), a[2].get<double>()); }
+Quat quat_xyzw(const json& a) {
+  return Quat(a[3].get<double>(), a[0].get<double>(), a[1].get<double>(), a[2].get<double>());
+}
 
 double angle_diff(double a, double b) { return std::abs(std::remainder(a - b, 2 * M_PI)); }
 
@@ -53,9 +55,11 @@ TEST(SciPy, AsEulerIncludingGimbalLock) {
     if (std::abs(std::abs(ref.y()) - M_PI / 2) < 1e-6) ++gimbal;
     // Angles are compared modulo 2π: ±π are the same angle and SciPy's wrap can land on either.
     for (int k = 0; k < 3; ++k)
-      EXPECT_LT(angle_diff(e[k], ref[k]), 1e-12) << "case " << i << " got " << e.transpose() << " scipy " << ref.transpose();
+      EXPECT_LT(angle_diff(e[k], ref[k]), 1e-12)
+          << "case " << i << " got " << e.transpose() << " scipy " << ref.transpose();
     // The angles must describe the same rotation whatever the branch.
-    EXPECT_LT((euler_xyz_to_matrix(e) - quat_to_matrix(q)).norm(), 1e-6) << "case " << i;  // in lock: SciPy drops ≤ 1e-7 rad
+    EXPECT_LT((euler_xyz_to_matrix(e) - quat_to_matrix(q)).norm(), 1e-6)
+        << "case " << i;  // in lock: SciPy drops ≤ 1e-7 rad
   }
   EXPECT_GE(gimbal, 50);  // the near-gimbal-lock cases are really there
 }

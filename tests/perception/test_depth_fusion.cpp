@@ -13,7 +13,8 @@ namespace {
 struct FusionFixture : ::testing::Test {
   SyntheticScene scene = test::tabletop(true);
   Intrinsics k = Intrinsics::from_fovy(320, 240, 0.9);
-  RenderedView views[2] = {scene.render("front", k, test::front_camera()), scene.render("side", k, test::side_camera())};
+  RenderedView views[2] = {scene.render("front", k, test::front_camera()),
+                           scene.render("side", k, test::side_camera())};
   std::vector<const CameraFrame*> frames = {&views[0].frame, &views[1].frame};
   // The reference's pen-task workspace.
   scene::GridSpec grid = scene::GridSpec::covering({-0.45, -0.75, 0.698}, {0.10, 0.60, 1.2}, 0.01);
@@ -45,8 +46,8 @@ Comparison compare(const scene::Esdf& fused, const scene::Esdf& truth) {
 TEST_F(FusionFixture, FusedEsdfMatchesTheExactEsdfNearSurfaces) {
   DepthFusion fusion(grid);
   const scene::Esdf fused = fusion.esdf(frames, {test::kArm});
-  const scene::Esdf truth =
-      scene::Esdf::from_function(grid, [&](const Eigen::Vector3d& p) { return scene.signed_distance(p, {test::kArm}); });
+  const scene::Esdf truth = scene::Esdf::from_function(
+      grid, [&](const Eigen::Vector3d& p) { return scene.signed_distance(p, {test::kArm}); });
   const Comparison c = compare(fused, truth);
   std::cout << "[fusion] 2 cameras 320x240, 1 cm grid " << grid.shape.transpose() << ": mean |error| "
             << 1e3 * c.near_surface << " mm on " << c.voxels << " voxels within 15 cm of a surface ("
@@ -68,8 +69,8 @@ TEST_F(FusionFixture, UnmaskedArmIsAnObstacle) {
 
 TEST_F(FusionFixture, SecondCameraReducesTheErrorAndCarvingFillsInteriors) {
   // The side camera sees what the front camera cannot (behind the holder, the block's far faces).
-  const scene::Esdf truth =
-      scene::Esdf::from_function(grid, [&](const Eigen::Vector3d& p) { return scene.signed_distance(p, {test::kArm}); });
+  const scene::Esdf truth = scene::Esdf::from_function(
+      grid, [&](const Eigen::Vector3d& p) { return scene.signed_distance(p, {test::kArm}); });
   DepthFusion fusion(grid);
   const double one = compare(fusion.esdf({frames[0]}, {test::kArm}), truth).near_surface;
   const double two = compare(fusion.esdf(frames, {test::kArm}), truth).near_surface;
@@ -92,11 +93,13 @@ SyntheticScene open_box(bool arm_over_it, bool block_inside) {
   s.primitives.push_back(test::make(S::box, test::kTable, {-0.2, 0.0, 0.68}, {0.45, 0.85, 0.02}, {150, 110, 70}));
   s.primitives.push_back(test::make(S::box, test::kHolder, {-0.2, 0.0, 0.705}, {0.06, 0.06, 0.005}, grey));
   for (int side = -1; side <= 1; side += 2) {
-    s.primitives.push_back(test::make(S::box, test::kHolder, {-0.2 + 0.055 * side, 0.0, 0.76}, {0.005, 0.06, 0.05}, grey));
+    s.primitives.push_back(
+        test::make(S::box, test::kHolder, {-0.2 + 0.055 * side, 0.0, 0.76}, {0.005, 0.06, 0.05}, grey));
     s.primitives.push_back(test::make(S::box, test::kHolder, {-0.2, 0.055 * side, 0.76}, {0.06, 0.005, 0.05}, grey));
   }
   if (arm_over_it) s.primitives.push_back(test::make(S::box, test::kArm, {-0.2, 0.0, 0.90}, {0.07, 0.07, 0.03}, grey));
-  if (block_inside) s.primitives.push_back(test::make(S::box, test::kBlock, {-0.2, 0.0, 0.73}, {0.02, 0.02, 0.02}, grey));
+  if (block_inside)
+    s.primitives.push_back(test::make(S::box, test::kBlock, {-0.2, 0.0, 0.73}, {0.02, 0.02, 0.02}, grey));
   return s;
 }
 

@@ -25,10 +25,9 @@ FeatureMap spectral_grid(int gw, int gh, int iw, int ih, int dim) {
   Eigen::MatrixXf basis = Eigen::MatrixXf::NullaryExpr(3, dim, [&] { return n(rng); });
   m.grid.resize(std::size_t(gw) * gh * dim);
   for (int c = 0; c < gw * gh; ++c) {
-    const Eigen::RowVectorXf f = 4.0f * n(rng) * basis.row(0) + 2.0f * n(rng) * basis.row(1) +
-                                 1.0f * n(rng) * basis.row(2) +
-                                 0.05f * Eigen::RowVectorXf::NullaryExpr(dim, [&] { return n(rng); }) +
-                                 0.5f * basis.row(0);
+    const Eigen::RowVectorXf f =
+        4.0f * n(rng) * basis.row(0) + 2.0f * n(rng) * basis.row(1) + 1.0f * n(rng) * basis.row(2) +
+        0.05f * Eigen::RowVectorXf::NullaryExpr(dim, [&] { return n(rng); }) + 0.5f * basis.row(0);
     std::copy(f.data(), f.data() + dim, m.grid.data() + std::size_t(c) * dim);
   }
   return m;
@@ -88,8 +87,7 @@ TEST(CosineKmeans, RecoversDirectionalClusters) {
 
 TEST(MeanShift, MergesPointsWithinTheBandwidth) {
   // Two tight groups 20 cm apart and an isolated point: three modes at the group means, biggest first.
-  std::vector<Eigen::Vector3d> pts = {{0, 0, 0}, {0.01, 0, 0}, {0, 0.02, 0}, {0.2, 0, 0}, {0.21, 0.01, 0},
-                                      {0, 0, 0.5}};
+  std::vector<Eigen::Vector3d> pts = {{0, 0, 0}, {0.01, 0, 0}, {0, 0.02, 0}, {0.2, 0, 0}, {0.21, 0.01, 0}, {0, 0, 0.5}};
   const std::vector<Eigen::Vector3d> modes = mean_shift(pts, 0.06);
   ASSERT_EQ(modes.size(), 3u);
   EXPECT_LT((modes[0] - Eigen::Vector3d(0.01 / 3, 0.02 / 3, 0)).norm(), 1e-9);
@@ -192,8 +190,8 @@ TEST_F(ProposalFixture, OverlayDrawsNumberedBoxesAtTheKeypoints) {
   for (int i = 1; i <= 10; ++i) kps.push_back({Eigen::Vector3d::Zero(), {60 + 50 * i, 60}, 0});
   const cv::Mat img = draw_keypoint_overlay(view.frame.rgb, kps);
   ASSERT_EQ(img.size(), view.frame.rgb.size());
-  EXPECT_EQ(img.at<cv::Vec3b>(200 - 13, 100 - 13), cv::Vec3b(255, 255, 255));  // inside the 30 × 30 box
-  EXPECT_EQ(img.at<cv::Vec3b>(200 - 15, 100), cv::Vec3b(0, 0, 0));             // its top border
+  EXPECT_EQ(img.at<cv::Vec3b>(200 - 13, 100 - 13), cv::Vec3b(255, 255, 255));                // inside the 30 × 30 box
+  EXPECT_EQ(img.at<cv::Vec3b>(200 - 15, 100), cv::Vec3b(0, 0, 0));                           // its top border
   EXPECT_EQ(img.at<cv::Vec3b>(200, 100 + 40), view.frame.rgb.at<cv::Vec3b>(200, 100 + 40));  // untouched
   // Keypoint 10 has two digits: a 40-px box; the index is drawn in red.
   EXPECT_EQ(img.at<cv::Vec3b>(60 - 13, 560 + 18), cv::Vec3b(255, 255, 255));

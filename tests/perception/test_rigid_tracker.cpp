@@ -108,8 +108,8 @@ TEST(RigidTracker, HoldsAnOccludedObjectAndFindsItAgain) {
   RigidTracker t = make_tracker();
   t.initialize(keypoints(), kGroups, rig.frames(), {});
   // A board hovering over the holder hides it from both cameras.
-  rig.scene.primitives.push_back(test::make(Primitive::Shape::box, 7, {-0.3, 0.15, 1.0}, {0.4, 0.4, 0.01},
-                                            {90, 90, 90}));
+  rig.scene.primitives.push_back(
+      test::make(Primitive::Shape::box, 7, {-0.3, 0.15, 1.0}, {0.4, 0.4, 0.01}, {90, 90, 90}));
   RigidTrackResult r = t.update(rig.frames(), {});
   EXPECT_FALSE(r.found[2]);
   EXPECT_EQ(r.groups[1].status, TrackStatus::occluded);

@@ -16,7 +16,7 @@ namespace {
 constexpr int kObject = 5, kDim = 32;
 
 struct Descriptor {
-  Eigen::Matrix<double, kDim, 3> omega;       // rad/m
+  Eigen::Matrix<double, kDim, 3> omega;               // rad/m
   std::vector<Eigen::Matrix<double, kDim, 1>> phase;  // per primitive
   explicit Descriptor(int primitives) {
     std::mt19937 rng(17);
@@ -96,8 +96,8 @@ struct Sequence {
     scene.primitives.erase(scene.primitives.begin() + 3);  // no block: the tracked object takes its place
     Primitive obj = test::make(Primitive::Shape::box, kObject, start.translation(), {0.05, 0.04, 0.03}, {220, 200, 40});
     scene.primitives.push_back(obj);
-    scene.primitives.push_back(test::make(Primitive::Shape::box, test::kArm, {0.2, 0.0, 0.95}, {0.03, 0.03, 0.10},
-                                          {90, 90, 90}));
+    scene.primitives.push_back(
+        test::make(Primitive::Shape::box, test::kArm, {0.2, 0.0, 0.95}, {0.03, 0.03, 0.10}, {90, 90, 90}));
   }
   // Object pose at frame t: moves 10 cm in x, 5 cm in y and turns 40° about z over `moving` frames, then holds.
   Eigen::Isometry3d pose(int t) const {
@@ -115,8 +115,7 @@ struct Sequence {
     SyntheticScene s = scene;
     s.primitives[s.primitives.size() - 2].world_from_local = pose(t);
     const double a = std::clamp((t - 6) / 12.0, 0.0, 1.0);
-    s.primitives.back().world_from_local =
-        Eigen::Isometry3d(Eigen::Translation3d(0.02, -0.15 + 0.30 * a, 0.90));
+    s.primitives.back().world_from_local = Eigen::Isometry3d(Eigen::Translation3d(0.02, -0.15 + 0.30 * a, 0.90));
     return s.render(c == 0 ? "front" : "side", k, cams[c], t / 30.0);
   }
 };

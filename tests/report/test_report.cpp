@@ -20,15 +20,25 @@ class RunReport : public ::testing::Test {
   void SetUp() override {
     dir = fs::temp_directory_path() / ("rekep_report_" + std::to_string(::getpid()));
     fs::create_directories(dir);
-    json summary = {{"success", false}, {"completed", true}, {"task", "pen"},
+    json summary = {{"success", false},
+                    {"completed", true},
+                    {"task", "pen"},
                     {"instruction", "put the pen <upright> in the holder"},
                     {"failure", "task criterion not met: pen_upright (upright): tilt 17.3 deg > 10"},
-                    {"stages_visited", {1, 2, 1, 2, 3}}, {"backtracks", 1}, {"iterations", 4}, {"wall_s", 12.5},
-                    {"sim_s", 8.25}, {"planning_ms_p50", 41.5}, {"planning_ms_p95", 97.25},
-                    {"criterion", {{{"name", "pen_upright"}, {"kind", "upright"}, {"passed", false},
-                                    {"measured", {{"tilt_deg", 17.3}, {"height", 0.05}}},
-                                    {"limits", {{"tilt_deg", {{"max", 10}}}, {"height", {{"min", 0.02}, {"max", 0.12}}}}},
-                                    {"message", "tilt 17.3 deg > 10"}}}},
+                    {"stages_visited", {1, 2, 1, 2, 3}},
+                    {"backtracks", 1},
+                    {"iterations", 4},
+                    {"wall_s", 12.5},
+                    {"sim_s", 8.25},
+                    {"planning_ms_p50", 41.5},
+                    {"planning_ms_p95", 97.25},
+                    {"criterion",
+                     {{{"name", "pen_upright"},
+                       {"kind", "upright"},
+                       {"passed", false},
+                       {"measured", {{"tilt_deg", 17.3}, {"height", 0.05}}},
+                       {"limits", {{"tilt_deg", {{"max", 10}}}, {"height", {{"min", 0.02}, {"max", 0.12}}}}},
+                       {"message", "tilt 17.3 deg > 10"}}}},
                     {"video", {{"file", "video.mp4"}, {"codec", "avc1"}, {"note", "H.264 (avc1) in MP4"}}}};
     std::ofstream(dir / "summary.json") << summary.dump(2);
     std::ofstream log(dir / "log.jsonl");
@@ -36,17 +46,30 @@ class RunReport : public ::testing::Test {
     // 0.125 when it backtracks.
     auto values = [](int stage, double v) {
       return stage == 1 ? json{{"subgoal", {{"stage1_subgoal_constraint1", v}}}, {"path", json::object()}}
-                        : json{{"subgoal", {{"stage2_subgoal_constraint1", v}}}, {"path", {{"stage2_path_constraint1", 0.125}}}};
+                        : json{{"subgoal", {{"stage2_subgoal_constraint1", v}}},
+                               {"path", {{"stage2_path_constraint1", 0.125}}}};
     };
     auto plan = [&](int it, int stage, double t, double ms, double sg, double value) {
-      return json{{"event", "plan"}, {"iteration", it}, {"stage", stage}, {"time", t}, {"planning_ms", ms},
-                  {"arms", {{{"subgoal_cost", sg}, {"path_cost", 0.5 * sg}}}}, {"constraints", values(stage, value)}};
+      return json{{"event", "plan"},
+                  {"iteration", it},
+                  {"stage", stage},
+                  {"time", t},
+                  {"planning_ms", ms},
+                  {"arms", {{{"subgoal_cost", sg}, {"path_cost", 0.5 * sg}}}},
+                  {"constraints", values(stage, value)}};
     };
     log << plan(0, 1, 0.0, 41.5, 3.0, 0.25).dump() << "\n";
     log << json{{"event", "stage_end"}, {"stage", 1}, {"time", 0.5}, {"constraints", values(1, 0.1)}}.dump() << "\n";
     log << plan(1, 2, 1.0, 97.25, 2.0, 0.5).dump() << "\n";
-    log << json{{"event", "backtrack"}, {"iteration", 2}, {"stage", 2}, {"time", 1.5}, {"violation", 0.125},
-                {"to_stage", 1}, {"constraints", values(2, 0.375)}}.dump() << "\n";
+    log << json{{"event", "backtrack"},
+                {"iteration", 2},
+                {"stage", 2},
+                {"time", 1.5},
+                {"violation", 0.125},
+                {"to_stage", 1},
+                {"constraints", values(2, 0.375)}}
+               .dump()
+        << "\n";
     log << plan(3, 1, 2.0, 30.0, 1.0, 0.125).dump() << "\n";
     log << json{{"event", "stage_end"}, {"stage", 1}, {"time", 2.5}, {"constraints", values(1, 0.0625)}}.dump() << "\n";
     fs::create_directories(dir / "frames");
@@ -207,12 +230,21 @@ TEST(EvalReport, LinksEachTrialAndGroupsFailuresByCause) {
   const fs::path dir = fs::temp_directory_path() / ("rekep_eval_report_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const json results = {
-      {"task", "pen"}, {"successes", 1},
+      {"task", "pen"},
+      {"successes", 1},
       {"trials",
-       {{{"seed", 0}, {"success", true}, {"run", (dir / "trial_0").string()}, {"planning_ms_p50", 40.5}, {"wall_s", 9.0}},
-        {{"seed", 1}, {"success", false}, {"run", (dir / "trial_1").string()},
+       {{{"seed", 0},
+         {"success", true},
+         {"run", (dir / "trial_0").string()},
+         {"planning_ms_p50", 40.5},
+         {"wall_s", 9.0}},
+        {{"seed", 1},
+         {"success", false},
+         {"run", (dir / "trial_1").string()},
          {"failure", "task criterion not met: pen_upright (upright): tilt 17.3 deg > 10"}},
-        {{"seed", 2}, {"success", false}, {"run", (dir / "trial_2").string()},
+        {{"seed", 2},
+         {"success", false},
+         {"run", (dir / "trial_2").string()},
          {"failure", "task criterion not met: pen_upright (upright): tilt 21 deg > 10"}},
         {{"seed", 3}, {"success", false}, {"run", (dir / "trial_3").string()}, {"error", "segfault"}}}}};
   std::ofstream(dir / "results.json") << results.dump();
@@ -239,11 +271,14 @@ TEST(EvalReport, HistogramOfEveryIterationsPlanningTimeFromTheTrialsLogs) {
   std::ofstream(dir / "trial_0/summary.json") << "{}";
   std::ofstream log(dir / "trial_0/log.jsonl");
   for (double ms : {10.0, 20.0, 40.0}) log << json{{"event", "plan"}, {"planning_ms", ms}}.dump() << "\n";
-  log << json{{"event", "stage_end"}, {"planning_ms", 99.0}}.dump() << "\n" << "{not json\n";
+  log << json{{"event", "stage_end"}, {"planning_ms", 99.0}}.dump() << "\n"
+      << "{not json\n";
   log.close();
-  const json results = {{"task", "pen"}, {"successes", 1},
-                        {"trials", {{{"seed", 0}, {"success", true}, {"run", "/gone/eval/trial_0"}},
-                                    {{"seed", 1}, {"success", true}, {"run", "/gone/eval/trial_1"}}}}};
+  const json results = {{"task", "pen"},
+                        {"successes", 1},
+                        {"trials",
+                         {{{"seed", 0}, {"success", true}, {"run", "/gone/eval/trial_0"}},
+                          {{"seed", 1}, {"success", true}, {"run", "/gone/eval/trial_1"}}}}};
   const std::string html = eval_html(results, dir);
   fs::remove_all(dir);
   EXPECT_NE(html.find("href=\"trial_0/report.html\""), std::string::npos);
@@ -260,18 +295,27 @@ TEST(SuiteReport, ARowATaskLinkingEachSettingsReportAndFailuresOfAllTasks) {
   const fs::path dir = fs::temp_directory_path() / ("rekep_suite_report_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   auto trial = [](int seed, bool ok, double p95, const std::string& failure) {
-    json t = {{"seed", seed}, {"success", ok}, {"run", "x/trial_" + std::to_string(seed)}, {"planning_ms_p95", p95},
+    json t = {{"seed", seed},
+              {"success", ok},
+              {"run", "x/trial_" + std::to_string(seed)},
+              {"planning_ms_p95", p95},
               {"wall_s", 10.0 + seed}};
     if (!ok) t["failure"] = failure;
     return t;
   };
-  const json suite = {
-      {"results",
-       {{{"task", "pen"}, {"disturb", false}, {"successes", 2}, {"trials", {trial(0, true, 50, ""), trial(1, true, 70, "")}}},
-        {{"task", "pen"}, {"disturb", true}, {"successes", 1},
-         {"trials", {trial(0, true, 60, ""), trial(1, false, 90, "gave up after 40 iterations")}}},
-        {{"task", "tape_box"}, {"disturb", false}, {"successes", 0},
-         {"trials", json::array({trial(0, false, 30, "gave up after 41 iterations")})}}}}};
+  const json suite = {{"results",
+                       {{{"task", "pen"},
+                         {"disturb", false},
+                         {"successes", 2},
+                         {"trials", {trial(0, true, 50, ""), trial(1, true, 70, "")}}},
+                        {{"task", "pen"},
+                         {"disturb", true},
+                         {"successes", 1},
+                         {"trials", {trial(0, true, 60, ""), trial(1, false, 90, "gave up after 40 iterations")}}},
+                        {{"task", "tape_box"},
+                         {"disturb", false},
+                         {"successes", 0},
+                         {"trials", json::array({trial(0, false, 30, "gave up after 41 iterations")})}}}}};
   std::ofstream(dir / "suite.json") << suite.dump();
   const fs::path out = write_report(dir);  // suite.json: the suite page
   std::ifstream in(out);
@@ -280,9 +324,10 @@ TEST(SuiteReport, ARowATaskLinkingEachSettingsReportAndFailuresOfAllTasks) {
   EXPECT_NE(html.find("3 of 5 succeeded"), std::string::npos);
   // pen: plain 2/2, disturbed 1/2, the medians as the command line's table (math::median: 70 of 50, 60, 70, 90
   // and 11 of the walls 10, 10, 11, 11).
-  EXPECT_NE(html.find("<tr><td>pen</td><td class=\"pass\"><a href=\"pen/plain/report.html\">2/2</a></td>"
-                      "<td class=\"fail\"><a href=\"pen/disturbed/report.html\">1/2</a></td><td>70</td><td>11</td></tr>"),
-            std::string::npos)
+  EXPECT_NE(
+      html.find("<tr><td>pen</td><td class=\"pass\"><a href=\"pen/plain/report.html\">2/2</a></td>"
+                "<td class=\"fail\"><a href=\"pen/disturbed/report.html\">1/2</a></td><td>70</td><td>11</td></tr>"),
+      std::string::npos)
       << html;
   EXPECT_NE(html.find("<tr><td>tape_box</td><td class=\"fail\"><a href=\"tape_box/plain/report.html\">0/1</a></td>"
                       "<td>-</td>"),

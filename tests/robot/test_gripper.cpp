@@ -32,12 +32,14 @@ TEST(GripperPoints, PointsLieOnTheirPrimitivesSurfaces) {
   const ModelPtr model = load_mjcf(arms_mjcf({ArmPlacement{}}), "arm");
   const mjModel* m = model.get();
   mjData* d = mj_makeData(m);
-  for (const char* f : {"finger_joint1", "finger_joint2"}) d->qpos[m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, f)]] = opening / 2;
+  for (const char* f : {"finger_joint1", "finger_joint2"})
+    d->qpos[m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, f)]] = opening / 2;
   mj_kinematics(m, d);
   const int ee = mj_name2id(m, mjOBJ_SITE, "ee");
   math::Pose ee_pose;
   ee_pose.position = Eigen::Map<const math::Vec3>(d->site_xpos + 3 * ee);
-  ee_pose.orientation = math::Quat(math::Mat3(Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->site_xmat + 9 * ee)));
+  ee_pose.orientation =
+      math::Quat(math::Mat3(Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->site_xmat + 9 * ee)));
   int checked = 0;
   for (Eigen::Index i = 0; i < g.points.cols(); ++i) {
     const math::Vec3 p = ee_pose * math::Vec3(g.points.col(i));

@@ -80,7 +80,8 @@ TEST(Kinematics, EndEffectorPoseMatchesTheDhChainAtRandomJoints) {
     worst_p = std::max(worst_p, (p.position - T.block<3, 1>(0, 3)).norm());
     worst_r = std::max(worst_r, (p.rotation() - T.block<3, 3>(0, 0)).cwiseAbs().maxCoeff());
     const math::Pose mj = kin.site_pose(arm->ee_site(), q);
-    worst_mj = std::max({worst_mj, (p.position - mj.position).norm(), (p.rotation() - mj.rotation()).cwiseAbs().maxCoeff()});
+    worst_mj =
+        std::max({worst_mj, (p.position - mj.position).norm(), (p.rotation() - mj.rotation()).cwiseAbs().maxCoeff()});
   }
   EXPECT_LE(worst_p, 1e-9);
   EXPECT_LE(worst_r, 1e-9);

@@ -105,9 +105,12 @@ TEST(Mjcf, BadInputIsAnErrorNamingTheSource) {
   EXPECT_THAT(error_of([] { compose_mjcf("<mujoco><worldbody>", "broken.xml", {}); }),
               HasSubstr("broken.xml: malformed XML"));
   EXPECT_THAT(error_of([] { compose_mjcf("<robot/>", "urdf.xml", {}); }), HasSubstr("urdf.xml: not an MJCF"));
-  EXPECT_THAT(error_of([] { compose_mjcf("<mujoco><compiler angle=\"degree\"/></mujoco>", "deg.xml", {ArmPlacement{}}); }),
-              HasSubstr("deg.xml"));
-  EXPECT_THAT(error_of([] { compose_mjcf("<mujoco/>", "twice.xml", {ArmPlacement{}, ArmPlacement{}}); }),
+  EXPECT_THAT(
+      error_of([] { compose_mjcf("<mujoco><compiler angle=\"degree\"/></mujoco>", "deg.xml", {ArmPlacement{}}); }),
+      HasSubstr("deg.xml"));
+  EXPECT_THAT(error_of([] {
+                compose_mjcf("<mujoco/>", "twice.xml", {ArmPlacement{}, ArmPlacement{}});
+              }),
               HasSubstr("share the name prefix"));
   // MuJoCo's own compile error comes through with the source name.
   const std::string bad = "<mujoco><worldbody><geom type=\"sphere\" size=\"-1\"/></worldbody></mujoco>";

@@ -25,8 +25,10 @@ class DataDir : public ::testing::Test {
     std::ofstream(root_ / "tasks" / "mine" / "task.yaml") << "name: mine\n";
   }
   void TearDown() override {
-    if (saved_) setenv("REKEP_DATA_DIR", saved_->c_str(), 1);
-    else unsetenv("REKEP_DATA_DIR");
+    if (saved_)
+      setenv("REKEP_DATA_DIR", saved_->c_str(), 1);
+    else
+      unsetenv("REKEP_DATA_DIR");
     fs::remove_all(root_);
   }
   fs::path root_;

@@ -53,8 +53,8 @@ TEST(Esdf, TrilinearIsExactOnAffineFieldsAndGradientMatchesFiniteDifferences) {
   const GridSpec s = small_grid({0.01, 0.013, 0.007});
   const Eigen::Vector3d g(0.3, -1.2, 0.7);
   const Esdf lin = Esdf::from_function(s, [&](const Eigen::Vector3d& p) { return g.dot(p) + 0.1; });
-  const Esdf curved =
-      Esdf::from_function(s, [&](const Eigen::Vector3d& p) { return 0.05 - (p - Eigen::Vector3d(0, 0.24, 0.53)).norm(); });
+  const Esdf curved = Esdf::from_function(
+      s, [&](const Eigen::Vector3d& p) { return 0.05 - (p - Eigen::Vector3d(0, 0.24, 0.53)).norm(); });
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(0.02, 0.98);
   const Eigen::Vector3d extent(8 * 0.01, 6 * 0.013, 10 * 0.007);

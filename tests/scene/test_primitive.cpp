@@ -30,9 +30,9 @@ TEST(Geometry, KnownValues) {
   Primitive box;
   box.shape = Shape::box;
   box.size = {0.1, 0.2, 0.3};
-  EXPECT_NEAR(signed_distance(box, {0, 0, 0}), 0.1, 1e-12);           // deepest: the nearest face is x
+  EXPECT_NEAR(signed_distance(box, {0, 0, 0}), 0.1, 1e-12);  // deepest: the nearest face is x
   EXPECT_NEAR(signed_distance(box, {0.4, 0, 0}), -0.3, 1e-12);
-  EXPECT_NEAR(signed_distance(box, {0.4, 0.6, 0}), -0.5, 1e-12);      // corner region: 3-4-5
+  EXPECT_NEAR(signed_distance(box, {0.4, 0.6, 0}), -0.5, 1e-12);  // corner region: 3-4-5
   Primitive cyl;
   cyl.shape = Shape::cylinder;
   cyl.size = {0.05, 0.1, 0};

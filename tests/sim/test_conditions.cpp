@@ -24,7 +24,8 @@ const ConditionReport& condition(const SuccessReport& r, const std::string& name
 math::Pose at(const Eigen::Vector3d& p, double yaw = 0, double roll = 0) {
   math::Pose q;
   q.position = p;
-  q.orientation = math::Quat(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()));
+  q.orientation =
+      math::Quat(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()));
   return q;
 }
 
@@ -179,7 +180,7 @@ TEST(Conditions, NoSelfCollisionCountsContactsBetweenTheTwoArms) {
   EXPECT_GT(c.value("depth"), 0.0);
   EXPECT_GT(c.value("contact_steps"), 0.0);
   EXPECT_NE(c.message.find("the arms overlapped for"), std::string::npos) << c.message;
-  EXPECT_NE(c.message.find("(left_"), std::string::npos) << c.message;   // a geom of each arm, by its body
+  EXPECT_NE(c.message.find("(left_"), std::string::npos) << c.message;  // a geom of each arm, by its body
   EXPECT_NE(c.message.find("(right_"), std::string::npos) << c.message;
 }
 
@@ -189,7 +190,8 @@ TEST(Conditions, ErrorsNameTheFileAndKey) {
   };
   const std::vector<Case> cases = {
       {"kind: aligned", "kind: parallel", "success[3].kind: unknown kind 'parallel'"},
-      {"    frame: tray\n    min: [-0.08, -0.08, 0.0]\n    max: [0.08, 0.08, 0.06]\n    released", "    min: [-0.08, -0.08, 0.0]\n    max: [0.08, 0.08, 0.06]\n    released", "success[0]: missing key 'frame'"},
+      {"    frame: tray\n    min: [-0.08, -0.08, 0.0]\n    max: [0.08, 0.08, 0.06]\n    released",
+       "    min: [-0.08, -0.08, 0.0]\n    max: [0.08, 0.08, 0.06]\n    released", "success[0]: missing key 'frame'"},
       {"    max_displacement: 0.01\n    max_rotation_deg: 5\n    max_contact_force: 5\n", "", "give at least one of"},
       {"min_fraction: 0.6", "min_fraction: 1.5", "success[2].min_fraction: must lie in (0, 1]"},
       {"max_angle_deg: 10", "max_angle: 10", "success[3]: unknown key 'max_angle'"},
@@ -209,8 +211,9 @@ TEST(Conditions, ErrorsNameTheFileAndKey) {
     EXPECT_NE(e.find("task.yaml"), std::string::npos) << e;
   }
   // Names checked against the scene when the world is built.
-  for (const auto& [from, to, expect] : std::vector<Case>{{"bodies: [tray]", "bodies: [shelf]", "success[1] (tray_still).bodies: the scene has no body 'shelf'"},
-                                                           {"particles: bead", "particles: tea", "no free body of the scene is named 'tea"}}) {
+  for (const auto& [from, to, expect] : std::vector<Case>{
+           {"bodies: [tray]", "bodies: [shelf]", "success[1] (tray_still).bodies: the scene has no body 'shelf'"},
+           {"particles: bead", "particles: tea", "no free body of the scene is named 'tea"}}) {
     std::string e;
     try {
       make_panda_env(load_task(edited("scene_" + to.substr(0, 5), from, to)));

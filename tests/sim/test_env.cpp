@@ -43,7 +43,8 @@ agent::Action action(const Eigen::Vector3d& p, const math::Quat& q, agent::Gripp
 
 // Grasps the pen at its grasp end (keypoint 1) from above, the fingers closing across the pen.
 void grasp_pen(MujocoEnv& env) {
-  const Eigen::Vector3d grasp = env.annotated_keypoints().row(1).transpose() - 0.02 * (env.object_pose(kPenId).orientation * Eigen::Vector3d::UnitZ());
+  const Eigen::Vector3d grasp = env.annotated_keypoints().row(1).transpose() -
+                                0.02 * (env.object_pose(kPenId).orientation * Eigen::Vector3d::UnitZ());
   const Eigen::Vector3d axis = env.object_pose(kPenId).orientation * Eigen::Vector3d::UnitZ();
   const math::Quat q = top_down(Eigen::Vector3d::UnitZ().cross(axis));
   env.execute(action(grasp + Eigen::Vector3d(0, 0, 0.10), q, agent::Gripper::open));
@@ -90,7 +91,7 @@ TEST(Env, ViaPosesAreFollowedOnTheWayToTheTarget) {
   // Simulated time (control periods, deterministic): 2 × 20.6 cm of 5 mm steps against 10 cm, 4.1 times as many;
   // with the via pose ignored it would be the same 10 cm.
   EXPECT_GT(curved, 3.0 * straight) << curved << " s against " << straight << " s";
-  detour.via = {{up}, {up}};          // one list per arm or none
+  detour.via = {{up}, {up}};  // one list per arm or none
   EXPECT_THROW(env->execute(detour), std::invalid_argument);
 }
 
@@ -150,8 +151,8 @@ TEST(Env, AssistedGraspWeldsAndOpeningReleases) {
   // Lift: the pen and its keypoints follow the hand rigidly.
   agent::Observation before = env->observe();
   const Eigen::Vector3d off0 = before.keypoints.row(1).transpose() - before.arms[0].ee_pose.position;
-  const agent::ActionReport r = env->execute(action(before.arms[0].ee_pose.position + Eigen::Vector3d(0, 0, 0.2),
-                                                    before.arms[0].ee_pose.orientation));
+  const agent::ActionReport r = env->execute(
+      action(before.arms[0].ee_pose.position + Eigen::Vector3d(0, 0, 0.2), before.arms[0].ee_pose.orientation));
   EXPECT_TRUE(r.reached) << r.message;
   agent::Observation after = env->observe();
   const Eigen::Vector3d off1 = after.keypoints.row(1).transpose() - after.arms[0].ee_pose.position;
@@ -285,7 +286,8 @@ TEST(Env, DisturbancesFollowTheTaskFile) {
   env->sleep(t.disturbances[0].start + t.disturbances[0].duration + 0.3);
   const math::Pose end = env->object_pose(kPenId);
   EXPECT_NEAR((end.position - start.position).x(), 0.10, 0.01);
-  const Eigen::Vector3d ax0 = start.orientation * Eigen::Vector3d::UnitZ(), ax1 = end.orientation * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d ax0 = start.orientation * Eigen::Vector3d::UnitZ(),
+                        ax1 = end.orientation * Eigen::Vector3d::UnitZ();
   EXPECT_NEAR(std::atan2(ax0.cross(ax1).z(), ax0.dot(ax1)), -M_PI / 2, 0.05);
   // Stage 2 needs the pen in hand: without it nothing moves.
   env->set_stage(2);

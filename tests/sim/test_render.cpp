@@ -39,8 +39,10 @@ TEST(Render, DepthBackProjectsOntoTheTableAndObjects) {
           m->geom_type[g] != mjGEOM_SPHERE)
         continue;
       scene::Primitive p;
-      p.shape = m->geom_type[g] == mjGEOM_BOX ? scene::Shape::box : m->geom_type[g] == mjGEOM_CYLINDER ? scene::Shape::cylinder
-              : m->geom_type[g] == mjGEOM_CAPSULE ? scene::Shape::capsule : scene::Shape::sphere;
+      p.shape = m->geom_type[g] == mjGEOM_BOX        ? scene::Shape::box
+                : m->geom_type[g] == mjGEOM_CYLINDER ? scene::Shape::cylinder
+                : m->geom_type[g] == mjGEOM_CAPSULE  ? scene::Shape::capsule
+                                                     : scene::Shape::sphere;
       p.size = Eigen::Vector3d(m->geom_size[3 * g], m->geom_size[3 * g + 1], m->geom_size[3 * g + 2]);
       for (int i = 0; i < 9; ++i) p.world_R(i / 3, i % 3) = d->geom_xmat[9 * g + i];
       p.world_t = Eigen::Vector3d(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
@@ -57,7 +59,8 @@ TEST(Render, DepthBackProjectsOntoTheTableAndObjects) {
         double best = 1e9;
         for (const auto& g : prims) best = std::min(best, std::abs(scene::signed_distance(g, p)));
         // Silhouette edges mix two depths: skip pixels whose neighbours disagree by > 1 cm.
-        const float zl = f.depth_at(u - 1, v), zr = f.depth_at(u + 1, v), zu = f.depth_at(u, v - 1), zd = f.depth_at(u, v + 1);
+        const float zl = f.depth_at(u - 1, v), zr = f.depth_at(u + 1, v), zu = f.depth_at(u, v - 1),
+                    zd = f.depth_at(u, v + 1);
         if (std::max({std::abs(zl - z), std::abs(zr - z), std::abs(zu - z), std::abs(zd - z)}) > 0.01f) continue;
         worst = std::max(worst, best);
         ++checked;

@@ -55,8 +55,9 @@ inline std::shared_ptr<Constraint> make(std::string name, LambdaConstraint::Fn f
 
 // The pen program's constraints (program.md), keypoints indexed as there.
 inline std::shared_ptr<Constraint> ee_at_keypoint(int i) {
-  return make("ee_at_kp" + std::to_string(i),
-              [i](const Eigen::Vector3d& ee, const Eigen::MatrixXd& kp) { return (ee - kp.row(i).transpose()).norm(); });
+  return make("ee_at_kp" + std::to_string(i), [i](const Eigen::Vector3d& ee, const Eigen::MatrixXd& kp) {
+    return (ee - kp.row(i).transpose()).norm();
+  });
 }
 inline std::shared_ptr<Constraint> pen_upright() {
   return make("pen_upright", [](const Eigen::Vector3d&, const Eigen::MatrixXd& kp) {
@@ -75,7 +76,8 @@ inline std::shared_ptr<Constraint> pen_above_holder() {
 // restart. q = [target x, y, z, 0] (4 "joints"). Deterministic, piecewise constant descent count.
 class ToyArm final : public robot::InverseKinematics {
  public:
-  ToyArm(Eigen::Vector3d base, double reach) : base_(std::move(base)), reach_(reach), reset_(Eigen::VectorXd::Zero(4)) {}
+  ToyArm(Eigen::Vector3d base, double reach)
+      : base_(std::move(base)), reach_(reach), reset_(Eigen::VectorXd::Zero(4)) {}
   int dof() const override { return 4; }
   robot::IkResult solve(const math::Pose& target, const Eigen::VectorXd&) const override {
     robot::IkResult r;

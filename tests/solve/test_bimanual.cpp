@@ -31,9 +31,9 @@ SubgoalProblem arm_problem(const Eigen::Vector3d& start, const Eigen::Vector3d& 
   p.keypoints = math::Points3(1, 3);
   p.keypoints.row(0) = target.transpose();
   p.movable = {false};
-  p.subgoal_constraints = {solve::testing::make("near_target", [](const Eigen::Vector3d& ee, const Eigen::MatrixXd& kp) {
-    return (ee - kp.row(0).transpose()).norm() - 0.10;
-  })};
+  p.subgoal_constraints = {solve::testing::make(
+      "near_target",
+      [](const Eigen::Vector3d& ee, const Eigen::MatrixXd& kp) { return (ee - kp.row(0).transpose()).norm() - 0.10; })};
   p.collision_points = cube(start);
   p.bounds_min = {-0.5, -0.5, 0.7};
   p.bounds_max = {0.5, 0.5, 1.3};
@@ -103,9 +103,9 @@ TEST(BimanualObjective, IsBothArmsPlusThePairwiseTermAndItsGradientMatches) {
     Eigen::Matrix<double, 12, 1> g;
     const double f = obj.evaluate(x.data(), g.data(), &c);
     double closest = 0;
-    const double expected = cfg.self_collision_weight * brute_self_collision(a, b, alone_a.pose(x.data()),
-                                                                              alone_b.pose(x.data() + 6),
-                                                                              cfg.self_collision_margin, &closest);
+    const double expected =
+        cfg.self_collision_weight * brute_self_collision(a, b, alone_a.pose(x.data()), alone_b.pose(x.data() + 6),
+                                                         cfg.self_collision_margin, &closest);
     ASSERT_GT(expected, 0.0) << "trial " << trial;
     EXPECT_NEAR(c.self_collision, expected, 1e-12);
     EXPECT_NEAR(c.min_distance, closest, 1e-12);
@@ -193,15 +193,16 @@ TEST(BimanualObjective, KeypointsOneArmHoldsFollowItForTheOther) {
   a.keypoints = math::Points3(2, 3);
   a.keypoints << 0.2, 0.0, 0.9, 0.0, 0.0, 0.95;  // 0: where the object goes; 1: on the object, 5 cm below the EE
   a.movable = {false, true};
-  a.subgoal_constraints = {solve::testing::make("object_on_target", [](const Eigen::Vector3d&, const Eigen::MatrixXd& kp) {
-    return (kp.row(1) - kp.row(0)).norm() - 0.005;
-  })};
+  a.subgoal_constraints = {solve::testing::make(
+      "object_on_target",
+      [](const Eigen::Vector3d&, const Eigen::MatrixXd& kp) { return (kp.row(1) - kp.row(0)).norm() - 0.005; })};
   SubgoalProblem b = arm_problem({0.0, 0.3, 1.0}, {0.0, 0.0, 0.0});
   b.keypoints = a.keypoints;
   b.movable = {false, false};
-  b.subgoal_constraints = {solve::testing::make("beside_object", [](const Eigen::Vector3d& ee, const Eigen::MatrixXd& kp) {
-    return (ee - (kp.row(1).transpose() + Eigen::Vector3d(0.0, 0.15, 0.0))).norm() - 0.005;
-  })};
+  b.subgoal_constraints = {
+      solve::testing::make("beside_object", [](const Eigen::Vector3d& ee, const Eigen::MatrixXd& kp) {
+        return (ee - (kp.row(1).transpose() + Eigen::Vector3d(0.0, 0.15, 0.0))).norm() - 0.005;
+      })};
   SubgoalSolverConfig cfg;
   BimanualSubgoalObjective obj(a, b, cfg);
   std::mt19937 rng(9);

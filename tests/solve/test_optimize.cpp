@@ -214,7 +214,8 @@ TEST(DualAnnealing, MatchesSciPyStatisticsOverSeeds) {
       // SLSQP spends 7-25 calls to stop at a point SciPy's SLSQP stops at in one, so the budget holds fewer
       // restarts here; per restart, the annealer must run SciPy's iterations and local searches.
       EXPECT_NEAR(mean_of(iterations) / mean_of(restarts), scipy("iterations") / scipy("restarts"),
-                  0.1 * scipy("iterations") / scipy("restarts")) << name;
+                  0.1 * scipy("iterations") / scipy("restarts"))
+          << name;
       EXPECT_NEAR(mean_of(searches) / mean_of(restarts), scipy("local_searches") / scipy("restarts"), 0.1) << name;
     }
     const double tol = 1e-3 * std::max(1.0, std::fabs(fmin));

@@ -103,7 +103,9 @@ TEST(ProblemFiles, LazyRejectionLeavesTheSolutionsUnchanged) {
     mutable int solves = 0;
     explicit CountingIk(const robot::PandaIk& i) : ik(i) {}
     int dof() const override { return ik.dof(); }
-    robot::IkResult solve(const math::Pose& t, const Eigen::VectorXd& s) const override { return ++solves, ik.solve(t, s); }
+    robot::IkResult solve(const math::Pose& t, const Eigen::VectorXd& s) const override {
+      return ++solves, ik.solve(t, s);
+    }
     bool out_of_reach(const math::Pose& t) const override { return ik.out_of_reach(t); }
     const Eigen::VectorXd& reset_posture() const override { return ik.reset_posture(); }
   } ik(pen.ik);

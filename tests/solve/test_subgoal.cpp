@@ -63,9 +63,8 @@ TEST(SubgoalObjective, GradientMatchesCentralDifferencesForEveryTerm) {
   p.movable[0] = p.movable[1] = true;
   p.subgoal_constraints = {solve::testing::pen_above_holder(), solve::testing::pen_upright(),
                            solve::testing::ee_at_keypoint(4)};
-  p.path_constraints = {solve::testing::make("low", [](const Eigen::Vector3d& ee, const Eigen::MatrixXd&) {
-    return 0.8 - ee.z();
-  })};
+  p.path_constraints = {
+      solve::testing::make("low", [](const Eigen::Vector3d& ee, const Eigen::MatrixXd&) { return 0.8 - ee.z(); })};
   p.grasp_axis = Eigen::Vector3d(0.3, 0.9, 0.1).normalized();
   SubgoalSolverConfig cfg;
   cfg.consistency_weight = 0.7;
@@ -200,7 +199,8 @@ TEST(SubgoalObjective, ResetGradientIsTheAnalyticOneAwayFromTheCountsJumps) {
     const double d = (t - base).norm();
     const Eigen::Vector3d q = t - base + Eigen::Vector3d(d > 0.425 ? 0.1 : 0.0, 0, 0);
     const Eigen::Vector3d analytic = cfg.reset_weight * q.normalized().cwiseProduct(dt_dx);
-    for (int i = 0; i < 3; ++i) EXPECT_NEAR(with[i] - without[i], analytic[i], 2e-3) << "trial " << trial << " var " << i;
+    for (int i = 0; i < 3; ++i)
+      EXPECT_NEAR(with[i] - without[i], analytic[i], 2e-3) << "trial " << trial << " var " << i;
     for (int i = 3; i < 6; ++i) EXPECT_EQ(with[i], without[i]) << "trial " << trial << " var " << i;
   };
   std::mt19937 rng(8);
@@ -277,8 +277,8 @@ TEST(SubgoalSolver, BadInputGivesBestPoseWithReasonNeverNaN) {
     EXPECT_FALSE(r.feasible);
     EXPECT_NE(r.reason.find("arccos"), std::string::npos) << r.reason;
     EXPECT_TRUE(std::isfinite(r.cost.total));
-    EXPECT_EQ(r.cost.subgoal_constraints, 200 * (cfg.nonfinite_penalty +
-                                                 (r.pose.position - p.keypoints.row(1).transpose()).norm()));
+    EXPECT_EQ(r.cost.subgoal_constraints,
+              200 * (cfg.nonfinite_penalty + (r.pose.position - p.keypoints.row(1).transpose()).norm()));
   }
   {  // no constraints at all: stays near the current pose, feasible
     SubgoalProblem p = pen_grasp_problem(esdf);

@@ -35,8 +35,8 @@ struct CliTest : ::testing::Test {
 
   // Runs REKEP_EXE with `args` (OPENAI_* from the environment); stdout/stderr into dir; the exit status.
   int rekep(const std::string& args) const {
-    const std::string cmd = std::string(REKEP_EXE) + " " + args + " >" + (dir / "stdout").string() + " 2>" +
-                            (dir / "stderr").string();
+    const std::string cmd =
+        std::string(REKEP_EXE) + " " + args + " >" + (dir / "stdout").string() + " 2>" + (dir / "stderr").string();
     const int rc = std::system(cmd.c_str());
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
   }

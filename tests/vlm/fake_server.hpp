@@ -37,8 +37,8 @@ class FakeServer {
       {
         std::lock_guard<std::mutex> lock(mutex_);
         n = static_cast<int>(seen_.size());
-        seen_.push_back({nlohmann::json::parse(req.body, nullptr, false), req.get_header_value("Authorization"),
-                         req.path});
+        seen_.push_back(
+            {nlohmann::json::parse(req.body, nullptr, false), req.get_header_value("Authorization"), req.path});
       }
       handler_(n, req, res);
     });
@@ -87,13 +87,12 @@ class FakeServer {
 
 // A whole (non-streamed) chat completion carrying `content`.
 inline std::string completion_json(const std::string& content, const std::string& model = "gpt-4o") {
-  nlohmann::json j = {{"id", "chatcmpl-test"},
-                      {"object", "chat.completion"},
-                      {"model", model},
-                      {"choices",
-                       {{{"index", 0},
-                         {"message", {{"role", "assistant"}, {"content", content}}},
-                         {"finish_reason", "stop"}}}}};
+  nlohmann::json j = {
+      {"id", "chatcmpl-test"},
+      {"object", "chat.completion"},
+      {"model", model},
+      {"choices",
+       {{{"index", 0}, {"message", {{"role", "assistant"}, {"content", content}}}, {"finish_reason", "stop"}}}}};
   return j.dump();
 }
 
@@ -124,23 +123,26 @@ inline std::vector<std::string> completion_events(const std::string& content, st
 // characters arrive split; with `drop_after` >= 0, the connection is cut after that many events.
 inline void stream_events(httplib::Response& res, std::vector<std::string> events, int drop_after = -1,
                           std::size_t write_bytes = 0) {
-  res.set_chunked_content_provider("text/event-stream", [events, drop_after, write_bytes](std::size_t,
-                                                                                          httplib::DataSink& sink) {
-    for (std::size_t i = 0; i < events.size(); ++i) {
-      if (drop_after >= 0 && static_cast<int>(i) == drop_after) return false;  // abort: the client sees a cut
-      const std::size_t step = write_bytes ? write_bytes : events[i].size();
-      for (std::size_t k = 0; k < events[i].size(); k += step)
-        if (!sink.write(events[i].data() + k, std::min(step, events[i].size() - k))) return false;
-    }
-    sink.done();
-    return true;
-  });
+  res.set_chunked_content_provider("text/event-stream",
+                                   [events, drop_after, write_bytes](std::size_t, httplib::DataSink& sink) {
+                                     for (std::size_t i = 0; i < events.size(); ++i) {
+                                       if (drop_after >= 0 && static_cast<int>(i) == drop_after)
+                                         return false;  // abort: the client sees a cut
+                                       const std::size_t step = write_bytes ? write_bytes : events[i].size();
+                                       for (std::size_t k = 0; k < events[i].size(); k += step)
+                                         if (!sink.write(events[i].data() + k, std::min(step, events[i].size() - k)))
+                                           return false;
+                                     }
+                                     sink.done();
+                                     return true;
+                                   });
 }
 
 // Decodes a base64 string (a data URL's payload) to bytes; empty on malformed input.
 inline std::vector<std::uint8_t> decode_base64(const std::string& s) {
   std::vector<std::uint8_t> out(s.size() / 4 * 3 + 3);
-  const int n = EVP_DecodeBlock(out.data(), reinterpret_cast<const unsigned char*>(s.data()), static_cast<int>(s.size()));
+  const int n =
+      EVP_DecodeBlock(out.data(), reinterpret_cast<const unsigned char*>(s.data()), static_cast<int>(s.size()));
   if (n < 0) return {};
   std::size_t pad = 0;
   for (std::size_t i = s.size(); i > 0 && s[i - 1] == '='; --i) ++pad;

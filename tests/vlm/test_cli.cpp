@@ -79,7 +79,8 @@ TEST_F(Cli, QueryFromTheTaskRendersProposesAndQueries) {
   // Valid for any number of proposed keypoints: it uses keypoint 0 only.
   const std::string answer =
       "```python\nnum_stages = 1\n\ndef stage1_subgoal_constraint1(end_effector, keypoints):\n"
-      "    return np.linalg.norm(end_effector - keypoints[0])\n\ngrasp_keypoints = [0]\nrelease_keypoints = [-1]\n```\n";
+      "    return np.linalg.norm(end_effector - keypoints[0])\n\ngrasp_keypoints = [0]\nrelease_keypoints = "
+      "[-1]\n```\n";
   FakeServer server([&](int, const httplib::Request&, httplib::Response& res) {
     res.set_content(testing::completion_json(answer), "application/json");
   });
@@ -118,12 +119,15 @@ TEST_F(Cli, CheckPrintsTheProgramEvaluatesItAndNamesErrors) {
   ASSERT_EQ(rekep("check " + answer.string()), 0) << read(dir / "stderr");
   EXPECT_NE(read(dir / "stdout").find("3 stages, single-arm"), std::string::npos) << read(dir / "stdout");
   const Eigen::Vector3d ee(0.1, -0.2, 0.5), kp1(0.0, 0.0, 0.1);
-  nlohmann::json in = nlohmann::json::array({{{"end_effector", {ee.x(), ee.y(), ee.z()}}, {"keypoints", nlohmann::json::array()}}});
-  for (int i = 0; i < 7; ++i) in[0]["keypoints"].push_back(i == 1 ? std::vector<double>{kp1.x(), kp1.y(), kp1.z()}
-                                                                   : std::vector<double>{0.05 * i, 0.0, 0.7});
+  nlohmann::json in =
+      nlohmann::json::array({{{"end_effector", {ee.x(), ee.y(), ee.z()}}, {"keypoints", nlohmann::json::array()}}});
+  for (int i = 0; i < 7; ++i)
+    in[0]["keypoints"].push_back(i == 1 ? std::vector<double>{kp1.x(), kp1.y(), kp1.z()}
+                                        : std::vector<double>{0.05 * i, 0.0, 0.7});
   write_text(dir / "in.json", in.dump());
   for (const std::string grasped : {"none", "all"}) {
-    ASSERT_EQ(rekep("check " + answer.string() + " --inputs " + (dir / "in.json").string() + " --grasped " + grasped), 0)
+    ASSERT_EQ(rekep("check " + answer.string() + " --inputs " + (dir / "in.json").string() + " --grasped " + grasped),
+              0)
         << read(dir / "stderr");
     const nlohmann::json out = nlohmann::json::parse(read(dir / "stdout"));
     // stage 1: the gripper at keypoint 1, |ee − kp1|; stage 2's path constraint: 1 unless the pen is grasped.
@@ -132,7 +136,8 @@ TEST_F(Cli, CheckPrintsTheProgramEvaluatesItAndNamesErrors) {
   }
   const fs::path bad = fs::path(REKEP_TEST_DATA) / "lang" / "corpus" / "bad" / "absurd_exponent.py";
   EXPECT_EQ(rekep("check " + bad.string()), 1);
-  EXPECT_NE(read(dir / "stderr").find("absurd_exponent.py:5:13: error: in stage1_subgoal_constraint1"), std::string::npos)
+  EXPECT_NE(read(dir / "stderr").find("absurd_exponent.py:5:13: error: in stage1_subgoal_constraint1"),
+            std::string::npos)
       << read(dir / "stderr");
 }
 

@@ -13,8 +13,8 @@
 namespace rekep::vlm {
 namespace {
 
-using testing::FakeServer;
 using testing::decode_base64;
+using testing::FakeServer;
 
 const char* const kKey = "sk-test-0123456789-secret";
 
@@ -350,8 +350,8 @@ TEST(ChatClient, MalformedJsonIsReported) {
 
 TEST(ChatClient, MalformedStreamEventIsReported) {
   FakeServer server([](int, const httplib::Request&, httplib::Response& res) {
-    testing::stream_events(res, {"data: {\"choices\": [{\"delta\": {\"content\": \"a\"}}]}\n\n", "data: {oops\n\n",
-                                 "data: [DONE]\n\n"});
+    testing::stream_events(
+        res, {"data: {\"choices\": [{\"delta\": {\"content\": \"a\"}}]}\n\n", "data: {oops\n\n", "data: [DONE]\n\n"});
   });
   try {
     ChatClient(options_for(server)).complete(query({}));
@@ -412,7 +412,7 @@ TEST(ChatClient, EndlessStreamStopsAtTheBoundAndIsNotRetried) {
       EXPECT_NE(what.find(text ? "bytes of answer text" : "bytes received"), std::string::npos) << what;
       EXPECT_NE(what.find("not retried"), std::string::npos) << what;
     }
-    EXPECT_EQ(server.seen().size(), 1u);  // one attempt
+    EXPECT_EQ(server.seen().size(), 1u);                 // one attempt
     EXPECT_LE(chars_seen, content_bound + (64u << 10));  // stopped within one delta of the bound
   }
 }

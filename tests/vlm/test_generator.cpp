@@ -22,8 +22,8 @@ namespace rekep::vlm {
 namespace {
 
 namespace fs = std::filesystem;
-using testing::FakeServer;
 using testing::decode_base64;
+using testing::FakeServer;
 
 const char* const kInstruction = "reorient the white pen and drop it upright into the black pen holder";
 
@@ -324,8 +324,14 @@ TEST(ClientOptions, KeyAndBaseUrlFromTheEnvironment) {
   EXPECT_EQ(o.model, "llava");
   EXPECT_EQ(o.max_tokens, 2048);
   EXPECT_EQ(o.temperature, 0.0);
-  if (old_key) ::setenv("OPENAI_API_KEY", saved_key.c_str(), 1); else ::unsetenv("OPENAI_API_KEY");
-  if (old_url) ::setenv("OPENAI_BASE_URL", saved_url.c_str(), 1); else ::unsetenv("OPENAI_BASE_URL");
+  if (old_key)
+    ::setenv("OPENAI_API_KEY", saved_key.c_str(), 1);
+  else
+    ::unsetenv("OPENAI_API_KEY");
+  if (old_url)
+    ::setenv("OPENAI_BASE_URL", saved_url.c_str(), 1);
+  else
+    ::unsetenv("OPENAI_BASE_URL");
 }
 
 TEST(Prompt, TemplatesFillTheInstructionWithTheArmPrefix) {
@@ -424,7 +430,8 @@ TEST(ConstraintGroups, TheReferenceRule) {
             "def left_stage1_subgoal_constraint1(end_effector, keypoints):\n    return 1\n\n"
             "def left_stage1_subgoal_constraint2(end_effector, keypoints):\n    x = 2\n    return x\n"
             "    return x + 1\n\n");
-  EXPECT_EQ(groups.at("right_stage2_path"), "def right_stage2_path_constraint1(end_effector, keypoints):\n    return 0\n\n");
+  EXPECT_EQ(groups.at("right_stage2_path"),
+            "def right_stage2_path_constraint1(end_effector, keypoints):\n    return 0\n\n");
 }
 
 TEST(CacheFolderName, TimestampAndInstruction) {

@@ -27,7 +27,7 @@ class BenchRegistry {
   CLI::App& bench_;
 };
 
-using math::median;      // timing figures: math/statistics.hpp
+using math::median;  // timing figures: math/statistics.hpp
 using math::percentile;
 
 }  // namespace rekep::app

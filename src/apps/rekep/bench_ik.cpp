@@ -85,8 +85,8 @@ void add_ik_bench(BenchRegistry& r) {
       branches += m;
       found += m > 0;
     }
-    const double cf_us =
-        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - c0).count() / double(targets.size());
+    const double cf_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - c0).count() /
+                         double(targets.size());
     double mean = 0, mean_cpu = 0;
     for (double t : us) mean += t / static_cast<double>(us.size());
     for (double t : cpu) mean_cpu += t / static_cast<double>(cpu.size());
@@ -120,15 +120,14 @@ void add_ik_bench(BenchRegistry& r) {
       << "iterations, mean   " << iterations / n << "  (restarts " << restarts / n << ")\n"
       << "worst error (ok)   " << worst_pos << " m, " << worst_rot << " rad  (tolerances "
       << ik.config().position_tolerance << " m, " << ik.config().orientation_tolerance << " rad)\n"
-      << "closed form        " << cf_us << " us a call at the pose's joint 7, solved " << 100.0 * found / n
-      << " %, " << double(branches) / n << " branches on average\n";
+      << "closed form        " << cf_us << " us a call at the pose's joint 7, solved " << 100.0 * found / n << " %, "
+      << double(branches) / n << " branches on average\n";
     rep.table = t.str();
     return rep;
   });
   sub->add_option("--poses", opt->poses, "number of random target poses")->check(CLI::PositiveNumber);
   sub->add_option("--config", opt->config_file, "YAML over the defaults (section ik)")->check(CLI::ExistingFile);
-  sub->add_option("--seed", opt->seed, "seed of each solve: reset | nearby")
-      ->check(CLI::IsMember({"reset", "nearby"}));
+  sub->add_option("--seed", opt->seed, "seed of each solve: reset | nearby")->check(CLI::IsMember({"reset", "nearby"}));
 }
 
 }  // namespace rekep::app

@@ -121,7 +121,8 @@ BenchReport run_lang_bench(const LangBenchOptions& o) {
             sink = sink + (grad ? c->tape.gradient(in.data(), in.data() + 3, held, ws, g.data(), g.data() + 3)
                                 : c->tape.value(in.data(), in.data() + 3, held, ws));
           }
-          reps.push_back(std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / o.iterations);
+          reps.push_back(std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() /
+                         o.iterations);
         }
         return median(reps);
       };
@@ -145,7 +146,8 @@ BenchReport run_lang_bench(const LangBenchOptions& o) {
     std::string out;
     bool ok = false;
     if (access(o.python.c_str(), X_OK) == 0) {
-      const std::string cmd = shell_quote(o.python) + " " + shell_quote(script_path) + " " + shell_quote(spec_path) + " 2>&1";
+      const std::string cmd =
+          shell_quote(o.python) + " " + shell_quote(script_path) + " " + shell_quote(spec_path) + " 2>&1";
       if (FILE* pipe = popen(cmd.c_str(), "r")) {
         char buf[4096];
         std::size_t n;
@@ -165,8 +167,8 @@ BenchReport run_lang_bench(const LangBenchOptions& o) {
       }
     }
     if (!ok)
-      python_note = "CPython + NumPy not available (" + o.python + (out.empty() ? ": not found" : ": " + out.substr(0, 200)) +
-                    "); tape figures only\n";
+      python_note = "CPython + NumPy not available (" + o.python +
+                    (out.empty() ? ": not found" : ": " + out.substr(0, 200)) + "); tape figures only\n";
   }
   double tv = 0, tg = 0, tp = 0;
   bool have_python = python_note.empty();
@@ -178,7 +180,8 @@ BenchReport run_lang_bench(const LangBenchOptions& o) {
   }
   const double n = static_cast<double>(rows.size());
   BenchReport rep;
-  rep.figures = {{"functions", rows.size()}, {"tape_ns", tv / n}, {"tape_grad_ns", tg / n}, {"grad_over_value", tg / tv}};
+  rep.figures = {
+      {"functions", rows.size()}, {"tape_ns", tv / n}, {"tape_grad_ns", tg / n}, {"grad_over_value", tg / tv}};
   if (have_python) {
     rep.figures["python_ns"] = tp / n;
     rep.figures["ratio"] = tp / tv;
@@ -189,12 +192,12 @@ BenchReport run_lang_bench(const LangBenchOptions& o) {
   std::ostringstream t;
   t << std::fixed << std::setprecision(1);
   t << std::left << std::setw(58) << "function" << std::right << std::setw(6) << "ops" << std::setw(11) << "value ns"
-    << std::setw(11) << "grad ns" << std::setw(12) << "python ns" << std::setw(9) << "ratio" << "\n";
+    << std::setw(11) << "grad ns" << std::setw(12) << "python ns" << std::setw(9) << "ratio"
+    << "\n";
   for (const Row& r : rows) {
-    t << std::left << std::setw(58) << r.id.substr(0, 57) << std::right << std::setw(6) << r.ops << std::setw(11) << r.value_ns
-      << std::setw(11) << r.grad_ns;
-    if (r.python_ns > 0)
-      t << std::setw(12) << r.python_ns << std::setw(8) << r.python_ns / r.value_ns << "x";
+    t << std::left << std::setw(58) << r.id.substr(0, 57) << std::right << std::setw(6) << r.ops << std::setw(11)
+      << r.value_ns << std::setw(11) << r.grad_ns;
+    if (r.python_ns > 0) t << std::setw(12) << r.python_ns << std::setw(8) << r.python_ns / r.value_ns << "x";
     t << "\n";
   }
   t << "overall (" << rows.size() << " functions, mean per call): value " << tv / n << " ns, value+gradient " << tg / n
@@ -214,7 +217,8 @@ void add_lang_bench(BenchRegistry& r) {
   b->add_option("--corpus", o->corpus, "folder of answers (default: the project's tests/data/lang/corpus/good)");
   b->add_option("--python", o->python, "the CPython with numpy to compare with (default /usr/bin/python3)");
   b->add_option("--iterations", o->iterations, "tape calls per function and repeat")->check(CLI::PositiveNumber);
-  b->add_option("--python-iterations", o->python_iterations, "Python calls per function and repeat")->check(CLI::PositiveNumber);
+  b->add_option("--python-iterations", o->python_iterations, "Python calls per function and repeat")
+      ->check(CLI::PositiveNumber);
 }
 
 }  // namespace rekep::app

@@ -30,15 +30,15 @@ void add_math_bench(BenchRegistry& r) {
     for (auto& e : eul) e = {u(rng), u(rng) / 2, u(rng)};
     volatile double sink = 0;
     const double to_quat = ns_per_call(n, [&](int i) { sink = sink + math::euler_xyz_to_quat(eul[i & 1023]).w(); });
-    const double roundtrip = ns_per_call(n, [&](int i) {
-      sink = sink + math::matrix_to_euler_xyz(math::euler_xyz_to_matrix(eul[i & 1023])).x();
-    });
+    const double roundtrip = ns_per_call(
+        n, [&](int i) { sink = sink + math::matrix_to_euler_xyz(math::euler_xyz_to_matrix(eul[i & 1023])).x(); });
     const double dist = ns_per_call(n, [&](int i) {
       sink = sink + math::rotation_distance(math::euler_xyz_to_matrix(eul[i & 1023]),
                                             math::euler_xyz_to_matrix(eul[(i + 1) & 1023]));
     });
     BenchReport rep;
-    rep.figures = {{"euler_to_quat_ns", to_quat}, {"euler_matrix_roundtrip_ns", roundtrip}, {"rotation_distance_ns", dist}};
+    rep.figures = {
+        {"euler_to_quat_ns", to_quat}, {"euler_matrix_roundtrip_ns", roundtrip}, {"rotation_distance_ns", dist}};
     std::ostringstream t;
     t << "euler xyz -> quaternion          " << to_quat << " ns\n"
       << "euler -> matrix -> euler         " << roundtrip << " ns\n"

@@ -20,7 +20,7 @@ namespace {
 
 struct SolveBenchOptions {
   std::string problems = std::string(REKEP_SOURCE_DIR) + "/tests/data/solve/pen-problems";
-  std::string program;  // default: DIR/program.md
+  std::string program;      // default: DIR/program.md
   std::string config_file;  // sections subgoal_solver, path_solver, ik over the defaults
   bool no_reachability = false;
   bool scalar_esdf = false;  // the collision sums' scalar loop where the AVX2 kernel would run (same results)
@@ -42,11 +42,15 @@ nlohmann::json pose7_json(const math::Pose& p) {
 }
 
 nlohmann::json breakdown(const solve::SubgoalCost& c) {
-  return {{"collision", c.collision},         {"init_pose", c.init_pose},
-          {"reachability", c.reachability},   {"reset", c.reset},
-          {"grasp", c.grasp},                 {"grasp_axis", c.grasp_axis},
+  return {{"collision", c.collision},
+          {"init_pose", c.init_pose},
+          {"reachability", c.reachability},
+          {"reset", c.reset},
+          {"grasp", c.grasp},
+          {"grasp_axis", c.grasp_axis},
           {"subgoal_constraints", c.subgoal_constraints},
-          {"path_constraints", c.path_constraints}, {"total", c.total}};
+          {"path_constraints", c.path_constraints},
+          {"total", c.total}};
 }
 
 BenchReport run(const SolveBenchOptions& o) {
@@ -68,8 +72,8 @@ BenchReport run(const SolveBenchOptions& o) {
   BenchReport rep;
   std::ostringstream t;
   t << "rekep bench solve: " << o.problems << (o.no_reachability ? " (no reachability)" : " (Panda IK)")
-    << (set.cases.front().esdf.avx2() ? ", AVX2 collision sums" : ", scalar collision sums") << ", median of "
-    << repeat << "\n";
+    << (set.cases.front().esdf.avx2() ? ", AVX2 collision sums" : ", scalar collision sums") << ", median of " << repeat
+    << "\n";
   t << "case    first_ms evals  warm_ms path_first_ms path_warm_ms eval_ns grad_ns ik_frac objective  feasible\n";
   for (const solve::ProblemCase& c : set.cases) {
     const solve::SubgoalProblem sp = solve::subgoal_problem(set, c, program, ik);
@@ -165,8 +169,8 @@ BenchReport run(const SolveBenchOptions& o) {
     char line[256];
     std::snprintf(line, sizeof line, "%-7s %8.2f %5d %8.3f %13.2f %12.3f %7.0f %7.0f %7.2f %9.4f  %s%s\n",
                   c.name.c_str(), median(first_ms), first.evaluations, median(warm_ms), median(path_first_ms),
-                  median(path_warm_ms), eval_ns, grad_ns, ik_fraction, first.cost.total,
-                  first.feasible ? "yes" : "NO", pfirst.feasible && pwarm.feasible ? "" : " (path NO)");
+                  median(path_warm_ms), eval_ns, grad_ns, ik_fraction, first.cost.total, first.feasible ? "yes" : "NO",
+                  pfirst.feasible && pwarm.feasible ? "" : " (path NO)");
     t << line;
     if (!first.feasible) t << "        reason: " << first.reason << "\n";
     if (o.multistart > 0)
@@ -193,7 +197,8 @@ void add_solve_bench(BenchRegistry& r) {
   auto o = std::make_shared<SolveBenchOptions>();
   CLI::App* sub = r.add("solve", "sub-goal and path solvers on the pen task's frozen problems (ms, evaluations)",
                         [o] { return run(*o); });
-  sub->add_option("--problems", o->problems, "folder with problems.json and the SDF files")->check(CLI::ExistingDirectory);
+  sub->add_option("--problems", o->problems, "folder with problems.json and the SDF files")
+      ->check(CLI::ExistingDirectory);
   sub->add_option("--program", o->program, "constraint program (answer file or cached folder); default DIR/program.md");
   sub->add_option("--config", o->config_file, "YAML over the defaults (sections subgoal_solver, path_solver, ik)")
       ->check(CLI::ExistingFile);

@@ -66,12 +66,15 @@ void print_program(const lang::Program& p, bool tape) {
       const lang::ArmStage& as = p.at(s, a);
       const std::string ind = p.num_arms == 2 ? "    " : "  ";
       if (p.num_arms == 2) std::cout << "  " << arm_names[a] << ":\n";
-      std::cout << ind << "grasp: " << (as.grasp_keypoint < 0 ? std::string("none") : "keypoint " + std::to_string(as.grasp_keypoint))
+      std::cout << ind << "grasp: "
+                << (as.grasp_keypoint < 0 ? std::string("none") : "keypoint " + std::to_string(as.grasp_keypoint))
                 << ", release at end: "
-                << (as.release_keypoint < 0 ? std::string("none") : "keypoint " + std::to_string(as.release_keypoint)) << "\n";
+                << (as.release_keypoint < 0 ? std::string("none") : "keypoint " + std::to_string(as.release_keypoint))
+                << "\n";
       for (int kind = 0; kind < 2; ++kind) {
         const auto& list = kind ? as.path : as.subgoal;
-        std::cout << ind << (kind ? "path constraints" : "sub-goal constraints") << ":" << (list.empty() ? " none" : "") << "\n";
+        std::cout << ind << (kind ? "path constraints" : "sub-goal constraints") << ":" << (list.empty() ? " none" : "")
+                  << "\n";
         for (const lang::Constraint& c : list) {
           std::string uses;
           for (const auto& [on, what] : {std::pair{c.tape.depends_on_end_effector(), "end-effector"},
@@ -128,7 +131,8 @@ void run_check(const CheckOptions& o) {
       const double v = c->tape.gradient(in.end_effector.data(), in.keypoints.data(), held, ws, dee.data(), dkp.data());
       nlohmann::json g = nlohmann::json::array();
       for (int r = 0; r < p.num_keypoints; ++r)
-        g.push_back({dkp[static_cast<std::size_t>(3 * r)], dkp[static_cast<std::size_t>(3 * r + 1)], dkp[static_cast<std::size_t>(3 * r + 2)]});
+        g.push_back({dkp[static_cast<std::size_t>(3 * r)], dkp[static_cast<std::size_t>(3 * r + 1)],
+                     dkp[static_cast<std::size_t>(3 * r + 2)]});
       row[c->name] = {{"value", v}, {"grad_end_effector", dee}, {"grad_keypoints", g}};
     }
     out.push_back(std::move(row));
@@ -142,12 +146,14 @@ void add_check_command(CLI::App& app) {
   auto o = std::make_shared<CheckOptions>();
   CLI::App* c = app.add_subcommand(
       "check", "validate a constraint program (VLM answer, cached folder, or - for stdin) and print it or its errors");
-  c->add_option("program", o->path, "ANSWER.md, a bare code file, a cached folder (metadata.json + stage*_constraints.txt), or -")
+  c->add_option("program", o->path,
+                "ANSWER.md, a bare code file, a cached folder (metadata.json + stage*_constraints.txt), or -")
       ->required();
   c->add_option("--keypoints,-k", o->keypoints, "number K of proposed keypoints: every index is checked against it")
       ->check(CLI::Range(1, 64));
-  c->add_option("--inputs", o->inputs,
-                "evaluate on INPUTS.json, an array of {\"end_effector\": [x,y,z], \"keypoints\": [[x,y,z], ...]}; prints JSON");
+  c->add_option(
+      "--inputs", o->inputs,
+      "evaluate on INPUTS.json, an array of {\"end_effector\": [x,y,z], \"keypoints\": [[x,y,z], ...]}; prints JSON");
   c->add_option("--grasped", o->grasped, "what get_grasping_cost_by_keypoint_idx sees: all, none (default) or i,j,...");
   c->add_flag("--grad", o->grad, "with --inputs: also print the gradient w.r.t. end-effector and keypoints");
   c->add_flag("--tape", o->tape, "print each constraint's compiled tape");

@@ -20,7 +20,7 @@ void add_config_command(CLI::App& app) {
                   "uses it (then --config over both)");
   cmd->add_flag("--dump", *dump, "print the full effective config as YAML");
   cmd->callback([file, task, dump] {
-    const Config c = !task->empty() ? runner::task_config(sim::load_task(runner::resolve_task_dir(*task)), *file)
+    const Config c = !task->empty()  ? runner::task_config(sim::load_task(runner::resolve_task_dir(*task)), *file)
                      : file->empty() ? Config{}
                                      : config::load_file(*file);
     if (*dump) {

@@ -68,7 +68,8 @@ std::pair<int, int> parse_shard(const std::string& s) {
 }
 
 pid_t spawn_trial(const EvalOptions& o, const Job& job) {
-  std::vector<std::string> args = {"rekep", "run", "--task", job.task, "--seed", std::to_string(job.seed), "--out", job.dir, "--quiet", "--no-video"};
+  std::vector<std::string> args = {"rekep", "run",   "--task",  job.task,    "--seed", std::to_string(job.seed),
+                                   "--out", job.dir, "--quiet", "--no-video"};
   if (job.disturb) args.push_back("--disturb");
   if (!o.program.empty()) args.insert(args.end(), {"--program", o.program});
   if (!o.config_file.empty()) args.insert(args.end(), {"--config", o.config_file});
@@ -89,8 +90,8 @@ pid_t spawn_trial(const EvalOptions& o, const Job& job) {
 }
 
 nlohmann::json trial_record(int seed, const std::string& dir) {
-  nlohmann::json t = {{"seed", seed}, {"success", false}, {"stages_visited", nlohmann::json::array()},
-                      {"backtracks", 0}, {"wall_s", 0.0}, {"run", dir}};
+  nlohmann::json t = {{"seed", seed},    {"success", false}, {"stages_visited", nlohmann::json::array()},
+                      {"backtracks", 0}, {"wall_s", 0.0},    {"run", dir}};
   std::ifstream in(dir + "/summary.json");
   const nlohmann::json s = in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
   if (s.is_discarded() || s.is_null()) {
@@ -101,7 +102,8 @@ nlohmann::json trial_record(int seed, const std::string& dir) {
     t["error"] = e.size() > 500 ? e.substr(e.size() - 500) : e;
     return t;
   }
-  for (const char* k : {"success", "stages_visited", "backtracks", "wall_s", "failure", "planning_ms_p50", "planning_ms_p95", "peak_rss_mb"})
+  for (const char* k : {"success", "stages_visited", "backtracks", "wall_s", "failure", "planning_ms_p50",
+                        "planning_ms_p95", "peak_rss_mb"})
     if (s.contains(k)) t[k] = s[k];
   return t;
 }
@@ -169,8 +171,8 @@ void print_table(const nlohmann::json& results) {
   std::vector<double> p95;  // per trial, for the line below the table
   for (const auto& t : results["trials"]) {
     std::cout << std::setw(4) << t["seed"].get<int>() << "  " << std::setw(7)
-              << (t["success"].get<bool>() ? "yes" : "no") << "  " << std::setw(6) << t["stages_visited"].size()
-              << "  " << std::setw(10) << t["backtracks"].get<int>() << "  " << std::setw(6) << std::fixed
+              << (t["success"].get<bool>() ? "yes" : "no") << "  " << std::setw(6) << t["stages_visited"].size() << "  "
+              << std::setw(10) << t["backtracks"].get<int>() << "  " << std::setw(6) << std::fixed
               << std::setprecision(1) << t["wall_s"].get<double>() << "  " << std::setw(11)
               << field(t, "planning_ms_p50") << "  " << std::setw(11) << field(t, "planning_ms_p95") << "\n";
     if (t.contains("planning_ms_p95")) p95.push_back(field(t, "planning_ms_p95"));
@@ -190,7 +192,8 @@ void print_suite_table(const nlohmann::json& suite) {
   std::map<std::string, std::map<bool, const nlohmann::json*>> by_task;
   for (const auto& r : suite["results"]) by_task[r["task"].get<std::string>()][r["disturb"].get<bool>()] = &r;
   std::cout << std::left << std::setw(20) << "task" << std::right << std::setw(10) << "plain" << std::setw(12)
-            << "disturbed" << std::setw(16) << "plan_p95_ms" << std::setw(10) << "wall_s" << "\n";
+            << "disturbed" << std::setw(16) << "plan_p95_ms" << std::setw(10) << "wall_s"
+            << "\n";
   int ok = 0, n = 0;
   for (const auto& [task, modes] : by_task) {
     std::vector<double> p95, wall;
@@ -346,17 +349,26 @@ void run_suite(EvalOptions& o, bool tasks_given) {
 void add_eval_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("eval", "seeded trials of a task in simulation, and a table of successes");
   auto o = std::make_shared<EvalOptions>();
-  CLI::Option* task = cmd->add_option("--task", o->task, "task name or folder (with --suite: a comma-separated list)")->capture_default_str();
-  cmd->add_option("--trials", o->trials, "number of trials (seeds first-seed ...; with --suite: a task and setting)")->capture_default_str()->check(CLI::PositiveNumber);
+  CLI::Option* task = cmd->add_option("--task", o->task, "task name or folder (with --suite: a comma-separated list)")
+                          ->capture_default_str();
+  cmd->add_option("--trials", o->trials, "number of trials (seeds first-seed ...; with --suite: a task and setting)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--first-seed", o->first_seed, "seed of the first trial")->capture_default_str();
   cmd->add_flag("--disturb", o->disturb, "apply the task's disturbances");
-  cmd->add_flag("--suite", o->suite, "every task under tasks/ (or those --task lists), plain and disturbed; writes suite.json");
-  cmd->add_option("--jobs", o->jobs, "trials run in parallel processes")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--shard", o->shard, "run only trials t with t % N == i (i/N; with --suite t counts over all tasks)")->capture_default_str();
-  cmd->add_option("--out", o->out, "folder for results.json (suite.json) and each trial's run folder (default runs/<time>-eval)");
+  cmd->add_flag("--suite", o->suite,
+                "every task under tasks/ (or those --task lists), plain and disturbed; writes suite.json");
+  cmd->add_option("--jobs", o->jobs, "trials run in parallel processes")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--shard", o->shard, "run only trials t with t % N == i (i/N; with --suite t counts over all tasks)")
+      ->capture_default_str();
+  cmd->add_option("--out", o->out,
+                  "folder for results.json (suite.json) and each trial's run folder (default runs/<time>-eval)");
   cmd->add_option("--program", o->program, "constraint program instead of the task's cached one");
   cmd->add_option("--config", o->config_file, "YAML over the default configuration");
-  cmd->add_option("--merge", o->merge, "merge shard results.json (or suite.json) files into one (with --out: written there)");
+  cmd->add_option("--merge", o->merge,
+                  "merge shard results.json (or suite.json) files into one (with --out: written there)");
   cmd->callback([o, task] {
     if (!o->merge.empty()) {
       const bool suites = read_json_file(o->merge.front()).contains("results");  // suite.json, not results.json
@@ -370,11 +382,16 @@ void add_eval_command(CLI::App& app) {
           report::write_eval_report(o->out);
         }
       }
-      if (suites) print_suite_table(merged); else print_table(merged);
+      if (suites)
+        print_suite_table(merged);
+      else
+        print_table(merged);
       return;
     }
-    if (o->suite) run_suite(*o, task->count() > 0);
-    else run_eval(*o);
+    if (o->suite)
+      run_suite(*o, task->count() > 0);
+    else
+      run_eval(*o);
   });
 }
 

@@ -45,8 +45,9 @@ std::vector<perception::Keypoint> read_keypoints(const std::string& path, bool* 
   if (j.is_discarded()) throw std::runtime_error(path + ": not valid JSON");
   const nlohmann::json& rows = j.is_object() ? j.value("init_keypoint_positions", nlohmann::json()) : j;
   if (!rows.is_array() || rows.empty())
-    throw std::runtime_error(path + ": expected a non-empty K×3 array of world points (m), or an object with "
-                                    "\"init_keypoint_positions\"");
+    throw std::runtime_error(path +
+                             ": expected a non-empty K×3 array of world points (m), or an object with "
+                             "\"init_keypoint_positions\"");
   const nlohmann::json pixels = j.is_object() ? j.value("pixels", nlohmann::json()) : nlohmann::json();
   *has_pixels = !pixels.is_null();
   if (*has_pixels && (!pixels.is_array() || pixels.size() != rows.size()))
@@ -57,7 +58,8 @@ std::vector<perception::Keypoint> read_keypoints(const std::string& path, bool* 
     const std::string where = path + ": keypoint " + std::to_string(i);
     if (!rows[i].is_array() || rows[i].size() != 3) throw std::runtime_error(where + ": expected [x, y, z]");
     for (int d = 0; d < 3; ++d) {
-      if (!rows[i][d].is_number()) throw std::runtime_error(where + ": coordinate " + std::to_string(d) + " is not a number");
+      if (!rows[i][d].is_number())
+        throw std::runtime_error(where + ": coordinate " + std::to_string(d) + " is not a number");
       kps[i].position[d] = rows[i][d].get<double>();
     }
     if (*has_pixels) {

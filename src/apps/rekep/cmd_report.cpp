@@ -9,9 +9,12 @@
 namespace rekep::app {
 
 void add_report_command(CLI::App& app) {
-  CLI::App* cmd = app.add_subcommand("report", "rebuild report.html of a run or eval folder (a page that works offline)");
+  CLI::App* cmd =
+      app.add_subcommand("report", "rebuild report.html of a run or eval folder (a page that works offline)");
   auto dir = std::make_shared<std::string>();
-  cmd->add_option("RUN_DIR", *dir, "run folder of `rekep run` (summary.json, log.jsonl, …) or of `rekep eval` (results.json)")->required();
+  cmd->add_option("RUN_DIR", *dir,
+                  "run folder of `rekep run` (summary.json, log.jsonl, …) or of `rekep eval` (results.json)")
+      ->required();
   cmd->callback([dir] { std::cout << report::write_report(*dir).string() << "\n"; });
 }
 

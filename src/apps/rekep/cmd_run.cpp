@@ -25,19 +25,22 @@ void add_run_command(CLI::App& app) {
   auto r = std::make_shared<runner::TrialRequest>();
   auto seed = std::make_shared<long long>(-1);
   cmd->add_option("--task", r->task, "task name under tasks/ or a task folder")->capture_default_str();
-  cmd->add_option("--program", r->program, "constraint program: a VLM answer (.md/.txt) or a cached folder "
-                                            "(default: the task's cached program)");
-  cmd->add_flag("--auto", r->auto_program, "the paper's auto mode: propose keypoints on the VLM camera and ask the "
-                                           "VLM for the program (OPENAI_API_KEY, OPENAI_BASE_URL); it lands in "
-                                           "<out>/program");
+  cmd->add_option("--program", r->program,
+                  "constraint program: a VLM answer (.md/.txt) or a cached folder "
+                  "(default: the task's cached program)");
+  cmd->add_flag("--auto", r->auto_program,
+                "the paper's auto mode: propose keypoints on the VLM camera and ask the "
+                "VLM for the program (OPENAI_API_KEY, OPENAI_BASE_URL); it lands in "
+                "<out>/program");
   cmd->add_option("--config", r->config_file, "YAML over the default configuration");
   cmd->add_option("--seed", *seed, "draw object poses from the task's ranges with this seed (default: scene poses)");
   cmd->add_flag("--disturb", r->disturb, "apply the task's disturbances");
   cmd->add_option("--disturb-stage", r->disturb_stage, "with --disturb: only the disturbance of this stage");
   cmd->add_option("--out", r->out, "run folder (default runs/<time>-<task>)");
   r->video = true;  // the demo's outcome a user looks at; eval's trials and tests pass --no-video
-  cmd->add_flag("--video,!--no-video", r->video, "record the task's recording camera to video.mp4 (default; "
-                                                 "--no-video skips it, several times faster)");
+  cmd->add_flag("--video,!--no-video", r->video,
+                "record the task's recording camera to video.mp4 (default; "
+                "--no-video skips it, several times faster)");
   cmd->add_flag("--quiet", r->quiet, "no progress on stderr");
   cmd->callback([r, seed] {
     if (*seed >= 0) r->seed = static_cast<std::uint64_t>(*seed);
@@ -45,8 +48,8 @@ void add_run_command(CLI::App& app) {
     const agent::Summary s = runner::run_trial(*r);
     std::cout << (s.success ? "success" : "failure") << ": " << s.stages_visited.size() << " stage entries, "
               << s.backtracks << " backtracks, " << s.iterations << " iterations, " << s.sim_s << " s simulated, "
-              << s.wall_s << " s wall, planning p50 " << s.planning_ms_p50 << " ms / p95 " << s.planning_ms_p95
-              << " ms" << (s.failure.empty() ? "" : " (" + s.failure + ")") << "\n"
+              << s.wall_s << " s wall, planning p50 " << s.planning_ms_p50 << " ms / p95 " << s.planning_ms_p95 << " ms"
+              << (s.failure.empty() ? "" : " (" + s.failure + ")") << "\n"
               << "run folder: " << r->out << "\n";
     if (!s.success) exit_status() = 3;
   });
