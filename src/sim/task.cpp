@@ -81,19 +81,20 @@ class Reader {
   fs::path file_;
 };
 
-
-const std::map<std::string, ConditionKind> kKinds = {
-    {"upright_in_container", ConditionKind::upright_in_container}, {"inside_region", ConditionKind::inside_region},
-    {"not_disturbed", ConditionKind::not_disturbed},               {"particles_in", ConditionKind::particles_in},
-    {"aligned", ConditionKind::aligned},                           {"upright", ConditionKind::upright},
-    {"no_self_collision", ConditionKind::no_self_collision}};
+const std::map<std::string, ConditionKind> kKinds = {{"upright_in_container", ConditionKind::upright_in_container},
+                                                     {"inside_region", ConditionKind::inside_region},
+                                                     {"not_disturbed", ConditionKind::not_disturbed},
+                                                     {"particles_in", ConditionKind::particles_in},
+                                                     {"aligned", ConditionKind::aligned},
+                                                     {"upright", ConditionKind::upright},
+                                                     {"no_self_collision", ConditionKind::no_self_collision}};
 
 // The keys each kind reads, besides kind and name.
 std::set<std::string> condition_keys(ConditionKind k) {
   switch (k) {
     case ConditionKind::upright_in_container:
-      return {"object", "axis", "ends", "max_tilt_deg", "container", "opening_radius", "bottom_height", "rim_height",
-              "released"};
+      return {"object",         "axis",          "ends",       "max_tilt_deg", "container",
+              "opening_radius", "bottom_height", "rim_height", "released"};
     case ConditionKind::inside_region: return {"object", "points", "frame", "min", "max", "released"};
     case ConditionKind::not_disturbed: return {"bodies", "max_displacement", "max_rotation_deg", "max_contact_force"};
     case ConditionKind::particles_in: return {"particles", "frame", "min", "max", "min_fraction"};
@@ -142,7 +143,8 @@ SuccessCondition read_condition(const Reader& r, const Task& t, const YAML::Node
     if (!ps) return pts;
     if (!ps.IsSequence() || ps.size() < min_count)
       r.fail(ps, key("points"), "expected a list of at least " + std::to_string(min_count) + " points");
-    for (std::size_t i = 0; i < ps.size(); ++i) pts.push_back(r.vec<3>(ps[i], key("points") + "[" + std::to_string(i) + "]"));
+    for (std::size_t i = 0; i < ps.size(); ++i)
+      pts.push_back(r.vec<3>(ps[i], key("points") + "[" + std::to_string(i) + "]"));
     return pts;
   };
   const auto box = [&] {
@@ -177,7 +179,8 @@ SuccessCondition read_condition(const Reader& r, const Task& t, const YAML::Node
     case ConditionKind::not_disturbed: {
       const YAML::Node bs = r.need(n, "bodies", where);
       if (!bs.IsSequence() || bs.size() == 0) r.fail(bs, key("bodies"), "expected a non-empty list of body names");
-      for (std::size_t i = 0; i < bs.size(); ++i) c.bodies.push_back(r.str(bs[i], key("bodies") + "[" + std::to_string(i) + "]"));
+      for (std::size_t i = 0; i < bs.size(); ++i)
+        c.bodies.push_back(r.str(bs[i], key("bodies") + "[" + std::to_string(i) + "]"));
       if (n["max_displacement"]) c.max_displacement = positive("max_displacement");
       if (n["max_rotation_deg"]) c.max_rotation = positive("max_rotation_deg") * kDeg;
       if (n["max_contact_force"]) c.max_contact_force = positive("max_contact_force");
@@ -191,13 +194,15 @@ SuccessCondition read_condition(const Reader& r, const Task& t, const YAML::Node
       c.frame = r.object(t, r.need(n, "frame", where), key("frame"));
       box();
       c.min_fraction = number("min_fraction");
-      if (!(c.min_fraction > 0 && c.min_fraction <= 1)) r.fail(n["min_fraction"], key("min_fraction"), "must lie in (0, 1]");
+      if (!(c.min_fraction > 0 && c.min_fraction <= 1))
+        r.fail(n["min_fraction"], key("min_fraction"), "must lie in (0, 1]");
       break;
     case ConditionKind::aligned:
       c.frame = r.object(t, r.need(n, "frame", where), key("frame"));
       c.points = points(2);
       if (c.points.empty()) r.fail(n, where, "missing key 'points'");
-      if ((c.points.back() - c.points.front()).norm() < 1e-6) r.fail(n["points"], key("points"), "first and last point coincide");
+      if ((c.points.back() - c.points.front()).norm() < 1e-6)
+        r.fail(n["points"], key("points"), "first and last point coincide");
       c.line_point = r.vec<3>(r.need(n, "line_point", where), key("line_point"));
       c.line_direction = unit("line_direction");
       c.max_distance = positive("max_distance");
@@ -236,7 +241,8 @@ int Task::object_index(const std::string& n) const {
 
 Task load_task(const fs::path& dir) {
   const fs::path file = dir / "task.yaml";
-  if (!fs::exists(file)) throw TaskError(file.string() + ": no such task file (expected <task dir>/task.yaml)");
+  std::error_code ec;
+  if (!fs::exists(file, ec)) throw TaskError(file.string() + ": no such task file (expected <task dir>/task.yaml)");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw TaskError(file.string() + ": cannot read the file");
   return parse_task(std::string(std::istreambuf_iterator<char>(in), {}), dir);
@@ -247,16 +253,18 @@ namespace {
 // The task from task.yaml's parsed root (parse_task).
 Task read_task(const YAML::Node& root, const fs::path& dir, const fs::path& file) {
   const Reader r(file);
-  r.only(root, {"name", "instruction", "scene", "program", "workspace", "arms", "cameras", "vlm_camera",
-                "record_camera", "objects", "min_object_separation", "keypoints", "success", "disturbances",
-                "disturbance_choice", "config"},
+  r.only(root,
+         {"name", "instruction", "scene", "program", "workspace", "arms", "cameras", "vlm_camera", "record_camera",
+          "objects", "min_object_separation", "keypoints", "success", "disturbances", "disturbance_choice", "config"},
          "task");
   Task t;
   t.dir = fs::absolute(dir);
   t.name = r.str(r.need(root, "name", "task"), "name");
   t.instruction = r.str(r.need(root, "instruction", "task"), "instruction");
   t.scene = t.dir / r.str(r.need(root, "scene", "task"), "scene");
-  if (!fs::exists(t.scene)) r.fail(root["scene"], "scene", "file not found: " + t.scene.string());
+  std::error_code ec;  // a name the file system refuses (too long, …) is not found either, never an exception
+  if (!fs::exists(t.scene, ec))
+    r.fail(root["scene"], "scene", "file not found: " + t.scene.string() + (ec ? " (" + ec.message() + ")" : ""));
   if (root["program"]) t.program = t.dir / r.str(root["program"], "program");
   if (root["config"]) {
     if (!root["config"].IsMap()) r.fail(root["config"], "config", "expected a mapping of config sections");
@@ -391,7 +399,8 @@ Task read_task(const YAML::Node& root, const fs::path& dir, const fs::path& file
   }
   if (const YAML::Node c = root["disturbance_choice"]) {
     const std::string v = r.str(c, "disturbance_choice");
-    if (v != "all" && v != "one_per_trial") r.fail(c, "disturbance_choice", "expected 'all' or 'one_per_trial', got '" + v + "'");
+    if (v != "all" && v != "one_per_trial")
+      r.fail(c, "disturbance_choice", "expected 'all' or 'one_per_trial', got '" + v + "'");
     t.one_disturbance_per_trial = v == "one_per_trial";
   }
   return t;

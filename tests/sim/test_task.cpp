@@ -84,11 +84,24 @@ TEST(Task, MalformedYamlNamesLine) {
 TEST(Task, KeyThatIsNotANameIsAnErrorNotACrash) {
   // Found by fuzz_task: a list or mapping as a key threw yaml-cpp's bad conversion past the loader's checks.
   for (const std::string key : {"[a, b]", "{x: 1}"}) {
-    const auto dir = edited_task("key", [&](std::string s) { return replace(s, "name: pen\n", "name: pen\n? " + key + "\n: 1\n"); });
+    const auto dir =
+        edited_task("key", [&](std::string s) { return replace(s, "name: pen\n", "name: pen\n? " + key + "\n: 1\n"); });
     const std::string e = load_error(dir);
     EXPECT_NE(e.find("task.yaml"), std::string::npos) << e;
     EXPECT_NE(e.find("a key must be a name"), std::string::npos) << e;
   }
+}
+
+TEST(Task, SceneNameTheFileSystemRefusesIsNotFoundNotACrash) {
+  // Found by fuzz_task: a scene name longer than a file name may be made std::filesystem::exists throw
+  // (ENAMETOOLONG) past the loader's checks.
+  const auto dir = edited_task("long_scene", [&](std::string s) {
+    return replace(s, "scene: scene.xml", "scene: " + std::string(300, 'x') + ".xml");
+  });
+  const std::string e = load_error(dir);
+  EXPECT_NE(e.find("task.yaml"), std::string::npos) << e;
+  EXPECT_NE(e.find("scene"), std::string::npos) << e;
+  EXPECT_NE(e.find("file not found"), std::string::npos) << e;
 }
 
 TEST(Task, BadValuesNameTheKey) {
@@ -107,14 +120,15 @@ TEST(Task, BadValuesNameTheKey) {
       {"{initial: true}", "{initial: true, yaw_deg: 90}", "'initial' (the pose the run began with) takes no other key"},
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {
-    const auto dir = edited_task("bad" + std::to_string(i), [&](std::string s) { return replace(s, cases[i].from, cases[i].to); });
+    const auto dir =
+        edited_task("bad" + std::to_string(i), [&](std::string s) { return replace(s, cases[i].from, cases[i].to); });
     const std::string e = load_error(dir);
     EXPECT_NE(e.find(cases[i].expect), std::string::npos) << "case " << i << ": " << e;
     EXPECT_NE(e.find("task.yaml"), std::string::npos) << e;
   }
   // The config section (the file's last) as a sequence instead of a mapping.
-  const auto dir = edited_task("bad_config",
-                               [](std::string s) { return s.substr(0, s.find("\nconfig:")) + "\nconfig: [1, 2]\n"; });
+  const auto dir =
+      edited_task("bad_config", [](std::string s) { return s.substr(0, s.find("\nconfig:")) + "\nconfig: [1, 2]\n"; });
   const std::string e = load_error(dir);
   EXPECT_NE(e.find("config: expected a mapping"), std::string::npos) << e;
   EXPECT_NE(e.find("task.yaml"), std::string::npos) << e;
