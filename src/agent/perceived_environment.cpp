@@ -48,6 +48,7 @@ math::Points3 PerceivedEnvironment::register_keypoints(const math::Points3& keyp
     std::vector<perception::ArmPrior> arms = arm_priors(truth);
     rigid_->initialize(snapped, truth.keypoint_object, ptrs, arms);
     errors_mm_.assign(std::size_t(snapped.rows()), {});
+    found_errors_mm_.clear();
     last_found_ = rigid_->result().found;
     lost_events_ = 0;
   }
@@ -76,6 +77,7 @@ const perception::RigidTrackResult& PerceivedEnvironment::track_rigid(
   for (Eigen::Index i = 0; i < r.positions.rows(); ++i) {
     const double e = comparable ? 1000.0 * (r.positions.row(i) - truth.keypoints.row(i)).norm() : NAN;
     if (comparable) errors_mm_[std::size_t(i)].push_back(e);
+    if (comparable && r.found[std::size_t(i)]) found_errors_mm_.push_back(e);
     err.push_back(e);
     found.push_back(bool(r.found[std::size_t(i)]));
     kps.push_back({r.positions(i, 0), r.positions(i, 1), r.positions(i, 2)});
@@ -141,6 +143,7 @@ nlohmann::json PerceivedEnvironment::tracking_report() const {
   return {{"updates", errors_mm_.empty() ? 0 : errors_mm_[0].size()},
           {"mean_mm", all.empty() ? 0.0 : mean},
           {"p95_mm", math::percentile(all, 95)},
+          {"found_p95_mm", math::percentile(found_errors_mm_, 95)},
           {"max_mm", all.empty() ? 0.0 : *std::max_element(all.begin(), all.end())},
           {"per_keypoint", per},
           {"lost_events", lost_events_}};

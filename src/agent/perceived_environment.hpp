@@ -81,6 +81,7 @@ class PerceivedEnvironment final : public Environment {
   std::optional<perception::DepthFusion> fusion_;
   RunLog* log_ = nullptr;
   std::vector<std::vector<double>> errors_mm_;  // per keypoint, every update's error (mm)
+  std::vector<double> found_errors_mm_;         // every update's error of the keypoints the tracker found (mm)
   std::vector<bool> last_found_;
   int lost_events_ = 0;
 };

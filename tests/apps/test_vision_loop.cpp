@@ -32,6 +32,7 @@ TEST(VisionLoop, PenTaskSucceedsFromCamerasAlone) {
   ASSERT_TRUE(s.tracking.is_object());
   EXPECT_GT(s.tracking["updates"].get<int>(), 10);
   EXPECT_LE(s.tracking["p95_mm"].get<double>(), 10.0) << s.tracking.dump();
+  EXPECT_LE(s.tracking["found_p95_mm"].get<double>(), 10.0) << s.tracking.dump();
   // Every tracker update is in the log with its error; the loop's keypoints are the tracked ones.
   std::ifstream in(fs::path(r.out) / "log.jsonl");
   int tracks = 0;
