@@ -452,11 +452,11 @@ const RigidTrackResult& RigidTracker::update(const std::vector<const CameraFrame
         // arm passing, the model's few stray points) would otherwise slide its fit round, update after update,
         // with its keypoints. Near a hand it may be moving a little at a time (pushed by the closing fingers).
         const Eigen::Vector3d centre = m.pose * m.centroid.cast<double>();
-        bool near_hand = !(config_.stay_distance > 0);  // 0: always move
+        bool may_stay = config_.stay_distance > 0;  // 0: always move
         for (const ArmPrior& a : arms)
-          near_hand = near_hand || (a.ee.translation() - centre).norm() < m.radius + config_.stay_hand_distance;
-        const Fit still = near_hand ? Fit{} : evaluate(m, m.pose, frames);
-        if (!near_hand && still.fitness >= f.fitness - 0.01 && still.residual <= f.residual + config_.stay_distance)
+          may_stay = may_stay && (a.ee.translation() - centre).norm() >= m.radius + config_.stay_hand_distance;
+        const Fit still = may_stay ? evaluate(m, m.pose, frames) : Fit{};
+        if (may_stay && still.fitness >= f.fitness - 0.01 && still.residual <= f.residual + config_.stay_distance)
           f = still;
         else
           m.pose = f.pose;

@@ -7,6 +7,7 @@
 namespace rekep::solve {
 
 PoseBox::PoseBox(const Eigen::Vector3d& bounds_min, const Eigen::Vector3d& bounds_max) {
+  Vec6 hi;
   lo << bounds_min, -M_PI, -M_PI, -M_PI;
   hi << bounds_max, M_PI, M_PI, M_PI;
   scale = (hi - lo) / 2;

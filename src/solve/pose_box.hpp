@@ -12,8 +12,8 @@ namespace rekep::solve {
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 
 struct PoseBox {
-  Vec6 lo, hi;  // m (x, y, z), rad (Euler x, y, z)
-  Vec6 scale;   // (hi − lo) / 2: d(value) / d(u) per variable
+  Vec6 lo;     // lower corner: m (x, y, z), rad (Euler x, y, z)
+  Vec6 scale;  // (upper − lower) / 2: d(value) / d(u) per variable
 
   PoseBox(const Eigen::Vector3d& bounds_min, const Eigen::Vector3d& bounds_max);
   // The pose6 (position, Euler "xyz") at normalised variables u[0..5].
