@@ -119,9 +119,16 @@ double rigid_tracker_hz(const perception::SyntheticScene& scene, const Eigen::Is
   return 1e3 / median(t);
 }
 
-// Per-keypoint error (mm) of the "track" events of run logs: {keypoint: [errors]}.
-std::vector<std::vector<double>> track_errors(const std::vector<std::string>& logs) {
+// The "track" events of run logs: per keypoint every error (mm), and every error of a keypoint the tracker
+// reported found (the ones held at their last estimate while lost left out).
+struct TrackErrors {
   std::vector<std::vector<double>> per;
+  std::vector<double> found;
+};
+
+TrackErrors track_errors(const std::vector<std::string>& logs) {
+  TrackErrors out;
+  std::vector<std::vector<double>>& per = out.per;
   for (const std::string& path : logs) {
     std::ifstream in(path);
     if (!in) throw std::invalid_argument("--run-log: '" + path + "' cannot be read");
@@ -132,14 +139,18 @@ std::vector<std::vector<double>> track_errors(const std::vector<std::string>& lo
       if (j.value("event", "") != "track") continue;
       ++events;
       const auto& e = j.at("error_mm");
+      const nlohmann::json found = j.value("found", nlohmann::json::array());
       if (per.size() < e.size()) per.resize(e.size());
-      for (std::size_t i = 0; i < e.size(); ++i)
-        if (e[i].is_number()) per[i].push_back(e[i].get<double>());
+      for (std::size_t i = 0; i < e.size(); ++i) {
+        if (!e[i].is_number()) continue;
+        per[i].push_back(e[i].get<double>());
+        if (i < found.size() && found[i].is_boolean() && found[i].get<bool>()) out.found.push_back(per[i].back());
+      }
     }
     if (events == 0)
       throw std::invalid_argument("--run-log: '" + path + "' has no \"track\" events (run with configs/vision.yaml)");
   }
-  return per;
+  return out;
 }
 
 }  // namespace
@@ -252,7 +263,8 @@ void add_perception_bench(BenchRegistry& r) {
           << "rigid tracker 2 cameras 640x480 (every 2nd pixel)        " << rigid_640 << " Hz\n"
           << "rigid tracker 2 cameras 640x480 (every pixel)            " << rigid_640_full << " Hz\n";
         if (!logs->empty()) {
-          const auto per = track_errors(*logs);
+          const TrackErrors errors = track_errors(*logs);
+          const std::vector<std::vector<double>>& per = errors.per;
           nlohmann::json rows = nlohmann::json::array();
           std::vector<double> all;
           t << "tracked-keypoint error over " << logs->size() << " run log(s), mm: keypoint  mean  p95  max\n";
@@ -268,8 +280,11 @@ void add_perception_bench(BenchRegistry& r) {
           double mean = 0;
           for (double x : all) mean += x / double(all.size());
           t << "  all  " << mean << "  " << percentile(all, 95) << "  "
-            << (all.empty() ? 0.0 : *std::max_element(all.begin(), all.end())) << "\n";
+            << (all.empty() ? 0.0 : *std::max_element(all.begin(), all.end())) << "\n"
+            << "  found (the updates in which the tracker found the keypoint): p95 " << percentile(errors.found, 95)
+            << " over " << errors.found.size() << "\n";
           rep.figures["track_error_mm"] = rows;
+          rep.figures["track_error_found_p95_mm"] = percentile(errors.found, 95);
           rep.figures["track_error_p95_mm"] = percentile(all, 95);
           rep.figures["track_error_mean_mm"] = mean;
         }
