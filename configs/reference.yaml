@@ -10,6 +10,7 @@ main:
   release_descent: 0                 # release where the sub-goal left the gripper, no descent first
 subgoal_solver:
   grasp_axis_weight: 0               # no preference for fingers across the object's axis
+  ik_restart_cost: 0                 # a pose only an IK restart reaches costs its descents, nothing more
   polish:
     max_evaluations: 0               # no SLSQP polish with the reset term's gradient after annealing
   local:
@@ -17,6 +18,7 @@ subgoal_solver:
 path_solver:
   opt_pos_step_size: 0.20            # m between control poses (the pen task asks for 0.12)
   opt_rot_step_size: 0.78            # rad (the pen task asks for 0.45)
+  warm_start: reference              # a warm path solve starts from the last solution's last n control poses
 ik:
   closed_form_failure_test: false    # a failed seed descent always gets its numeric restarts
 env:

@@ -20,6 +20,13 @@ enum class Reachability { descents, none };
 // lerp/slerp between the control poses, sampled at the dense step.
 enum class ExecutedPath { spline, dense_spline, polyline };
 
+// How a warm path solve starts. `reference`: the previous solution's last n control poses (path_solver.py), so
+// while the pose count stays the same the first pose can be one the arm has already passed, and the new path
+// leads back to it. `shift`: the reference's, except where its first pose lies behind the new start along the
+// previous solution: then that solution's rest past the point nearest the start, its n interior poses spaced
+// evenly along it (model-predictive control's shifted warm start).
+enum class WarmStart { reference, shift };
+
 // Dual annealing (SciPy's generalised simulated annealing, Xiang et al. 1997) with SLSQP local searches.
 struct AnnealingConfig {
   int max_evaluations = 5000;        // objective calls in one global solve (SciPy maxfun; local searches count)
@@ -100,9 +107,18 @@ struct SubgoalSolverConfig {
   double init_pose_rot_weight = 1.5;  // m/rad
   double reachability_weight = 1.0;   // × number of IK descents
   int ik_max_descents = 20;           // cost of a failed IK
-  double reset_weight = 0.2;          // × clip(‖q − q_reset‖ (wrist roll excluded), 0, reset_clip)
-  double reset_clip = 3.0;            // rad; also the cost of a failed IK
-  double grasp_weight = 10.0;         // grasp stages: × (1 − x_axis · (0, 0, −1))
+  // Descents added, while the hand holds something (a movable keypoint), when the IK solves the pose only after a
+  // restart, i.e. not by descending from the current joints: the arm would have to change IK branch (a
+  // joint-space swing of what it holds) to get there. Up to ik_restart_cost / constraint_weight (5 cm at the
+  // defaults) of constraint violation can be traded for staying on the branch. Not
+  // in the reference (0 there): its Lula restarts are random joint samples, so a pose off the current branch
+  // costs several descents; ours restart nearest the current joints first (robot/panda_ik.hpp) and usually solve
+  // at the first, which prices a branch change at one descent. pour_tea: the pour reached past joint 7's limit
+  // on the branch the grasp left (docs/benchmarks.md).
+  double ik_restart_cost = 10.0;
+  double reset_weight = 0.2;   // × clip(‖q − q_reset‖ (wrist roll excluded), 0, reset_clip)
+  double reset_clip = 3.0;     // rad; also the cost of a failed IK
+  double grasp_weight = 10.0;  // grasp stages: × (1 − x_axis · (0, 0, −1))
   // Grasp stages: × (y_axis · object axis)², fingers closing across the object to grasp. Not in the reference
   // (OmniGibson's assisted grasp holds at any yaw; the paper takes grasps from a grasp detector): our stand-in
   // for the detector's choice of yaw. 0 = the reference's behaviour.
@@ -135,6 +151,8 @@ struct SubgoalSolverConfig {
     v("init_pose_rot_weight", init_pose_rot_weight, "m/rad, rotation part of that distance", config::non_negative);
     v("reachability_weight", reachability_weight, "weight of the IK descent count", config::non_negative);
     v("ik_max_descents", ik_max_descents, "IK descent count charged on failure", config::at_least(1));
+    v("ik_restart_cost", ik_restart_cost, "descents added when only a restart solves the IK (another branch)",
+      config::non_negative);
     v("reset_weight", reset_weight, "weight of the reset-posture regulariser", config::non_negative);
     v("reset_clip", reset_clip, "rad, clip of the reset-posture distance", config::positive);
     v("grasp_weight", grasp_weight, "top-down approach preference in grasp stages", config::non_negative);
@@ -202,6 +220,9 @@ struct PathSolverConfig {
   double nonfinite_penalty = 1.0;
   Reachability reachability = Reachability::descents;
   ExecutedPath executed_path = ExecutedPath::spline;  // the reference's; the stow_book task asks for polyline
+  // Not the reference's: with it the hand went back and forth between two poses for 300 s in tape_box seeds 2
+  // and 17 (each re-plan's path began by returning to the previous one's first pose; docs/benchmarks.md).
+  WarmStart warm_start = WarmStart::shift;
 
   template <class V>
   void visit(V& v) {
@@ -257,6 +278,10 @@ struct PathSolverConfig {
       config::Choices<ExecutedPath>{{ExecutedPath::spline, "spline"},
                                     {ExecutedPath::dense_spline, "dense_spline"},
                                     {ExecutedPath::polyline, "polyline"}});
+    v("warm_start", warm_start,
+      "a warm solve starts from the previous control poses past the point nearest the start (shift) or from the "
+      "last n of them (reference)",
+      config::Choices<WarmStart>{{WarmStart::reference, "reference"}, {WarmStart::shift, "shift"}});
   }
   template <class C>
   void check(C& c) const {

@@ -25,6 +25,45 @@ double descents_at(const robot::InverseKinematics& ik, const math::Pose& target,
   return descents(r.success, r.restarts, max_descents);
 }
 
+// The point of the polyline `poly` (positions) nearest q: on segment *seg at fraction *u; returns its arc length (m).
+double nearest_on(const std::vector<math::Pose>& poly, const Vec3& q, std::size_t* seg = nullptr, double* u = nullptr) {
+  double best = INFINITY, at = 0, run = 0;
+  for (std::size_t j = 0; j + 1 < poly.size(); ++j) {
+    const Vec3 a = poly[j].position, ab = poly[j + 1].position - a;
+    const double t = ab.squaredNorm() > 1e-18 ? std::clamp((q - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+    const double dist = (a + t * ab - q).squaredNorm();
+    if (dist < best) {
+      best = dist, at = run + t * ab.norm();
+      if (seg) *seg = j, *u = t;
+    }
+    run += ab.norm();
+  }
+  return at;
+}
+
+// n poses spaced evenly (by position arc length) along `poly` after the point on it nearest `from`, ends
+// excluded: the shifted warm start (WarmStart::shift). Written for the project (the reference keeps its last poses).
+std::vector<math::Pose> rest_of_path(const std::vector<math::Pose>& poly, const Vec3& from, int n) {
+  std::size_t seg = 0;
+  double u = 0;
+  nearest_on(poly, from, &seg, &u);
+  std::vector<math::Pose> rest{math::interpolate(poly[seg], poly[seg + 1], u)};
+  rest.insert(rest.end(), poly.begin() + std::ptrdiff_t(seg) + 1, poly.end());
+  std::vector<double> length{0.0};
+  for (std::size_t j = 0; j + 1 < rest.size(); ++j)
+    length.push_back(length.back() + (rest[j + 1].position - rest[j].position).norm());
+  std::vector<math::Pose> out;
+  std::size_t j = 0;
+  for (int i = 1; i <= n; ++i) {
+    const double at = length.back() * double(i) / (n + 1);
+    while (j + 2 < rest.size() && length[j + 1] < at) ++j;
+    const double span = length[j + 1] - length[j];
+    out.push_back(
+        math::interpolate(rest[j], rest[j + 1], span > 1e-12 ? std::clamp((at - length[j]) / span, 0.0, 1.0) : 1.0));
+  }
+  return out;
+}
+
 // The objective's lerp/slerp samples of one segment (pa to pb, turning `angle` rad), both ends included.
 int segment_samples(const Vec3& pa, const Vec3& pb, double angle, const PathSolverConfig& cfg) {
   return math::interpolation_steps((pb - pa).norm(), angle, cfg.opt_interpolate_pos_step_size,
@@ -331,6 +370,7 @@ PathSolver::PathSolver(PathSolverConfig cfg) : cfg_(std::move(cfg)), memo_(cfg_.
 
 void PathSolver::reset() {
   has_last_ = false;
+  last_control_.clear();
   last_dense_.clear();
 }
 
@@ -373,12 +413,21 @@ PathResult PathSolver::solve(const PathProblem& p, bool from_scratch) {
     o = dual_annealing(f, lo, hi, x0, cfg_.annealing, cfg_.global_local_search ? &cfg_.local : nullptr, &bounded);
     r.global = true;
   } else {
-    // The reference's warm start: keep the last 6n values, or append copies of the last pose plus noise.
     Eigen::VectorXd x0(dim);
     const int have = int(last_x_.size()) / 6;
+    // WarmStart::shift: where the reference's first pose (last_control_[1 + first]) lies behind the new start
+    // along the last solution, the rest of that solution instead.
+    const int first = have >= n ? have - n : 0;
+    const bool behind = cfg_.warm_start == WarmStart::shift && int(last_control_.size()) == have + 2 &&
+                        nearest_on(last_control_, last_control_[std::size_t(first) + 1].position) <
+                            nearest_on(last_control_, p.start.position);
+    const std::vector<math::Pose> shifted =
+        behind ? rest_of_path(last_control_, p.start.position, n) : std::vector<math::Pose>{};
+    for (int j = 0; j < int(shifted.size()); ++j) x0.segment<6>(6 * j) = obj.normalise(shifted[j]);
+    // The reference's warm start: keep the last 6n values, or append copies of the last pose plus noise.
     std::mt19937_64 rng(std::uint64_t(cfg_.annealing.seed) + (++noise_calls_));
     std::normal_distribution<double> noise(0.0, cfg_.warm_noise);
-    for (int j = 0; j < n; ++j) {
+    for (int j = int(shifted.size()); j < n; ++j) {
       if (have >= n) {
         x0.segment<6>(6 * j) = last_x_.segment<6>(6 * (have - n + j));
       } else if (j < have) {
@@ -416,6 +465,7 @@ PathResult PathSolver::solve(const PathProblem& p, bool from_scratch) {
   if (r.feasible) {
     has_last_ = true;
     last_x_ = r.x;
+    last_control_ = r.control;
   }
   last_dense_ = obj.dense_positions(r.x.data());
   r.wall_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();

@@ -115,8 +115,8 @@ class PathObjective {
 class PathSolver {
  public:
   explicit PathSolver(PathSolverConfig cfg = {});
-  // from_scratch: dual annealing from the straight line; else SLSQP from the last successful solution (resized
-  // to the current pose count). Never throws on bad problem data: feasible = false with a reason.
+  // from_scratch: dual annealing from the straight line; else SLSQP from the last successful solution (its rest
+  // past the start, or its last poses: config().warm_start). Never throws on bad problem data: feasible = false with a reason.
   PathResult solve(const PathProblem& p, bool from_scratch);
   void reset();  // forget the warm start and the previous dense path
   const PathSolverConfig& config() const { return cfg_; }
@@ -128,6 +128,7 @@ class PathSolver {
   IkMemo memo_;
   bool has_last_ = false;
   Eigen::VectorXd last_x_;
+  std::vector<math::Pose> last_control_;  // start, intermediates, goal of the last feasible solve
   std::vector<math::Vec3> last_dense_;
   unsigned noise_calls_ = 0;
 };

@@ -101,9 +101,10 @@ class IkMemo {
 IkMemo::Answer reachability(const robot::InverseKinematics& ik, const math::Vec3& t, const math::Mat3& R,
                             const Eigen::VectorXd& seed, const double* x, IkMemo* memo, bool* solved);
 
-// The reference's descent count: restarts + 1 on success, max_descents on failure.
-inline double descents(bool success, int restarts, int max_descents) {
-  return success ? double(restarts + 1) : double(max_descents);
+// The reference's descent count: restarts + 1 on success, max_descents on failure; plus restart_cost when only a
+// restart solved it (the seed's descent, from the current joints, did not: the pose lies on another IK branch).
+inline double descents(bool success, int restarts, int max_descents, double restart_cost = 0.0) {
+  return success ? double(restarts + 1) + (restarts > 0 ? restart_cost : 0.0) : double(max_descents);
 }
 
 }  // namespace rekep::solve

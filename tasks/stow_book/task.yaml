@@ -128,3 +128,9 @@ config:                       # this task's settings over the defaults (a user's
                               # much as one over it
     opt_pos_step_size: 0.12   # denser control poses (as the pen task): with the reference's 0.20 m the 0.4 m
     opt_rot_step_size: 0.45   # carry gets one intermediate pose, and up, over the wall and down needs two
+  subgoal_solver:
+    consistency_weight: 3.0   # the paper's A.8 consistency (distance to the previous sub-goal; the reference has
+                              # none): the program leaves the book's roll about its top edge free, and a re-plan
+                              # mid-carry, its init-pose term pulling toward the hand's tilt there (36-89 deg),
+                              # moved the sub-goal from 3-8 deg to 12-22 deg off vertical; let go so, the book
+                              # leaned 29-39 deg on a placed book (10 of seeds 0-49). Seeds 0-49 37/50 -> 45/50.

@@ -130,6 +130,56 @@ TEST(PathSolver, AvoidsTheObstacleKeepsConstraintsAndWarmStarts) {
   EXPECT_LT(warm.evaluations, 200);
 }
 
+// The loop re-plans after a few actions, from a pose part-way along the last path. The warm start must not lead
+// back to where the last path began: the reference's keeps the last n control poses, so while the pose count is
+// the same it starts from poses the arm has passed (tape_box seeds 2 and 17 went back and forth for 300 s, each
+// re-plan's SLSQP staying near such a start). The warm starts themselves, with SLSQP given one evaluation.
+TEST(PathSolver, AWarmStartFromPartWayAlongBeginsAheadOfTheArm) {
+  const scene::Esdf esdf = ball_scene();
+  const PathProblem p = carry_problem(esdf);
+  for (const WarmStart w : {WarmStart::shift, WarmStart::reference}) {
+    PathSolverConfig cfg;
+    cfg.warm_start = w;
+    cfg.opt_pos_step_size = 0.05;  // the pose count stays at its upper clip (6) as the start moves along
+    cfg.local.max_evaluations = 1;
+    PathSolver solver(cfg);
+    const PathResult first = solver.solve(p, true);
+    ASSERT_TRUE(first.feasible) << first.reason;
+    // Arc length (m) along the first solution's control polyline of the point on it nearest q.
+    const auto arc = [&](const Eigen::Vector3d& q) {
+      double best = INFINITY, at = 0, run = 0;
+      for (std::size_t j = 0; j + 1 < first.control.size(); ++j) {
+        const Eigen::Vector3d a = first.control[j].position, ab = first.control[j + 1].position - a;
+        const double t = std::clamp((q - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+        if ((a + t * ab - q).norm() < best) best = (a + t * ab - q).norm(), at = run + t * ab.norm();
+        run += ab.norm();
+      }
+      return at;
+    };
+    // The new start: on the first path 2 cm past its first intermediate pose, the held pen moved with the hand.
+    const double s0 = arc(first.control[1].position) + 0.02;
+    std::size_t k = 1;
+    while (k + 1 < first.path.size() && arc(first.path[k].position) < s0) ++k;
+    PathProblem later = p;
+    later.start = first.path[k];
+    const Eigen::Vector3d moved = later.start.position - p.start.position;
+    for (int i = 0; i < 2; ++i) later.keypoints.row(i) += moved.transpose();
+    later.collision_points.rowwise() += moved.transpose();
+    ASSERT_EQ(solver.control_points(later.start, later.goal), solver.control_points(p.start, p.goal));
+    const PathResult warm = solver.solve(later, false);
+    ASSERT_FALSE(warm.global);
+    ASSERT_EQ(warm.control.size(), first.control.size());
+    const double behind = arc(later.start.position) - arc(warm.control[1].position);  // m
+    if (w == WarmStart::shift) {
+      EXPECT_LT(behind, 1e-6);
+      for (std::size_t j = 2; j + 1 < warm.control.size(); ++j)
+        EXPECT_GT(arc(warm.control[j].position), arc(warm.control[j - 1].position));
+    } else {
+      EXPECT_GT(behind, 0.01) << "the reference's warm start begins ahead (this test's premise)";
+    }
+  }
+}
+
 TEST(PathSolver, SecondArmsPathKeepsTheMarginFromTheFirstArmsPath) {
   // No scene, no constraints: alone, the path is the straight line start → goal, through the middle of the
   // other arm's path (a line across it, 1 cm below). With it, every executed sample keeps ~the margin away.

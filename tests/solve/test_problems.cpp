@@ -184,16 +184,19 @@ TEST(ProblemFiles, PolishedFirstSolveIsAsGoodAsALongMultiStart) {
   const PenProblems pen;
   for (int stage : {0, 1, 2}) {
     const SubgoalProblem sp = subgoal_problem(pen.set, pen.set.cases[std::size_t(stage)], pen.program, &pen.ik);
-    SubgoalSolverConfig unpolished;
+    SubgoalSolverConfig defaults;
+    defaults.ik_restart_cost = 0;  // the reference's objective: what issue 5 measured the polish on
+    SubgoalSolverConfig unpolished = defaults;
     unpolished.polish.max_evaluations = 0;
-    const SubgoalResult polished = SubgoalSolver().solve(sp, true), plain = SubgoalSolver(unpolished).solve(sp, true);
+    const SubgoalResult polished = SubgoalSolver(defaults).solve(sp, true),
+                        plain = SubgoalSolver(unpolished).solve(sp, true);
     EXPECT_TRUE(polished.feasible) << polished.reason;
     EXPECT_LE(polished.cost.total, plain.cost.total) << "stage " << stage + 1;
     EXPECT_LE(polished.evaluations, plain.evaluations + SubgoalSolverConfig().polish.max_evaluations);
     if (stage != 1) continue;
     double best = INFINITY, best_plain = INFINITY;
     for (int seed = 1; seed <= 4; ++seed) {
-      SubgoalSolverConfig longer, longer_plain = unpolished;
+      SubgoalSolverConfig longer = defaults, longer_plain = unpolished;
       longer.annealing.seed = longer_plain.annealing.seed = seed;
       longer.annealing.max_evaluations = longer_plain.annealing.max_evaluations = 20000;
       best = std::min(best, SubgoalSolver(longer).solve(sp, true).cost.total);

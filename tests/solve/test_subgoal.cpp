@@ -102,6 +102,7 @@ TEST(SubgoalObjective, TermsMatchTheReferenceFormulas) {
   ToyArm arm({-0.7, 0.0, 0.685}, 0.85);
   p.ik = &arm;
   SubgoalSolverConfig cfg;
+  cfg.ik_restart_cost = 0;  // the reference's (the project's default is below)
   SubgoalObjective obj(p, cfg);
   // At the current pose: init-pose term 0, collision = Σ max(0, sdf + 0.10) over the (unmoved) points.
   const Eigen::Matrix<double, 6, 1> x = obj.normalise(p.ee_pose);
@@ -122,7 +123,21 @@ TEST(SubgoalObjective, TermsMatchTheReferenceFormulas) {
   EXPECT_NEAR(c.subgoal_constraints, 200 * (p.ee_pose.position - p.keypoints.row(1).transpose()).norm(), 1e-9);
   // Toy arm: 0.73 m from its base → one restart, two descents; reset = ‖q[:-1]‖ clipped at 3.
   const double d = (p.ee_pose.position - Eigen::Vector3d(-0.7, 0.0, 0.685)).norm();
-  EXPECT_NEAR(c.reachability, d <= 0.425 ? 1.0 : 2.0, 0);
+  ASSERT_GT(d, 0.425);
+  EXPECT_NEAR(c.reachability, 2.0, 0);
+  // The project's default charges a pose only a restart reaches (another IK branch) ik_restart_cost more while
+  // the hand holds something (here keypoint 0, taken as held), not with the hand empty.
+  const SubgoalSolverConfig project;
+  ASSERT_GT(project.ik_restart_cost, 0);
+  SubgoalObjective empty_hand(p, project);
+  empty_hand.evaluate(x.data(), nullptr, &c);
+  EXPECT_NEAR(c.reachability, 2.0, 0);
+  SubgoalProblem held = p;
+  held.movable[0] = true;
+  SubgoalObjective holding(held, project);
+  holding.evaluate(x.data(), nullptr, &c);
+  EXPECT_NEAR(c.reachability, 2.0 + project.ik_restart_cost, 0);
+  with_axis.evaluate(x.data(), nullptr, &c);
   EXPECT_NEAR(c.reset, 0.2 * std::min(3.0, (p.ee_pose.position - Eigen::Vector3d(-0.7, 0.0, 0.685)).norm()), 1e-9);
   EXPECT_TRUE(c.ik_success);
 }
