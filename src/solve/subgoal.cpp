@@ -29,7 +29,6 @@ SubgoalObjective::SubgoalObjective(const SubgoalProblem& p, const SubgoalSolverC
              p.esdf, other_arm ? &other_arm->ee_pose : nullptr, other_arm ? &other_arm->movable : nullptr),
       box_(p.bounds_min, p.bounds_max), memo_(memo) {
   R_ee_ = p.ee_pose.rotation();
-  holding_ = std::find(p.movable.begin(), p.movable.end(), true) != p.movable.end();
   for (double w : {cfg.collision_weight, cfg.init_pose_weight, cfg.consistency_weight, cfg.grasp_weight,
                    cfg.grasp_axis_weight, cfg.constraint_weight, cfg.reachability_weight, cfg.reset_weight})
     nonnegative_ = nonnegative_ && w >= 0.0;
@@ -132,8 +131,8 @@ double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* co
     ik_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
     ik_calls += solved;
     c.ik_success = a.success;
-    c.reachability = cfg_.reachability_weight *
-                     descents(a.success, a.restarts, cfg_.ik_max_descents, holding_ ? cfg_.ik_restart_cost : 0.0);
+    c.reachability =
+        cfg_.reachability_weight * descents(a.success, a.restarts, cfg_.ik_max_descents, cfg_.ik_restart_cost);
     c.reset = reset_cost(a);
     if (g && reset_step_ > 0.0 && a.success) {
       const auto t1 = Clock::now();

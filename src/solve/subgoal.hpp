@@ -112,7 +112,6 @@ class SubgoalObjective {
   PoseBox box_;
   math::Mat3 R_ee_;
   bool has_previous_ = false;
-  bool holding_ = false;  // a keypoint moves with the gripper: ik_restart_cost applies
   math::Pose previous_;
   math::Mat3 R_prev_;
   bool nonnegative_ = true;  // every weight ≥ 0, so partial sums bound the total from below

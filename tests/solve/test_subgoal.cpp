@@ -125,17 +125,11 @@ TEST(SubgoalObjective, TermsMatchTheReferenceFormulas) {
   const double d = (p.ee_pose.position - Eigen::Vector3d(-0.7, 0.0, 0.685)).norm();
   ASSERT_GT(d, 0.425);
   EXPECT_NEAR(c.reachability, 2.0, 0);
-  // The project's default charges a pose only a restart reaches (another IK branch) ik_restart_cost more while
-  // the hand holds something (here keypoint 0, taken as held), not with the hand empty.
+  // The project's default charges a pose only a restart reaches (another IK branch) ik_restart_cost more.
   const SubgoalSolverConfig project;
   ASSERT_GT(project.ik_restart_cost, 0);
-  SubgoalObjective empty_hand(p, project);
-  empty_hand.evaluate(x.data(), nullptr, &c);
-  EXPECT_NEAR(c.reachability, 2.0, 0);
-  SubgoalProblem held = p;
-  held.movable[0] = true;
-  SubgoalObjective holding(held, project);
-  holding.evaluate(x.data(), nullptr, &c);
+  SubgoalObjective with_restart_cost(p, project);
+  with_restart_cost.evaluate(x.data(), nullptr, &c);
   EXPECT_NEAR(c.reachability, 2.0 + project.ik_restart_cost, 0);
   with_axis.evaluate(x.data(), nullptr, &c);
   EXPECT_NEAR(c.reset, 0.2 * std::min(3.0, (p.ee_pose.position - Eigen::Vector3d(-0.7, 0.0, 0.685)).norm()), 1e-9);
@@ -241,7 +235,10 @@ TEST(SubgoalSolver, SolvesAGraspSubgoalThenWarmStarts) {
   SubgoalProblem p = pen_grasp_problem(esdf);
   ToyArm arm({-0.7, 0.0, 0.685}, 0.85);
   p.ik = &arm;
-  SubgoalSolver solver;
+  // The toy arm "restarts" for everything past half its reach, the grasp included: no branch change to price.
+  SubgoalSolverConfig cfg;
+  cfg.ik_restart_cost = 0;
+  SubgoalSolver solver(cfg);
   const SubgoalResult first = solver.solve(p, true);
   EXPECT_TRUE(first.feasible) << first.reason << " | " << first.optimizer_message << " coll " << first.cost.collision
                               << " grasp " << first.cost.grasp << " init " << first.cost.init_pose << " c "
