@@ -1,10 +1,10 @@
 # Stow book (paper A.4.1): grasp a book standing on a side table and stow it upright in the 15 cm gap among the
 # books on a shelf, without pushing the shelf or the placed books. Two stages. Read by sim::load_task
 # (src/sim/task.hpp). Lengths in metres, angles in degrees where the key says _deg.
-# STATUS (2026-12-18 21:30 UTC): WORK IN PROGRESS, below issue 22's targets. 8/10 on seeds 0-9 (target 9/10;
-# `rekep eval --task stow_book --trials 10`), disturbed 8/10 (target 8/10), the two variant programs of
-# tests/data/programs/stow_book 5/10 (between_placed_books) and 2/10 (three_stages_lift_lower; target 8/10 each). Failures, from the logs (docs/benchmarks.md,
-# section Tasks, has them per seed):
+# STATUS (2026-12-23): seeds 0-49 45/50 (`rekep eval --task stow_book --trials 50`), seeds 0-9 10/10
+# (docs/benchmarks.md, "Seeds 0-49 after the branch-change cost"); disturbed and the two variant programs of
+# tests/data/programs/stow_book not re-measured since the fix, the paper's consistency term (config below). Before it (2026-12-18):
+# 8/10, disturbed 8/10, variants 5/10 and 2/10. Failures then, from the logs (docs/benchmarks.md, section Tasks):
 # - seeds 4 and 7: the path climbs over the shelf's back (the end-effector up to 8 cm behind the back board) and
 #   comes down diagonally towards the gap; the held book's back end lands on the back board (80-180 N) and the
 #   controller's last targets are not reached. Near the goal the book is 8 mm from the back board, so the
