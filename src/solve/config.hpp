@@ -107,14 +107,13 @@ struct SubgoalSolverConfig {
   double init_pose_rot_weight = 1.5;  // m/rad
   double reachability_weight = 1.0;   // × number of IK descents
   int ik_max_descents = 20;           // cost of a failed IK
-  // Descents added when the IK solves the pose only after a restart, i.e. not by descending from the current
-  // joints: the arm would have to change IK branch (a joint-space swing, of whatever the hand holds) to get there. Up to ik_restart_cost / constraint_weight (5 cm at the
-  // defaults) of constraint violation can be traded for staying on the branch. Not
-  // in the reference (0 there): its Lula restarts are random joint samples, so a pose off the current branch
-  // costs several descents; ours restart nearest the current joints first (robot/panda_ik.hpp) and usually solve
-  // at the first, which prices a branch change at one descent. pour_tea: the pour reached past joint 7's limit
-  // on the branch the grasp left (docs/benchmarks.md). Charged in grasp stages too: with it only while holding,
-  // the pen task lost seed 2 (the grasp's branch left stage 3 a branch change with the pen held).
+  // Descents added when the IK solves the pose only after a restart, not by descending from the current joints:
+  // the arm would have to change IK branch (a joint-space swing of whatever the hand holds) to get there. Up to
+  // ik_restart_cost / constraint_weight (5 cm at the defaults) of constraint violation is traded for staying on
+  // the branch. 0 in the reference, whose Lula restarts from random joints, so a pose off the branch costs it
+  // several descents; ours restart nearest the current joints (robot/panda_ik.hpp) and solve at the first, which
+  // priced a branch change at one. pour_tea: the pour reached past joint 7's limit on the grasp's branch
+  // (docs/benchmarks.md). Charged in grasp stages too: charged only while holding, the pen task lost seed 2.
   double ik_restart_cost = 10.0;
   double reset_weight = 0.2;   // × clip(‖q − q_reset‖ (wrist roll excluded), 0, reset_clip)
   double reset_clip = 3.0;     // rad; also the cost of a failed IK

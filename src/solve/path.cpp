@@ -25,7 +25,8 @@ double descents_at(const robot::InverseKinematics& ik, const math::Pose& target,
   return descents(r.success, r.restarts, max_descents);
 }
 
-// The point of the polyline `poly` (positions) nearest q: on segment *seg at fraction *u; returns its arc length (m).
+// The point of the polyline `poly` (positions) nearest q: on segment *seg at fraction *u; returns its arc length
+// (m). No library here does this for a pose polyline.
 double nearest_on(const std::vector<math::Pose>& poly, const Vec3& q, std::size_t* seg = nullptr, double* u = nullptr) {
   double best = INFINITY, at = 0, run = 0;
   for (std::size_t j = 0; j + 1 < poly.size(); ++j) {
@@ -418,7 +419,7 @@ PathResult PathSolver::solve(const PathProblem& p, bool from_scratch) {
     // WarmStart::shift: where the reference's first pose (last_control_[1 + first]) lies behind the new start
     // along the last solution, the rest of that solution instead.
     const int first = have >= n ? have - n : 0;
-    const bool behind = cfg_.warm_start == WarmStart::shift && int(last_control_.size()) == have + 2 &&
+    const bool behind = cfg_.warm_start == WarmStart::shift &&
                         nearest_on(last_control_, last_control_[std::size_t(first) + 1].position) <
                             nearest_on(last_control_, p.start.position);
     const std::vector<math::Pose> shifted =

@@ -115,8 +115,9 @@ class PathObjective {
 class PathSolver {
  public:
   explicit PathSolver(PathSolverConfig cfg = {});
-  // from_scratch: dual annealing from the straight line; else SLSQP from the last successful solution (its rest
-  // past the start, or its last poses: config().warm_start). Never throws on bad problem data: feasible = false with a reason.
+  // from_scratch: dual annealing from the straight line; else SLSQP from the last successful solution (its last
+  // poses, or its rest past the start: config().warm_start). Never throws on bad problem data: feasible = false
+  // with a reason.
   PathResult solve(const PathProblem& p, bool from_scratch);
   void reset();  // forget the warm start and the previous dense path
   const PathSolverConfig& config() const { return cfg_; }
