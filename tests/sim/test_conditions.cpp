@@ -45,6 +45,7 @@ void fill_tray(MujocoEnv& env) {
   env.sleep(0.5);
 }
 
+// A copy of the test task in a temporary folder with `from` replaced by `to` in its task.yaml (the caller removes it).
 fs::path edited(const std::string& name, const std::string& from, const std::string& to) {
   const fs::path dir = fs::temp_directory_path() / ("rekep_conditions_" + name + "_" + std::to_string(::getpid()));
   fs::create_directories(dir);
@@ -202,11 +203,13 @@ TEST(Conditions, ErrorsNameTheFileAndKey) {
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {
     std::string e;
+    const fs::path dir = edited("bad" + std::to_string(i), cases[i].from, cases[i].to);
     try {
-      load_task(edited("bad" + std::to_string(i), cases[i].from, cases[i].to));
+      load_task(dir);
     } catch (const TaskError& x) {
       e = x.what();
     }
+    fs::remove_all(dir);
     EXPECT_NE(e.find(cases[i].expect), std::string::npos) << "case " << i << ": " << e;
     EXPECT_NE(e.find("task.yaml"), std::string::npos) << e;
   }
@@ -215,11 +218,13 @@ TEST(Conditions, ErrorsNameTheFileAndKey) {
            {"bodies: [tray]", "bodies: [shelf]", "success[1] (tray_still).bodies: the scene has no body 'shelf'"},
            {"particles: bead", "particles: tea", "no free body of the scene is named 'tea"}}) {
     std::string e;
+    const fs::path dir = edited("scene_" + to.substr(0, 5), from, to);
     try {
-      make_panda_env(load_task(edited("scene_" + to.substr(0, 5), from, to)));
+      make_panda_env(load_task(dir));
     } catch (const TaskError& x) {
       e = x.what();
     }
+    fs::remove_all(dir);
     EXPECT_NE(e.find(expect), std::string::npos) << e;
     EXPECT_NE(e.find("task.yaml"), std::string::npos) << e;
   }
