@@ -11,6 +11,8 @@ main:
 subgoal_solver:
   grasp_axis_weight: 0               # no preference for fingers across the object's axis
   ik_restart_cost: 0                 # a pose only an IK restart reaches costs its descents, nothing more
+  held_tilt_weight: 0                # a held object's tilt since its grasp costs nothing
+  refine_constraint_factor: 1        # no second local run from a solution just outside the tolerance
   polish:
     max_evaluations: 0               # no SLSQP polish with the reset term's gradient after annealing
   local:

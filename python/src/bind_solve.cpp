@@ -137,6 +137,7 @@ py::dict subgoal_cost(const solve::SubgoalCost& c) {
   d["reset"] = c.reset;
   d["grasp"] = c.grasp;
   d["grasp_axis"] = c.grasp_axis;
+  d["held_tilt"] = c.held_tilt;
   d["subgoal_constraints"] = c.subgoal_constraints;
   d["path_constraints"] = c.path_constraints;
   d["consistency"] = c.consistency;

@@ -81,6 +81,10 @@ struct Agent::Impl {
   std::vector<math::Vec3> last_ee;
   int stalled = 0;
   std::string last_miss;  // message of the last action that missed its target
+  // The last (precise) action of the latest path re-configured the arm and missed its target: the branch change
+  // ran out of time short of the sub-goal, and the stage re-checks before it ends (AgentConfig). Not any miss: a
+  // grasp pose a few mm out of reach misses the same way after every re-plan (recycle_can seeds 24 and 30).
+  bool final_missed = false;
   Agent* owner = nullptr;
 
   Impl(Environment& e, const lang::Program& p, std::vector<std::shared_ptr<const robot::InverseKinematics>> k,
@@ -102,6 +106,7 @@ struct Agent::Impl {
                                   ")");
     ws.reserve(program.workspace_size());
     held.assign(program.num_keypoints, 0);
+    grasped.resize(env.num_arms());
     last_subgoal.resize(env.num_arms());
   }
 
@@ -145,7 +150,17 @@ struct Agent::Impl {
       const int obj = i < static_cast<int>(obs.keypoint_object.size()) ? obs.keypoint_object[i] : -1;
       held[i] = obj >= 0 && env.is_grasping(obj) ? 1 : 0;
     }
+    for (int a = 0; a < env.num_arms(); ++a) {  // the hand's orientation when it took what it holds now
+      const int h = obs.arms[a].held_object;
+      if (h >= 0 && h != grasped[a].object) grasped[a].rotation = obs.arms[a].ee_pose.rotation();
+      grasped[a].object = h;
+    }
   }
+  struct Grasped {
+    int object = -1;      // held object id, -1 = none
+    math::Mat3 rotation;  // end-effector orientation (world) when the arm was first seen holding it
+  };
+  std::vector<Grasped> grasped;  // per arm (solve::SubgoalProblem::grasp_rotation)
 
   // A constraint's value on the observed keypoints with the end-effector at `ee` (NaN kept).
   double value_of(const lang::Constraint& c, const math::Vec3& ee, const Observation& obs) {
@@ -229,6 +244,21 @@ struct Agent::Impl {
     return eig.eigenvectors().col(2).normalized();
   }
 
+  // The weighted terms of a sub-goal's cost, for the log (docs/run-log.md).
+  static nlohmann::json subgoal_terms(const solve::SubgoalCost& c) {
+    return {{"collision", c.collision},
+            {"init_pose", c.init_pose},
+            {"reachability", c.reachability},
+            {"reset", c.reset},
+
+            {"grasp", c.grasp},
+            {"grasp_axis", c.grasp_axis},
+            {"held_tilt", c.held_tilt},
+            {"subgoal_constraints", c.subgoal_constraints},
+            {"path_constraints", c.path_constraints},
+            {"consistency", c.consistency}};
+  }
+
   // Sub-goal and path for every arm; fills the action queue. Returns planning time (ms).
   double plan(const Observation& obs, nlohmann::json& rec) {
     const auto t0 = Clock::now();
@@ -248,6 +278,7 @@ struct Agent::Impl {
       sp.movable = movable_for(a, obs);
       sp.grasp_stage = grasping(a);
       if (sp.grasp_stage) sp.grasp_axis = grasp_axis(a, obs);
+      if (grasped[a].object >= 0) sp.grasp_rotation = grasped[a].rotation;
       // Built anew each plan: the grasp state the tapes read is a snapshot of this observation.
       sp.subgoal_constraints = solve::stage_constraints(program, stage - 1, false, held, a);
       sp.path_constraints = solve::stage_constraints(program, stage - 1, true, held, a);
@@ -318,6 +349,7 @@ struct Agent::Impl {
                           {"subgoal_feasible", sg.feasible},
                           {"subgoal_reason", sg.reason},
                           {"subgoal_cost", sg.cost.total},
+                          {"subgoal_terms", subgoal_terms(sg.cost)},
                           {"subgoal_global", sg.global},
                           {"subgoal_evals", sg.evaluations},
                           {"subgoal_ms", subgoal_ms[a]},
@@ -398,11 +430,18 @@ struct Agent::Impl {
     update_grasp_state(obs);
     if (main.subgoal_recheck_tolerance > 0 && rechecks < main.subgoal_recheck_max) {
       const double worst = worst_subgoal_violation(obs);
-      if (worst > main.subgoal_recheck_tolerance) {
+      if (worst > main.subgoal_recheck_tolerance || final_missed) {
         ++rechecks;
-        log.append({{"event", "recheck"}, {"stage", stage}, {"time", obs.time}, {"violation", worst}});
-        progress("stage " + std::to_string(stage) + ": sub-goal constraint at " + std::to_string(worst) +
-                 " after the path; re-planning");
+        log.append({{"event", "recheck"},
+                    {"stage", stage},
+                    {"time", obs.time},
+                    {"violation", worst},
+                    {"missed", final_missed}});
+        progress("stage " + std::to_string(stage) + ": " +
+                 (final_missed ? "the path's last pose not reached after a re-configuration"
+                               : "sub-goal constraint at " + std::to_string(worst) + " after the path") +
+                 "; re-planning");
+        final_missed = false;
         return false;
       }
     }
@@ -564,6 +603,7 @@ struct Agent::Impl {
         queue.pop_front();
         act.precise = queue.empty();
         const ActionReport r = env.execute(act);
+        if (act.precise) final_missed = !r.reached && r.reconfigurations > 0;
         actions_missed = actions_missed && !r.reached;
         if (!r.reached) last_miss = r.message.empty() ? "not reached" : r.message;
         nlohmann::json targets = nlohmann::json::array();

@@ -31,7 +31,9 @@ struct AgentConfig {
   // Before a stage ends, its sub-goal constraints are evaluated again on a fresh observation (at the sub-goal
   // end-effector position: in grasp stages, the pre-grasp standoff ahead); if one exceeds this the world moved
   // during the last actions (a disturbance) and the loop re-plans instead, at most subgoal_recheck_max times a
-  // stage. Not in the reference, which ends a stage once its path is executed; <= 0 turns it off.
+  // stage. The loop re-plans the same way when the path's last action re-configured the arm and missed its target
+  // (recycle_can: the branch change ran out of time and left the can 2 cm off the hole, under this tolerance).
+  // Not in the reference, which ends a stage once its path is executed; <= 0 turns both off.
   double subgoal_recheck_tolerance = 0.03;
   int subgoal_recheck_max = 3;
   // Budgets that end a run which cannot finish (not in the reference, which loops until done).

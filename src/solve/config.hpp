@@ -122,7 +122,27 @@ struct SubgoalSolverConfig {
   // (OmniGibson's assisted grasp holds at any yaw; the paper takes grasps from a grasp detector): our stand-in
   // for the detector's choice of yaw. 0 = the reference's behaviour.
   double grasp_axis_weight = 5.0;
-  double constraint_weight = 200.0;     // × Σ max(0, c) over sub-goal and path constraints
+  double constraint_weight = 200.0;  // × Σ max(0, c) over sub-goal and path constraints
+  // While the arm holds an object: × its tilt since the grasp (rad): the angle between the world's up and the up
+  // it had when grasped, as the hand at the sub-goal carries it; turning about the vertical is free. Not in the
+  // paper or the reference. Why: a program names only the freedoms its task needs (the tape's direction and
+  // height, not its roll about its own axis; the book's top edge, not its lean; where the teapot's spout points,
+  // not how far it leans sideways), and the reachability and reset terms chose what was left free, so objects
+  // were set down rolled or leaning, and the teapot poured sideways (tape_box, stow_book, pour_tea variants;
+  // docs/benchmarks.md). Objects rest upright on tables; this keeps them so where no constraint asks otherwise.
+  // Tilt, not the whole rotation: a rotation prior trades yaw for roll wherever a program's direction uses a
+  // point off the object's axis (the tape's dispenser top: a 100° yaw solved 15° rolled). One vector: an object
+  // turned upright from lying (the pen) has its grasp-time up horizontal, so tipping about that vector is free;
+  // the constraints that turned it hold it there. Sub-goals only: the path's poses are the path solver's.
+  // 0 = off (the reference).
+  double held_tilt_weight = 3.0;
+  // A solution that misses the constraint tolerance gets one more SLSQP run from it with constraint_weight this
+  // many times larger, kept when that makes it feasible. Not in the reference (1 = off). Why: constraints written
+  // as squares or 1 − cos² (a VLM's usual "parallel", "along") have zero slope at their optimum, so the linear
+  // terms beside them (init pose, held rotation, reset) hold them ~1e-4 violated at weight 200; the solution is
+  // infeasible, is not kept as the warm start, and every iteration solves from scratch and lands elsewhere
+  // (tape_box three_stages_hover_then_lay seed 2 turned the tape over; pack_shoes seed 6 turned both hands).
+  double refine_constraint_factor = 100.0;
   double consistency_weight = 0.0;      // paper A.8: × distance to the previous solution (reference: absent)
   double consistency_rot_weight = 1.5;  // m/rad
   double self_collision_weight = 1.0;   // two arms: × Σ max(0, self_collision_margin − ‖a − b‖)
@@ -158,6 +178,11 @@ struct SubgoalSolverConfig {
     v("grasp_axis_weight", grasp_axis_weight, "grasp stages: fingers closing across the object's axis (0 = reference)",
       config::non_negative);
     v("constraint_weight", constraint_weight, "weight of constraint violations", config::non_negative);
+    v("held_tilt_weight", held_tilt_weight, "per rad of a held object's tilt since its grasp (0 = reference)",
+      config::non_negative);
+    v("refine_constraint_factor", refine_constraint_factor,
+      "constraint weight factor of one more local run from an infeasible solution (1 = off, the reference)",
+      config::at_least(1.0));
     v("consistency_weight", consistency_weight, "paper: distance to the previous solution", config::non_negative);
     v("consistency_rot_weight", consistency_rot_weight, "m/rad, rotation part of that distance", config::non_negative);
     v("self_collision_weight", self_collision_weight, "two arms: pairwise point-distance penalty",

@@ -76,4 +76,7 @@ inline double angle_and_gradient(const Mat3& P, const Mat3& Q, Vec3* d_body) {
   return a;
 }
 
+// The angle (rad) of a direction from the world's +z (the tilt of an object whose up is v), in [0, π].
+inline double tilt(const Vec3& v) { return std::atan2(v.head<2>().norm(), v.z()); }
+
 }  // namespace rekep::solve::so3

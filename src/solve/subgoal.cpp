@@ -29,8 +29,9 @@ SubgoalObjective::SubgoalObjective(const SubgoalProblem& p, const SubgoalSolverC
              p.esdf, other_arm ? &other_arm->ee_pose : nullptr, other_arm ? &other_arm->movable : nullptr),
       box_(p.bounds_min, p.bounds_max), memo_(memo) {
   R_ee_ = p.ee_pose.rotation();
-  for (double w : {cfg.collision_weight, cfg.init_pose_weight, cfg.consistency_weight, cfg.grasp_weight,
-                   cfg.grasp_axis_weight, cfg.constraint_weight, cfg.reachability_weight, cfg.reset_weight})
+  for (double w :
+       {cfg.collision_weight, cfg.init_pose_weight, cfg.consistency_weight, cfg.grasp_weight, cfg.grasp_axis_weight,
+        cfg.held_tilt_weight, cfg.constraint_weight, cfg.reachability_weight, cfg.reset_weight})
     nonnegative_ = nonnegative_ && w >= 0.0;
   if (previous) {
     has_previous_ = true;
@@ -97,6 +98,15 @@ double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* co
       if (wb) *wb += 2.0 * ya * Vec3::UnitY().cross(R.transpose() * p_.grasp_axis);
       return ya * ya;
     });
+  if (p_.grasp_rotation)  // the held object's tilt since its grasp: angle(R v, z), v = R_graspᵀ z (its up, EE frame)
+    c.held_tilt = weighted(cfg_.held_tilt_weight, [&](Vec3*, Vec3* wb) {
+      const Vec3 v = p_.grasp_rotation->transpose() * Vec3::UnitZ();
+      const Vec3 up = R * v;
+      const double s = up.head<2>().norm();
+      // ∂(z · R Exp(δ) v)/∂δ = v × Rᵀz; d angle = −dc / sin (none at 0 and π, where the angle has kinks)
+      if (wb && s > 1e-9) *wb -= v.cross(R.row(2).transpose()) / s;
+      return so3::tilt(up);
+    });
   // Constraints; keypoints the other arm holds move with its candidate, their gradient (weighted) goes to it.
   auto constraints = [&](const ConstraintList& cs) {
     PoseTerms::Carrier local;
@@ -120,7 +130,7 @@ double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* co
   // the polish asks for it (reset_step_, by forward differences); elsewhere SLSQP descends on the other terms.
   const bool reachability = p_.ik && cfg_.reachability == Reachability::descents;
   if (bound < INFINITY && !g && !cost && nonnegative_) {  // lazy rejection: the IK only if it can matter
-    const double partial = c.collision + c.init_pose + c.grasp + c.grasp_axis + c.subgoal_constraints +
+    const double partial = c.collision + c.init_pose + c.grasp + c.grasp_axis + c.held_tilt + c.subgoal_constraints +
                            c.path_constraints + c.consistency + (reachability ? cfg_.reachability_weight : 0.0);
     if (partial >= bound) return partial;  // descents ≥ 1, reset ≥ 0
   }
@@ -140,8 +150,8 @@ double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* co
       ik_seconds += std::chrono::duration<double>(Clock::now() - t1).count();
     }
   }
-  c.total = c.collision + c.init_pose + c.reachability + c.reset + c.grasp + c.grasp_axis + c.subgoal_constraints +
-            c.path_constraints + c.consistency;
+  c.total = c.collision + c.init_pose + c.reachability + c.reset + c.grasp + c.grasp_axis + c.held_tilt +
+            c.subgoal_constraints + c.path_constraints + c.consistency;
   if (!std::isfinite(c.total)) c.total = kNonFiniteCost;  // NaN poses (never from the optimiser's own points)
   if (g) {
     for (int i = 0; i < 6; ++i) grad[i] = reset_grad[i];
@@ -280,6 +290,13 @@ OptimizeResult minimize(Objective_& obj, const Eigen::VectorXd& x0, bool global,
   return o;
 }
 
+// The configuration of the refinement run from an infeasible solution (SubgoalSolverConfig::refine_constraint_factor).
+SubgoalSolverConfig strict_config(const SubgoalSolverConfig& cfg) {
+  SubgoalSolverConfig strict = cfg;
+  strict.constraint_weight *= cfg.refine_constraint_factor;
+  return strict;
+}
+
 }  // namespace
 
 SubgoalResult SubgoalSolver::solve(const SubgoalProblem& p, bool from_scratch) {
@@ -297,8 +314,17 @@ SubgoalResult SubgoalSolver::solve(const SubgoalProblem& p, bool from_scratch) {
   const Eigen::VectorXd x0 = !global                    ? Eigen::VectorXd(last_x_)
                              : cfg_.paper_initial_guess ? Eigen::VectorXd(Eigen::VectorXd::Zero(6))
                                                         : Eigen::VectorXd(obj.normalise(p.ee_pose));
-  const OptimizeResult o = minimize(obj, x0, global, cfg_);
+  OptimizeResult o = minimize(obj, x0, global, cfg_);
   r = describe(p, obj, cfg_, o.x);
+  if (!r.feasible && cfg_.refine_constraint_factor > 1.0) {  // config.hpp, refine_constraint_factor
+    const SubgoalSolverConfig strict = strict_config(cfg_);
+    SubgoalObjective sobj(p, strict, has_last_ ? &last_pose_ : nullptr, nullptr, &memo_);
+    const OptimizeResult s = minimize(sobj, r.x, false, strict);
+    o.evaluations += s.evaluations;
+    SubgoalResult rs = describe(p, obj, cfg_, s.x);
+    if (rs.feasible) r = std::move(rs);
+    r.ik_ms += sobj.ik_seconds * 1e3;
+  }
   r.global = global;
   r.optimizer_message = o.message;
   r.evaluations = o.evaluations;
@@ -430,21 +456,39 @@ BimanualSubgoalResult BimanualSubgoalSolver::solve(const SubgoalProblem& a, cons
     x0.setZero();
   else
     x0 << obj.arm(0).normalise(a.ee_pose), obj.arm(1).normalise(b.ee_pose);
-  const OptimizeResult o = minimize(obj, x0, global, cfg_);
-  const Eigen::VectorXd x = o.x.cwiseMax(-1.0).cwiseMin(1.0);
-  for (int k = 0; k < 2; ++k) {
-    PoseTerms::Carrier other = obj.carrier(1 - k, x.data());
-    r.arms[k] = describe(*problems[k], obj.arm(k), cfg_, x.segment<6>(6 * k), problems[1 - k], &other);
+  OptimizeResult o = minimize(obj, x0, global, cfg_);
+  // Both arms' results at x (clipped into the bounds) and whether together they are feasible.
+  auto describe_both = [&](const Eigen::VectorXd& x_in, BimanualSubgoalResult& out) {
+    const Eigen::VectorXd x = x_in.cwiseMax(-1.0).cwiseMin(1.0);
+    for (int k = 0; k < 2; ++k) {
+      PoseTerms::Carrier other = obj.carrier(1 - k, x.data());
+      out.arms[k] = describe(*problems[k], obj.arm(k), cfg_, x.segment<6>(6 * k), problems[1 - k], &other);
+    }
+    out.self_collision = obj.self_collision(x.data(), nullptr, &out.min_distance);
+    std::ostringstream why;
+    for (int k = 0; k < 2; ++k)
+      if (!out.arms[k].feasible) why << "arm " << k << ": " << out.arms[k].reason << "; ";
+    if (out.min_distance < cfg_.self_collision_tolerance)
+      why << "the arms' points come within " << out.min_distance << " m of each other; ";
+    out.reason = why.str();
+    if (!out.reason.empty()) out.reason.resize(out.reason.size() - 2);
+    out.feasible = out.reason.empty();
+    return x;
+  };
+  Eigen::VectorXd x = describe_both(o.x, r);
+  if (!r.feasible && cfg_.refine_constraint_factor > 1.0) {  // config.hpp, refine_constraint_factor
+    const SubgoalSolverConfig strict = strict_config(cfg_);
+    BimanualSubgoalObjective sobj(a, b, strict, has_last_ ? &last_pose_[0] : nullptr,
+                                  has_last_ ? &last_pose_[1] : nullptr, {&memos_[0], &memos_[1]});
+    const OptimizeResult s = minimize(sobj, x, false, strict);
+    o.evaluations += s.evaluations;
+    BimanualSubgoalResult rs;
+    const Eigen::VectorXd xs = describe_both(s.x, rs);
+    if (rs.feasible) {
+      r = rs;
+      x = xs;
+    }
   }
-  r.self_collision = obj.self_collision(x.data(), nullptr, &r.min_distance);
-  std::ostringstream why;
-  for (int k = 0; k < 2; ++k)
-    if (!r.arms[k].feasible) why << "arm " << k << ": " << r.arms[k].reason << "; ";
-  if (r.min_distance < cfg_.self_collision_tolerance)
-    why << "the arms' points come within " << r.min_distance << " m of each other; ";
-  r.reason = why.str();
-  if (!r.reason.empty()) r.reason.resize(r.reason.size() - 2);
-  r.feasible = r.reason.empty();
   r.global = global;
   r.evaluations = o.evaluations;
   r.optimizer_message = o.message;

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 
 #include <Eigen/Core>
 #include <string>
@@ -34,6 +35,9 @@ struct SubgoalProblem {
   // Grasp stages: the principal axis (world, unit) of the object to grasp near the grasp point, e.g. from its
   // keypoints; the fingers should close across it (closing axis EE +y ⟂ axis). Zero: unknown, no term.
   math::Vec3 grasp_axis = math::Vec3::Zero();
+  // While the arm holds an object: the end-effector orientation (world) when it grasped it, the anchor of the
+  // held-tilt term (SubgoalSolverConfig::held_tilt_weight). Unset: nothing held, no term.
+  std::optional<math::Mat3> grasp_rotation;
   ConstraintList subgoal_constraints;
   ConstraintList path_constraints;    // also imposed at the sub-goal, as the reference
   const scene::Esdf* esdf = nullptr;  // null: no scene collision term
@@ -44,7 +48,7 @@ struct SubgoalProblem {
 };
 
 struct SubgoalCost {
-  double collision = 0, init_pose = 0, reachability = 0, reset = 0, grasp = 0, grasp_axis = 0;
+  double collision = 0, init_pose = 0, reachability = 0, reset = 0, grasp = 0, grasp_axis = 0, held_tilt = 0;
   double subgoal_constraints = 0, path_constraints = 0, consistency = 0;
   double total = 0;
   bool ik_success = true;  // true when reachability is off

@@ -95,16 +95,24 @@ agent::ActionReport FakeEnvironment::execute(const agent::Action& action) {
     for (int a = 0; a < num_arms(); ++a) release(a);
   const agent::Workspace w = workspace();
   agent::ActionReport r;
+  const bool short_of = action.precise && stage_ == short_stage && stops_short > 0;
   for (int a = 0; a < num_arms() && !frozen; ++a) {
     math::Pose t = action.targets[a];
     const math::Vec3 c = t.position.cwiseMax(w.min).cwiseMin(w.max);
     r.clipped = r.clipped || c != t.position;
     t.position = c;
+    const math::Vec3 way = t.position - ee_[a].position;
+    if (short_of && way.norm() > short_by) t.position -= short_by * way.normalized();
     move_arm(a, t);
   }
   time_ += action_time;
-  r.reached = !frozen;
+  r.reached = !frozen && !short_of;
   if (frozen) r.message = "the arm does not move (frozen)";
+  if (short_of) {
+    --stops_short;
+    r.reconfigurations = short_reconfigurations;
+    r.message = "stopped short (scripted)";
+  }
   Event e{Event::execute, stage_, -1, action, -1};
   events_.push_back(e);
   if (action.gripper == agent::Gripper::close)

@@ -37,6 +37,11 @@ class FakeEnvironment : public agent::Environment {
   double action_time = 0.1;    // s an execute() takes
   double grasp_radius = 0.08;  // m, close_gripper takes the object with a keypoint nearest the fingers within this
   bool frozen = false;         // execute() moves nothing and reports every target missed (a stuck robot)
+  // The next `stops_short` precise actions in stage `short_stage` end `short_by` m before their targets (on the
+  // straight way there) and report a miss with `short_reconfigurations` re-configurations (a branch change that
+  // ran out of time, or, with 0, a target just out of reach).
+  int stops_short = 0, short_stage = 1, short_reconfigurations = 1;
+  double short_by = 0.02;
   std::shared_ptr<const scene::Esdf> esdf;  // handed out by observe() (none: nothing to collide with)
   // Called after every execute() with the call's record (its index in events()); tests change the world here.
   std::function<void(FakeEnvironment&, const Event&)> after_execute;

@@ -230,6 +230,37 @@ TEST(Agent, WithoutTheRecheckTheGraspMissesAndTheLoopBacktracks) {
   EXPECT_TRUE(r.summary.completed) << r.summary.failure;
 }
 
+// The carry's last action re-configures the arm and stops 2 cm short of the sub-goal (under the re-check's 3 cm):
+// the loop re-plans before it ends the stage, and the block is let go where the program asks. A miss without a
+// re-configuration (a pose just out of reach) is not re-planned: it would miss the same way again.
+TEST(Agent, APathEndingShortAfterAReconfigurationIsReplannedBeforeTheStageEnds) {
+  for (const int reconfigurations : {1, 0}) {
+    SCOPED_TRACE("reconfigurations " + std::to_string(reconfigurations));
+    FakeEnvironment env = one_arm_world();
+    env.stops_short = 1;
+    env.short_stage = 2;
+    env.short_reconfigurations = reconfigurations;
+    const Outcome r = carry_block(env);
+    EXPECT_TRUE(r.summary.completed) << r.summary.failure;
+    EXPECT_EQ(env.stops_short, 0);  // the short stop happened
+    EXPECT_EQ(count_events(r, "recheck"), reconfigurations);
+    const Vec3 target = kPad + Vec3(0, 0, 0.10);
+    const auto opens = env.events_of(Event::open);
+    ASSERT_FALSE(opens.empty());
+    // Where the block was let go: within the solver's tolerance of the target, or 2 cm short of it.
+    double at_release = -1;
+    for (const auto& l : r.log)
+      if (l.value("event", "") == "stage_end" && l.value("stage", 0) == 2) {
+        const auto& k = l.at("keypoints").at(0);
+        at_release = (Vec3(k[0], k[1], k[2]) - target).norm();
+      }
+    if (reconfigurations > 0)
+      EXPECT_LT(at_release, 0.005);
+    else
+      EXPECT_NEAR(at_release, 0.02, 0.005);
+  }
+}
+
 TEST(Agent, IterationBudgetEndsTheRunWithItsReason) {
   FakeEnvironment env = one_arm_world();
   const Outcome r = carry_block(env, with([](Config& c) { c.main.max_iterations = 2; }));

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -66,6 +67,7 @@ TEST(SubgoalObjective, GradientMatchesCentralDifferencesForEveryTerm) {
   p.path_constraints = {
       solve::testing::make("low", [](const Eigen::Vector3d& ee, const Eigen::MatrixXd&) { return 0.8 - ee.z(); })};
   p.grasp_axis = Eigen::Vector3d(0.3, 0.9, 0.1).normalized();
+  p.grasp_rotation = math::euler_xyz_to_quat({0.4, -0.3, 0.2}).toRotationMatrix();  // held-tilt term on
   SubgoalSolverConfig cfg;
   cfg.consistency_weight = 0.7;
   cfg.collision_margin = 0.3;  // many points active
@@ -85,6 +87,7 @@ TEST(SubgoalObjective, GradientMatchesCentralDifferencesForEveryTerm) {
     obj.evaluate(x.data(), g.data(), &c);
     with_collision += c.collision > 0.0;
     ASSERT_GT(c.consistency, 0.0);
+    ASSERT_GT(c.held_tilt, 0.0);
     for (int i = 0; i < 6; ++i) {
       const double f1 = fd(obj, x, i, 1e-6), f2 = fd(obj, x, i, 2e-6);
       if (std::fabs(f1 - f2) > 1e-5 * (1 + std::fabs(f1))) continue;  // a kink (max(0, ·), voxel face) nearby
@@ -134,6 +137,42 @@ TEST(SubgoalObjective, TermsMatchTheReferenceFormulas) {
   with_axis.evaluate(x.data(), nullptr, &c);
   EXPECT_NEAR(c.reset, 0.2 * std::min(3.0, (p.ee_pose.position - Eigen::Vector3d(-0.7, 0.0, 0.685)).norm()), 1e-9);
   EXPECT_TRUE(c.ik_success);
+}
+
+// The held-tilt term (not in the reference): a held object's tilt since its grasp, against its formula here.
+TEST(SubgoalObjective, HeldTiltMatchesItsFormula) {
+  const scene::Esdf esdf = table_scene();
+  SubgoalProblem p = pen_grasp_problem(esdf);
+  const SubgoalSolverConfig cfg;
+  ASSERT_GT(cfg.held_tilt_weight, 0.0);
+  SubgoalCost c;
+  {
+    SubgoalObjective obj(p, cfg);
+    const Eigen::Matrix<double, 6, 1> x = obj.normalise(p.ee_pose);
+    obj.evaluate(x.data(), nullptr, &c);
+    EXPECT_EQ(c.held_tilt, 0.0);  // nothing held
+  }
+  p.grasp_stage = false;  // carrying: the object was grasped with the hand at grasp_rotation
+  const math::Mat3 Rg = math::euler_xyz_to_quat({0.1, 0.5, -1.2}).toRotationMatrix();
+  p.grasp_rotation = Rg;
+  SubgoalObjective obj(p, cfg);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-0.9, 0.9);
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::Matrix<double, 6, 1> x;
+    for (int i = 0; i < 6; ++i) x[i] = u(rng);
+    obj.evaluate(x.data(), nullptr, &c);
+    // The object's up now: the hand's rotation since the grasp applied to the world's up.
+    const Eigen::Vector3d up = obj.pose(x.data()).rotation() * Rg.transpose() * Eigen::Vector3d::UnitZ();
+    EXPECT_NEAR(c.held_tilt, cfg.held_tilt_weight * std::acos(std::clamp(up.z(), -1.0, 1.0)), 1e-9);
+  }
+  // Turning about the vertical only (the hand's rotation since the grasp a yaw) costs nothing.
+  math::Pose yawed;
+  yawed.position = p.ee_pose.position;
+  yawed.orientation = math::Quat(Eigen::AngleAxisd(1.7, Eigen::Vector3d::UnitZ()).toRotationMatrix() * Rg);
+  const Eigen::Matrix<double, 6, 1> xy = obj.normalise(yawed);
+  obj.evaluate(xy.data(), nullptr, &c);
+  EXPECT_NEAR(c.held_tilt, 0.0, 1e-6);
 }
 
 // A pose met again within a solve is answered from the IK memo: same costs, no second solve; a cleared memo
@@ -255,6 +294,88 @@ TEST(SubgoalSolver, SolvesAGraspSubgoalThenWarmStarts) {
   EXPECT_LT(warm.evaluations, 200);
   EXPECT_LT((warm.pose.position - p.keypoints.row(1).transpose()).norm(), 1e-4);
   EXPECT_LE(warm.cost.total, first.cost.total + 0.05);
+}
+
+namespace {
+
+// A tape-like held object: a strip along the hand's +x (keypoints 0 and 1 on its centre line, 7.7 cm under the
+// hand) and the dispenser's top at the hand (keypoint 2). The program (as tests/data/programs/tape_box's
+// three-stage one): the direction from the dispenser's top to the strip's end, horizontal, along `seam` as
+// 1 − cos² (zero slope at its optimum), the strip level, its middle at `target`.
+SubgoalProblem tape_carry_problem(const Eigen::Vector3d& seam, const Eigen::Vector3d& target) {
+  SubgoalProblem p;
+  p.ee_pose.position = {-0.30, -0.20, 0.90};
+  p.ee_pose.orientation = math::Quat(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));  // approach down
+  p.joints = Eigen::VectorXd::Zero(4);
+  p.keypoints.resize(3, 3);
+  const Eigen::RowVector3d at = p.ee_pose.position.transpose();
+  p.keypoints << at + Eigen::RowVector3d(0.30, 0, -0.077), at + Eigen::RowVector3d(0.05, 0, -0.077), at;
+  p.movable.assign(3, true);
+  p.grasp_rotation = p.ee_pose.rotation();  // held since this pose
+  using solve::testing::make;
+  p.subgoal_constraints = {
+      make("along_seam",
+           [seam](const Eigen::Vector3d&, const Eigen::MatrixXd& kp) {
+             Eigen::Vector3d d = (kp.row(0) - kp.row(2)).transpose();
+             d.z() = 0;
+             const double c = d.dot(seam) / (d.norm() * seam.norm());
+             return 1 - c * c;
+           }),
+      make("level", [](const Eigen::Vector3d&, const Eigen::MatrixXd& kp) { return std::abs(kp(0, 2) - kp(1, 2)); }),
+      make("middle_at", [target](const Eigen::Vector3d&, const Eigen::MatrixXd& kp) {
+        Eigen::Vector3d m = 0.5 * (kp.row(0) + kp.row(2)).transpose();
+        m.z() = kp(0, 2);
+        return (m - target).norm();
+      })};
+  return p;
+}
+
+double tilt_deg(const SubgoalResult& r, const SubgoalProblem& p) {  // the held object's tilt at the solution
+  const Eigen::Vector3d up = r.pose.rotation() * p.grasp_rotation->transpose() * Eigen::Vector3d::UnitZ();
+  return std::acos(std::clamp(up.z(), -1.0, 1.0)) * 180 / M_PI;
+}
+
+}  // namespace
+
+// A carried object turned 80-100° about the vertical stays level with the held-tilt term; the reference's terms
+// (the rotation from the current hand) trade part of the yaw for a roll, because the program's direction runs to
+// a point off the strip's axis.
+TEST(SubgoalSolver, ACarriedObjectTurnsAboutTheVerticalAndStaysLevel) {
+  const Eigen::Vector3d seam(std::cos(1.75), std::sin(1.75), 0), target(-0.25, 0.10, 0.85);
+  SubgoalProblem p = tape_carry_problem(seam, target);
+  ToyArm arm({-0.7, 0.0, 0.685}, 2.0);
+  p.ik = &arm;
+  SubgoalSolver project;
+  const SubgoalResult r = project.solve(p, true);
+  EXPECT_TRUE(r.feasible) << r.reason;
+  EXPECT_LT(tilt_deg(r, p), 1.0);
+  SubgoalSolverConfig reference_terms;
+  reference_terms.held_tilt_weight = 0;
+  SubgoalSolver without(reference_terms);
+  const SubgoalResult w = without.solve(p, true);
+  EXPECT_GT(tilt_deg(w, p), 5.0) << "the comparison shows nothing: the rotation prior did not roll the object";
+}
+
+// A solution that misses the tolerance of a constraint with zero slope at its optimum (1 − cos²), held off it by
+// the other terms, is refined into a feasible one; without the refinement it stays infeasible.
+TEST(SubgoalSolver, AnInfeasibleSolutionIsRefinedOntoItsFlatConstraints) {
+  const Eigen::Vector3d seam(std::cos(1.75), std::sin(1.75), 0), target(-0.25, 0.10, 0.85);
+  SubgoalProblem p = tape_carry_problem(seam, target);
+  ToyArm arm({-0.7, 0.0, 0.685}, 2.0);
+  p.ik = &arm;
+  SubgoalSolverConfig off;
+  off.refine_constraint_factor = 1;
+  off.init_pose_weight = 20;  // a strong pull back to the current pose, against the 1 − cos² constraint
+  SubgoalSolver plain(off);
+  const SubgoalResult a = plain.solve(p, true);
+  ASSERT_FALSE(a.feasible) << "the problem is not hard enough to show the refinement";
+  EXPECT_NE(a.reason.find("along_seam"), std::string::npos) << a.reason;
+  SubgoalSolverConfig on = off;
+  on.refine_constraint_factor = SubgoalSolverConfig{}.refine_constraint_factor;
+  SubgoalSolver refined(on);
+  const SubgoalResult b = refined.solve(p, true);
+  EXPECT_TRUE(b.feasible) << b.reason;
+  EXPECT_GT(b.evaluations, a.evaluations);
 }
 
 TEST(SubgoalSolver, BadInputGivesBestPoseWithReasonNeverNaN) {
