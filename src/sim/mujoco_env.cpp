@@ -39,6 +39,7 @@ void MujocoEnv::reset(std::optional<std::uint64_t> seed) {
   s.restore_released_contacts(true);
   for (Impl::Arm& arm : s.arms) {
     for (int w : arm.weld) m->eq_active[w] = 0;
+    if (arm.cloth_grasp >= 0) m->eq_active[arm.cloth_grasp] = 0;
     arm.held = -1;
     arm.closing_since = -1;
     arm.q_cmd = arm.ik->reset_posture();
@@ -75,6 +76,8 @@ void MujocoEnv::reset(std::optional<std::uint64_t> seed) {
         write_free(s.d, c.qpos, c.dof, poses[c.object] * defaults[c.object].inverse() * read_free(s.d, c.qpos));
       break;
     }
+    mj_kinematics(m, s.d);
+    s.deform_cloths(rng);
   }
   s.apply_ctrl();
   mj_forward(m, s.d);
@@ -87,14 +90,16 @@ void MujocoEnv::reset(std::optional<std::uint64_t> seed) {
     const std::size_t keep = seed ? std::mt19937_64(*seed ^ 0x9e3779b97f4a7c15ULL)() % s.disturbances.size() : 0;
     for (std::size_t i = 0; i < s.disturbances.size(); ++i) s.disturbances[i].done = i != keep;
   }
-  s.grasp_blocked.assign(s.objects.size(), false);
-  s.scripted.assign(s.objects.size(), false);
+  s.grasp_blocked.assign(s.num_ids(), false);
+  s.scripted.assign(s.num_ids(), false);
   s.keypoints.clear();
   s.esdf.reset();
   s.run_for(0.2);  // let the objects settle on the table
   s.reset_monitors();
   s.initial_poses.clear();
-  for (std::size_t o = 0; o < s.objects.size(); ++o) s.initial_poses.push_back(s.free_pose(int(o)));
+  for (int id = 0; id < s.num_ids(); ++id) s.initial_poses.push_back(s.pose_of(id));
+  s.cloth_area0.clear();
+  for (std::size_t c = 0; c < s.task.cloths.size(); ++c) s.cloth_area0.push_back(s.cloth_area(int(c)));
 }
 
 void MujocoEnv::set_stage(int stage) {
@@ -115,16 +120,20 @@ math::Points3 MujocoEnv::register_keypoints(const math::Points3& keypoints) {
     double best = std::numeric_limits<double>::infinity();
     Eigen::Vector3d best_point = p;
     int best_object = -1;
-    for (std::size_t o = 0; o < s.objects.size(); ++o)
-      for (int g : s.objects[o].geoms) {
-        const Eigen::Vector3d c = scene::closest_surface_point(primitive(s.m(), s.d, g), p);
-        if ((c - p).norm() < best) {
-          best = (c - p).norm();
-          best_point = c;
-          best_object = int(o);
-        }
+    const auto consider = [&](int id, int g) {
+      Eigen::Vector3d c = scene::closest_surface_point(primitive(s.m(), s.d, g), p);
+      // On a cloth node a point inside its sphere stays where it is (the centre has no nearest surface point).
+      if (s.node_of(id) >= 0 && scene::signed_distance(primitive(s.m(), s.d, g), p) >= 0) c = p;
+      if ((c - p).norm() < best) {
+        best = (c - p).norm();
+        best_point = c;
+        best_object = id;
       }
-    const math::Pose body = body_pose(s.d, s.objects[best_object].body);
+    };
+    for (std::size_t o = 0; o < s.objects.size(); ++o)
+      for (int g : s.objects[o].geoms) consider(int(o), g);
+    for (std::size_t n = 0; n < s.cloth_nodes.size(); ++n) consider(int(s.objects.size() + n), s.cloth_nodes[n].geom);
+    const math::Pose body = body_pose(s.d, s.body_of(best_object));
     registered.push_back({best_object, body.inverse() * best_point});
     snapped.row(i) = best_point.transpose();
   }
@@ -136,7 +145,7 @@ math::Points3 MujocoEnv::annotated_keypoints() const {
   const Impl& s = *impl_;
   math::Points3 k(s.task.keypoints.size(), 3);
   for (std::size_t i = 0; i < s.task.keypoints.size(); ++i)
-    k.row(i) = (object_pose(s.task.keypoints[i].object) * s.task.keypoints[i].local).transpose();
+    k.row(i) = (s.pose_of(s.keypoint_target[i]) * s.task.keypoints[i].local).transpose();
   return k;
 }
 
@@ -156,7 +165,7 @@ agent::Observation MujocoEnv::observe() {
   obs.keypoints.resize(s.keypoints.size(), 3);
   for (std::size_t i = 0; i < s.keypoints.size(); ++i) {
     const Impl::Keypoint& k = s.keypoints[i];
-    obs.keypoints.row(i) = (body_pose(s.d, s.objects[k.object].body) * k.local).transpose();
+    obs.keypoints.row(i) = (body_pose(s.d, s.body_of(k.object)) * k.local).transpose();
     obs.keypoint_object.push_back(k.object);
   }
   obs.keypoint_valid.assign(s.keypoints.size(), true);
@@ -167,7 +176,7 @@ agent::Observation MujocoEnv::observe() {
     const math::Pose e = obs.arms[a].ee_pose;  // the hand's points (fingers open: the conservative set)
     for (Eigen::Index i = 0; i < arm.gripper_points.cols(); ++i)
       pts.push_back(e * Eigen::Vector3d(arm.gripper_points.col(i)));
-    if (arm.held >= 0) {
+    if (arm.held >= 0 && s.node_of(arm.held) < 0) {  // a held cloth node: no collision cost (deformable)
       const Impl::Object& o = s.objects[arm.held];
       const int per = std::max(4, s.cfg.held_object_points / int(o.geoms.size()));
       for (int g : o.geoms) {

@@ -12,6 +12,7 @@ using namespace internal;
 // outside its pose_range (and the mirrored ones would not), so it is moved the same distance the other way.
 Eigen::Vector3d MujocoEnv::Impl::offset_signs(const Disturbance& dd, const Eigen::Vector3d& start) const {
   Eigen::Vector3d sign = Eigen::Vector3d::Ones();
+  if (dd.object < 0) return sign;  // a cloth node: no pose range
   const auto& range = task.objects[dd.object].pose_range;
   if (!range) return sign;
   for (int axis = 0; axis < 2; ++axis) {
@@ -33,21 +34,22 @@ void MujocoEnv::Impl::apply_disturbances() {
   for (std::size_t i = 0; i < disturbances.size(); ++i) {
     DisturbanceState& s = disturbances[i];
     const Disturbance& dd = task.disturbances[i];
+    const int target = disturbance_target[i];  // object id (a cloth node's included)
     if (s.done) continue;
     if (!s.active) {
       if (stage != dd.stage || d->time - stage_start < dd.start - 1e-12) continue;
-      const bool held = std::any_of(arms.begin(), arms.end(), [&](const Arm& a) { return a.held == dd.object; });
+      const bool held = std::any_of(arms.begin(), arms.end(), [&](const Arm& a) { return a.held == target; });
       if (dd.require_grasped && !held) {
         s.done = true;
         continue;
       }
       s.active = true;
       s.t0 = d->time;
-      const math::Pose start = free_pose(dd.object);
+      const math::Pose start = pose_of(target);
       const Eigen::Vector3d sign = offset_signs(dd, start.position);
       s.poses = {start};
       for (const Waypoint& w : dd.waypoints) {
-        math::Pose p = w.initial ? initial_poses[dd.object] : math::Pose{};
+        math::Pose p = w.initial ? initial_poses[target] : math::Pose{};
         if (!w.initial) {
           p.position =
               w.position ? *w.position : start.position + sign.cwiseProduct(w.offset.value_or(Eigen::Vector3d::Zero()));
@@ -56,22 +58,22 @@ void MujocoEnv::Impl::apply_disturbances() {
         }
         s.poses.push_back(p);
       }
-      if (dd.release) grasp_blocked[dd.object] = true;
-      scripted[dd.object] = true;
+      if (dd.release) grasp_blocked[target] = true;
+      scripted[target] = true;
     }
     if (dd.release)
       for (std::size_t a = 0; a < arms.size(); ++a)
-        if (arms[a].held == dd.object) release(int(a));
+        if (arms[a].held == target) release(int(a));
     const int n = int(s.poses.size()) - 1;
     const double u = std::clamp((d->time - s.t0) / dd.duration, 0.0, 1.0) * n;
     const int seg = std::min(int(u), n - 1);
-    set_free_pose(dd.object, math::interpolate(s.poses[seg], s.poses[seg + 1], u - seg));
+    set_pose_of(target, math::interpolate(s.poses[seg], s.poses[seg + 1], u - seg));
     if (u >= n) {
       s.active = false;
       s.done = true;
-      grasp_blocked[dd.object] = false;
-      scripted[dd.object] = false;
-      rebase_monitors(dd.object);
+      grasp_blocked[target] = false;
+      scripted[target] = false;
+      rebase_monitors(target);
     }
   }
 }

@@ -14,7 +14,9 @@ using namespace internal;
 // penetration kicks it out of the hand when the weld lets go.
 void MujocoEnv::Impl::release(int a) {
   Arm& arm = arms[a];
-  if (arm.held >= 0) {
+  if (arm.held >= 0 && node_of(arm.held) >= 0) {
+    m()->eq_active[arm.cloth_grasp] = 0;
+  } else if (arm.held >= 0) {
     m()->eq_active[arm.weld[arm.held]] = 0;
     Object& o = objects[arm.held];
     for (int g : o.geoms) m()->geom_contype[g] = 0;
@@ -35,6 +37,26 @@ void MujocoEnv::Impl::weld(int a, int object) {
   Arm& arm = arms[a];
   for (std::size_t b = 0; b < arms.size(); ++b)
     if (arms[b].held == object) release(int(b));
+  if (node_of(object) >= 0) {
+    // A cloth node: the connect's second body is the node, its anchor the node's centre, the first anchor where
+    // the node lies in the hand frame now (2.2.2 connect layout: anchor in body1 (3), anchor in body2 (3)).
+    const int e = arm.cloth_grasp, body = cloth_nodes[node_of(object)].body;
+    const Eigen::Vector3d at = body_pose(d, arm.hand_body).inverse() * body_pose(d, body).position;
+    m()->eq_obj2id[e] = body;
+    mjtNum* data = m()->eq_data + mjNEQDATA * e;
+    for (int i = 0; i < 3; ++i) data[i] = at[i], data[3 + i] = 0;
+    m()->eq_active[e] = 1;
+  } else {
+    weld_object(a, object);
+  }
+  arm.held = object;
+  // Hold the fingers where they touch (a light squeeze): a servo driving them into the welded object would
+  // store contact energy that flings it away on release.
+  arm.grip_cmd = std::max(0.0, opening(a) - 0.002);
+}
+
+void MujocoEnv::Impl::weld_object(int a, int object) {
+  Arm& arm = arms[a];
   const math::Pose hand = body_pose(d, arm.hand_body), obj = body_pose(d, objects[object].body);
   const math::Pose rel = hand.inverse() * obj;  // object in the hand frame
   mjtNum* data = m()->eq_data + mjNEQDATA * arm.weld[object];
@@ -47,10 +69,6 @@ void MujocoEnv::Impl::weld(int a, int object) {
   data[9] = rel.orientation.z();
   data[10] = 1;
   m()->eq_active[arm.weld[object]] = 1;
-  arm.held = object;
-  // Hold the fingers where they touch (a light squeeze): a servo driving them into the welded object would
-  // store contact energy that flings it away on release.
-  arm.grip_cmd = std::max(0.0, opening(a) - 0.002);
 }
 
 double MujocoEnv::Impl::object_sdf(int object, const Eigen::Vector3d& p) const {
@@ -61,6 +79,10 @@ double MujocoEnv::Impl::object_sdf(int object, const Eigen::Vector3d& p) const {
 
 // Any point of the closing region (finger pads' span × the current opening) within grasp_margin of the object.
 bool MujocoEnv::Impl::between_fingers(int a, int object) const {
+  return closing_region_near(a, [&](const Eigen::Vector3d& p) { return object_sdf(object, p); });
+}
+
+bool MujocoEnv::Impl::closing_region_near(int a, const std::function<double(const Eigen::Vector3d&)>& sdf) const {
   const Arm& arm = arms[a];
   const math::Pose e = ee(a);
   const double half_open = opening(a) / 2;
@@ -70,7 +92,7 @@ bool MujocoEnv::Impl::between_fingers(int a, int object) const {
       for (int k = 0; k < nz; ++k) {
         const Eigen::Vector3d local(-2 * arm.pad_half.x() * i / (nx - 1), half_open * (2.0 * j / (ny - 1) - 1),
                                     arm.pad_half.z() * (2.0 * k / (nz - 1) - 1));
-        if (object_sdf(object, e * local) >= -cfg.grasp_margin) return true;
+        if (sdf(e * local) >= -cfg.grasp_margin) return true;
       }
   return false;
 }
@@ -100,7 +122,26 @@ void MujocoEnv::Impl::update_grasps() {
         break;
       }
     }
+    if (arm.held < 0) grasp_cloth(int(a), closed_long);
   }
+}
+
+// The cloth node nearest the fingertips' centre among those in the closing region (a node's collision sphere
+// within grasp_margin of it), attached once a finger touches it or the fingers have closed for gripper_time.
+void MujocoEnv::Impl::grasp_cloth(int a, bool closed_long) {
+  const Eigen::Vector3d tip = ee(a).position;
+  int best = -1;
+  double best_distance = INFINITY;
+  for (std::size_t n = 0; n < cloth_nodes.size(); ++n) {
+    const int id = int(objects.size() + n), g = cloth_nodes[n].geom;
+    const Eigen::Vector3d c = body_pose(d, cloth_nodes[n].body).position;
+    const double r = m()->geom_size[3 * g], distance = (c - tip).norm();
+    if (grasp_blocked[id] || distance >= best_distance || distance > 0.1) continue;
+    if (std::any_of(arms.begin(), arms.end(), [&](const Arm& o) { return o.held == id; })) continue;
+    if (!closing_region_near(a, [&](const Eigen::Vector3d& p) { return r - (p - c).norm(); })) continue;
+    if (closed_long || finger_touches(a, id)) best = id, best_distance = distance;
+  }
+  if (best >= 0) weld(a, best);
 }
 
 bool MujocoEnv::is_grasping(int object) const {

@@ -12,7 +12,10 @@
 #include <mujoco/mujoco.h>
 
 #include <Eigen/Core>
+#include <array>
+#include <functional>
 #include <memory>
+#include <random>
 #include <opencv2/videoio.hpp>
 #include <string>
 #include <utility>
@@ -62,7 +65,8 @@ struct MujocoEnv::Impl {
     Eigen::VectorXd q_cmd;
     double grip_cmd = internal::kOpenWidth;
     double closing_since = -1;  // s, time the close command started; -1 = not closing
-    int held = -1;
+    int held = -1;              // object id (a cloth node's: objects.size() + its index), -1 = none
+    int cloth_grasp = -1;       // equality (connect, inactive until a grasp) attaching a cloth node to the hand
     explicit Arm(const std::string& prefix) : names(prefix) {}
   };
   struct Object {
@@ -73,8 +77,13 @@ struct MujocoEnv::Impl {
     std::vector<Eigen::Vector3d> surface;  // body frame, for collision points while held
   };
   struct Keypoint {
-    int object = -1;
+    int object = -1;        // object id (a cloth node's included)
     Eigen::Vector3d local;  // body frame
+  };
+  // A cloth's element body: translates on three slide joints (world x, y, z), never turns.
+  struct ClothNode {
+    int body = -1, geom = -1, qpos = -1, dof = -1;  // qpos, dof: the x joint's (y, z follow)
+    int cloth = -1, row = 0, col = 0;               // index into task.cloths; grid position
   };
   struct DisturbanceState {
     bool done = false, active = false;
@@ -89,16 +98,22 @@ struct MujocoEnv::Impl {
   mjData* video_data = nullptr;  // scratch copy of d that video frames are rendered from
   std::vector<Arm> arms;
   std::vector<Object> objects;
-  std::vector<int> geom_object;   // per geom: object id or -1
-  std::vector<int> static_geoms;  // ESDF geoms that are not objects (table, …)
-  std::vector<int> camera_ids;    // per task camera
+  std::vector<int> geom_object;  // per geom: object id (a cloth node's included) or -1
+  // Object ids: task objects 0..objects.size()-1, then one per cloth node (cloth_nodes[id - objects.size()]).
+  std::vector<ClothNode> cloth_nodes;
+  std::vector<std::vector<std::array<int, 4>>> cloth_cells;  // per cloth: its grid cells (indices into cloth_nodes)
+  std::vector<double> cloth_area0;                           // per cloth: m², the area it covered at reset
+  std::vector<int> disturbance_target;                       // per task disturbance: its object id
+  std::vector<int> keypoint_target;                          // per task keypoint: its object id
+  std::vector<int> static_geoms;                             // ESDF geoms that are not objects (table, …)
+  std::vector<int> camera_ids;                               // per task camera
   int substeps = 25;
   long steps = 0;
   int stage = 0;
   double stage_start = 0;
   std::vector<DisturbanceState> disturbances;
-  std::vector<bool> grasp_blocked;  // per object: a release disturbance is moving it
-  std::vector<bool> scripted;       // per object: a disturbance is moving it now
+  std::vector<bool> grasp_blocked;  // per object id: a release disturbance is moving it
+  std::vector<bool> scripted;       // per object id: a disturbance is moving it now
   // Per success condition, what is measured over the run (since reset): not_disturbed's bodies and maxima,
   // upright's largest tilt away from its frame object, particles_in's bodies.
   struct Monitor {
@@ -122,7 +137,7 @@ struct MujocoEnv::Impl {
   std::vector<char> arm_geom;                         // per geom: part of an arm (its bodies below the arm's base)
   std::vector<int> geom_arm;                          // per geom: the index of the arm it belongs to, or -1
   std::vector<std::vector<int>> arm_collision_geoms;  // per arm: its collision geoms (no_self_collision)
-  std::vector<math::Pose> initial_poses;              // per object: its pose once reset() settled (waypoint `initial`)
+  std::vector<math::Pose> initial_poses;  // per object id: its pose once reset() settled (waypoint `initial`)
   std::vector<Keypoint> keypoints;
   std::shared_ptr<const scene::Esdf> esdf;
   std::vector<math::Pose> esdf_poses;  // object poses the cached ESDF was built for
@@ -144,6 +159,10 @@ struct MujocoEnv::Impl {
   // Free bodies of the worldbody that are not task objects and whose names start with `prefix`.
   std::vector<int> loose_bodies(const std::string& prefix) const;
   void build_carried();
+  // The cloth nodes of task.cloths (names <prefix><row>_<col>), their cells and per-arm grasp connects.
+  void build_cloths();
+  // Names (task keypoints, disturbances) to object ids.
+  void build_targets();
 
   // ---- success monitors (mujoco_env_success.cpp) ----
   void build_monitors();
@@ -169,6 +188,17 @@ struct MujocoEnv::Impl {
   }
   math::Pose free_pose(int object) const { return internal::read_free(d, objects[object].qpos); }
 
+  // ---- object ids, cloth nodes included (mujoco_env_scene.cpp) ----
+  int num_ids() const { return int(objects.size() + cloth_nodes.size()); }
+  int node_of(int id) const { return id >= int(objects.size()) ? id - int(objects.size()) : -1; }
+  int body_of(int id) const { return node_of(id) >= 0 ? cloth_nodes[node_of(id)].body : objects[id].body; }
+  // A free object's pose, or a cloth node's position (identity orientation: nodes never turn).
+  math::Pose pose_of(int id) const;
+  void set_pose_of(int id, const math::Pose& p);  // velocity zeroed; a node takes only the position
+  double cloth_area(int cloth) const;             // m², now (sim/cloth.hpp covered_area)
+  // Seeded reset: each of the cloths' deformations turns its part by a drawn angle (before the scene settles).
+  void deform_cloths(std::mt19937_64& rng);
+
   // ---- grasping (mujoco_env_grasp.cpp) ----
   // Releasing an object: the weld goes off, and for gripper_time the object does not collide with the arm
   // (contype 0 keeps its contacts with the table and other objects, whose contype it still meets through its
@@ -176,10 +206,15 @@ struct MujocoEnv::Impl {
   // penetration kicks it out of the hand when the weld lets go.
   void release(int a);
   void restore_released_contacts(bool now = false);
+  // Attaches `object` (an object id, a cloth node's included) to arm a's hand.
   void weld(int a, int object);
+  void weld_object(int a, int object);  // a free object: its weld equality at the current relative pose
+  void grasp_cloth(int a, bool closed_long);
   double object_sdf(int object, const Eigen::Vector3d& p) const;
   // Any point of the closing region (finger pads' span × the current opening) within grasp_margin of the object.
   bool between_fingers(int a, int object) const;
+  // The same for a signed distance (inside positive, m) of world points.
+  bool closing_region_near(int a, const std::function<double(const Eigen::Vector3d&)>& sdf) const;
   bool finger_touches(int a, int object) const;
   // Assisted grasp: a closing gripper welds an object between its fingers once a finger touches it or the
   // fingers have been closing for gripper_time.

@@ -4,11 +4,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+
 #include "robot/gripper.hpp"
+#include "sim/cloth.hpp"
 
 namespace rekep::sim {
 
@@ -113,6 +119,11 @@ void MujocoEnv::Impl::build() {
     for (const TaskObject& o : task.objects)
       welds += "<weld name=\"" + a.prefix + "grasp_" + o.name + "\" body1=\"" + a.prefix + "hand\" body2=\"" + o.name +
                "\" active=\"false\"/>";
+  // One connect per arm for the cloths (a node translates only, so a point constraint; body2 is set at a grasp).
+  if (!task.cloths.empty())
+    for (const TaskArm& a : task.arms)
+      welds += "<connect name=\"" + a.prefix + "grasp_cloth\" body1=\"" + a.prefix +
+               "hand\" anchor=\"0 0 0\" active=\"false\"/>";
   welds += "</equality>";
   const std::size_t end = scene.rfind("</mujoco>");
   if (end == std::string::npos) throw TaskError(task.scene.string() + ": not an MJCF document (no </mujoco>)");
@@ -160,6 +171,7 @@ void MujocoEnv::Impl::build() {
     arm.gripper_points = robot::gripper_collision_points().points;
     for (const TaskObject& o : task.objects)
       arm.weld.push_back(id(mjOBJ_EQUALITY, task.arms[a].prefix + "grasp_" + o.name, "equality"));
+    if (!task.cloths.empty()) arm.cloth_grasp = id(mjOBJ_EQUALITY, task.arms[a].prefix + "grasp_cloth", "equality");
   }
 
   geom_object.assign(mm->ngeom, -1);
@@ -186,6 +198,7 @@ void MujocoEnv::Impl::build() {
       throw TaskError(task.scene.string() + ": object '" + task.objects[i].name + "' has no collision geoms");
     objects.push_back(std::move(o));
   }
+  build_cloths();  // the nodes' geoms are objects' (geom_object): left out of the ESDF below
   arm_geom.assign(mm->ngeom, 0);
   geom_arm.assign(mm->ngeom, -1);
   for (int g = 0; g < mm->ngeom; ++g) {
@@ -207,10 +220,136 @@ void MujocoEnv::Impl::build() {
   for (int g = 0; g < mm->ngeom; ++g)
     if (geom_arm[g] >= 0 && collides(mm, g)) arm_collision_geoms[geom_arm[g]].push_back(g);
   for (const TaskCamera& c : task.cameras) camera_ids.push_back(id(mjOBJ_CAMERA, c.name, "camera"));
-  grasp_blocked.assign(objects.size(), false);
-  scripted.assign(objects.size(), false);
+  grasp_blocked.assign(num_ids(), false);
+  scripted.assign(num_ids(), false);
   build_carried();
+  build_targets();
   build_monitors();
+}
+
+void MujocoEnv::Impl::build_cloths() {
+  const mjModel* mm = m();
+  const std::string where = task.scene.string() + ": cloth ";
+  for (std::size_t c = 0; c < task.cloths.size(); ++c) {
+    const std::string& prefix = task.cloths[c].prefix;
+    std::map<std::pair<int, int>, int> at;  // (row, col) -> node index
+    for (int b = 1; b < mm->nbody; ++b) {
+      const char* n = mj_id2name(mm, mjOBJ_BODY, b);
+      if (!n || std::string(n).rfind(prefix, 0) != 0) continue;
+      const std::string name = n;
+      ClothNode node;
+      node.body = b;
+      node.cloth = int(c);
+      char tail = 0;
+      if (std::sscanf(name.c_str() + prefix.size(), "%d_%d%c", &node.row, &node.col, &tail) != 2 || node.row < 0 ||
+          node.col < 0)
+        throw TaskError(where + "'" + prefix + "': body '" + name + "' is not named <prefix><row>_<col>");
+      const int j = mm->body_jntadr[b];
+      bool slides = mm->body_parentid[b] == 0 && mm->body_jntnum[b] == 3;
+      for (int k = 0; slides && k < 3; ++k) {
+        const Eigen::Map<const Eigen::Vector3d> axis(mm->jnt_axis + 3 * (j + k));
+        slides = mm->jnt_type[j + k] == mjJNT_SLIDE && (axis - Eigen::Vector3d::Unit(k)).norm() < 1e-9 &&
+                 mm->jnt_qposadr[j + k] == mm->jnt_qposadr[j] + k;
+      }
+      if (!slides)
+        throw TaskError(where + "node '" + name +
+                        "' must be a body of the worldbody with three slide joints along x, y, z");
+      node.qpos = mm->jnt_qposadr[j];
+      node.dof = mm->jnt_dofadr[j];
+      const int id = num_ids();
+      for (int g = mm->body_geomadr[b]; g < mm->body_geomadr[b] + mm->body_geomnum[b]; ++g) {
+        geom_object[g] = id;
+        if (collides(mm, g) && mm->geom_type[g] == mjGEOM_SPHERE && node.geom < 0) node.geom = g;
+      }
+      if (node.geom < 0) throw TaskError(where + "node '" + name + "' has no collision sphere");
+      at[{node.row, node.col}] = int(cloth_nodes.size());
+      cloth_nodes.push_back(node);
+    }
+    if (at.empty())
+      throw TaskError(where + "'" + prefix + "': no body of the scene is named '" + prefix + "<row>_<col>'");
+    std::vector<std::array<int, 4>> cells;
+    for (const auto& [rc, i] : at) {
+      const auto n = [&](int dr, int dc) {
+        const auto it = at.find({rc.first + dr, rc.second + dc});
+        return it == at.end() ? -1 : it->second;
+      };
+      const std::array<int, 4> cell = {i, n(1, 0), n(1, 1), n(0, 1)};
+      if (cell[1] >= 0 && cell[2] >= 0 && cell[3] >= 0) cells.push_back(cell);
+    }
+    if (cells.empty()) throw TaskError(where + "'" + prefix + "': no grid cell of four nodes");
+    cloth_cells.push_back(std::move(cells));
+  }
+}
+
+void MujocoEnv::Impl::build_targets() {
+  const std::string file = (task.dir / "task.yaml").string();
+  const auto node_id = [&](const std::string& body, const std::string& where) {
+    const int b = mj_name2id(m(), mjOBJ_BODY, body.c_str());
+    for (std::size_t n = 0; n < cloth_nodes.size(); ++n)
+      if (cloth_nodes[n].body == b && b > 0) return int(objects.size() + n);
+    throw TaskError(file + ": " + where + ": the scene has no cloth node '" + body + "'");
+  };
+  for (std::size_t i = 0; i < task.keypoints.size(); ++i) {
+    const TaskKeypoint& k = task.keypoints[i];
+    keypoint_target.push_back(k.body.empty() ? k.object : node_id(k.body, "keypoints[" + std::to_string(i) + "].body"));
+  }
+  for (std::size_t i = 0; i < task.disturbances.size(); ++i) {
+    const Disturbance& dd = task.disturbances[i];
+    disturbance_target.push_back(dd.body.empty() ? dd.object
+                                                 : node_id(dd.body, "disturbances[" + std::to_string(i) + "].body"));
+  }
+}
+
+math::Pose MujocoEnv::Impl::pose_of(int id) const {
+  if (node_of(id) < 0) return free_pose(id);
+  math::Pose p;
+  p.position = body_pose(d, cloth_nodes[node_of(id)].body).position;
+  return p;
+}
+
+void MujocoEnv::Impl::set_pose_of(int id, const math::Pose& p) {
+  if (node_of(id) < 0) return set_free_pose(id, p);
+  const ClothNode& n = cloth_nodes[node_of(id)];
+  for (int k = 0; k < 3; ++k) {
+    d->qpos[n.qpos + k] = p.position[k] - m()->body_pos[3 * n.body + k];
+    d->qvel[n.dof + k] = 0;
+  }
+}
+
+double MujocoEnv::Impl::cloth_area(int cloth) const {
+  std::vector<Eigen::Vector2d> xy;
+  for (const ClothNode& n : cloth_nodes) xy.push_back(Eigen::Vector2d(d->xpos[3 * n.body], d->xpos[3 * n.body + 1]));
+  return covered_area(xy, cloth_cells[cloth]);
+}
+
+void MujocoEnv::Impl::deform_cloths(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (std::size_t c = 0; c < task.cloths.size(); ++c) {
+    if (task.cloths[c].deformations.empty()) continue;
+    // The grid's placement in the table plane, xy = [1, row, col] A (least squares over the nodes as they lie).
+    std::vector<int> ids;
+    for (std::size_t i = 0; i < cloth_nodes.size(); ++i)
+      if (cloth_nodes[i].cloth == int(c)) ids.push_back(int(objects.size() + i));
+    Eigen::MatrixXd G(ids.size(), 3), XY(ids.size(), 2);
+    for (std::size_t k = 0; k < ids.size(); ++k) {
+      const ClothNode& n = cloth_nodes[node_of(ids[k])];
+      G.row(k) << 1.0, n.row, n.col;
+      XY.row(k) = pose_of(ids[k]).position.head<2>().transpose();
+    }
+    const Eigen::MatrixXd A = G.colPivHouseholderQr().solve(XY);
+    for (const ClothDeformation& def : task.cloths[c].deformations) {
+      const Eigen::Rotation2Dd turn(def.yaw[0] + (def.yaw[1] - def.yaw[0]) * u(rng));
+      const Eigen::Vector2d pivot = (Eigen::RowVector3d(1.0, def.pivot[0], def.pivot[1]) * A).transpose();
+      for (int id : ids) {
+        const ClothNode& n = cloth_nodes[node_of(id)];
+        if (n.row < def.rows[0] || n.row > def.rows[1] || n.col < def.cols[0] || n.col > def.cols[1]) continue;
+        math::Pose p = pose_of(id);
+        p.position.head<2>() = pivot + turn * (Eigen::Vector2d(p.position.head<2>()) - pivot);
+        set_pose_of(id, p);
+      }
+      mj_kinematics(m(), d);  // the next deformation reads the positions this one left
+    }
+  }
 }
 
 // Free bodies of the worldbody that are not task objects and whose names start with `prefix`.

@@ -100,7 +100,7 @@ void MujocoEnv::Impl::update_monitors() {
       std::array<std::vector<int>, 2> side;
       for (int a = 0; a < 2 && a < int(arms.size()); ++a) {
         side[a] = arm_collision_geoms[a];
-        if (arms[a].held >= 0)
+        if (arms[a].held >= 0 && node_of(arms[a].held) < 0)
           side[a].insert(side[a].end(), objects[arms[a].held].geoms.begin(), objects[arms[a].held].geoms.end());
       }
       double deepest = 0;
@@ -274,6 +274,20 @@ SuccessReport MujocoEnv::check_success() const {
           m << "the arms overlapped for " << mon.contact_time << " s, deepest " << mon.depth << " m at "
             << mon.force_time << " s (" << mon.force_pair << "); ";
         break;
+      case ConditionKind::cloth_coverage: {
+        const double area = s.cloth_area(c.cloth), area0 = s.cloth_area0[std::size_t(c.cloth)];
+        const double fraction = area / area0;
+        int held = 0;
+        for (const Impl::Arm& a : s.arms)
+          held += s.node_of(a.held) >= 0 && s.cloth_nodes[std::size_t(s.node_of(a.held))].cloth == c.cloth;
+        r.measured = {{"fraction", fraction}, {"area_m2", area}, {"reset_area_m2", area0}, {"held", double(held)}};
+        r.limits = {{"fraction", -INFINITY, c.max_fraction}, {"held", -INFINITY, 0.0}};
+        if (fraction > c.max_fraction)
+          m << "covers " << area << " m2, " << fraction << " of the " << area0 << " m2 at reset (max " << c.max_fraction
+            << "); ";
+        if (held > 0) m << "still held by " << held << " gripper(s); ";
+        break;
+      }
       case ConditionKind::upright:
         r.measured = {{"max_tilt_deg", mon.tilt * kRadToDeg}};
         r.limits = {{"max_tilt_deg", -INFINITY, c.max_tilt * kRadToDeg}};

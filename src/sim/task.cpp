@@ -76,6 +76,13 @@ class Reader {
     if (i < 0) fail(n, where, "unknown object '" + name + "' (not in 'objects')");
     return i;
   }
+  // A cloth node's body name: one of `cloths`' prefixes, then <row>_<col> (the scene is checked by the env).
+  std::string cloth_node(const Task& t, const YAML::Node& n, const std::string& where) const {
+    const std::string name = str(n, where);
+    const int c = t.cloth_index(name);
+    if (c < 0) fail(n, where, "'" + name + "' is not a node of a cloth in 'cloths' (<prefix><row>_<col>)");
+    return name;
+  }
 
  private:
   fs::path file_;
@@ -87,7 +94,8 @@ const std::map<std::string, ConditionKind> kKinds = {{"upright_in_container", Co
                                                      {"particles_in", ConditionKind::particles_in},
                                                      {"aligned", ConditionKind::aligned},
                                                      {"upright", ConditionKind::upright},
-                                                     {"no_self_collision", ConditionKind::no_self_collision}};
+                                                     {"no_self_collision", ConditionKind::no_self_collision},
+                                                     {"cloth_coverage", ConditionKind::cloth_coverage}};
 
 // The keys each kind reads, besides kind and name.
 std::set<std::string> condition_keys(ConditionKind k) {
@@ -102,6 +110,7 @@ std::set<std::string> condition_keys(ConditionKind k) {
       return {"object", "points", "frame", "line_point", "line_direction", "max_distance", "max_angle_deg", "released"};
     case ConditionKind::upright: return {"object", "axis", "max_tilt_deg", "frame", "near_radius"};
     case ConditionKind::no_self_collision: return {};
+    case ConditionKind::cloth_coverage: return {"cloth", "max_fraction"};
   }
   return {};
 }
@@ -221,6 +230,16 @@ SuccessCondition read_condition(const Reader& r, const Task& t, const YAML::Node
     case ConditionKind::no_self_collision:
       if (t.arms.size() != 2) r.fail(n, where, "needs two arms (the task has " + std::to_string(t.arms.size()) + ")");
       break;
+    case ConditionKind::cloth_coverage: {
+      const std::string prefix = r.str(r.need(n, "cloth", where), key("cloth"));
+      for (std::size_t i = 0; i < t.cloths.size(); ++i)
+        if (t.cloths[i].prefix == prefix) c.cloth = int(i);
+      if (c.cloth < 0) r.fail(n["cloth"], key("cloth"), "unknown cloth '" + prefix + "' (not a prefix in 'cloths')");
+      c.max_fraction = number("max_fraction");
+      if (!(c.max_fraction > 0 && c.max_fraction <= 1))
+        r.fail(n["max_fraction"], key("max_fraction"), "must lie in (0, 1]");
+      break;
+    }
   }
   return c;
 }
@@ -236,6 +255,12 @@ const char* kind_name(ConditionKind k) {
 int Task::object_index(const std::string& n) const {
   for (std::size_t i = 0; i < objects.size(); ++i)
     if (objects[i].name == n) return int(i);
+  return -1;
+}
+
+int Task::cloth_index(const std::string& body) const {
+  for (std::size_t i = 0; i < cloths.size(); ++i)
+    if (body.size() > cloths[i].prefix.size() && body.rfind(cloths[i].prefix, 0) == 0) return int(i);
   return -1;
 }
 
@@ -255,7 +280,8 @@ Task read_task(const YAML::Node& root, const fs::path& dir, const fs::path& file
   const Reader r(file);
   r.only(root,
          {"name", "instruction", "scene", "program", "workspace", "arms", "cameras", "vlm_camera", "record_camera",
-          "objects", "min_object_separation", "keypoints", "success", "disturbances", "disturbance_choice", "config"},
+          "objects", "cloths", "min_object_separation", "keypoints", "success", "disturbances", "disturbance_choice",
+          "config"},
          "task");
   Task t;
   t.dir = fs::absolute(dir);
@@ -314,9 +340,44 @@ Task read_task(const YAML::Node& root, const fs::path& dir, const fs::path& file
   t.vlm_camera = camera_ref("vlm_camera");
   t.record_camera = camera_ref("record_camera");
 
-  const YAML::Node objs = r.need(root, "objects", "task");
-  if (!objs.IsSequence() || objs.size() == 0) r.fail(objs, "objects", "expected a non-empty list");
-  for (std::size_t i = 0; i < objs.size(); ++i) {
+  if (const YAML::Node cs = root["cloths"]) {
+    if (!cs.IsSequence() || cs.size() == 0) r.fail(cs, "cloths", "expected a non-empty list");
+    for (std::size_t i = 0; i < cs.size(); ++i) {
+      const std::string w = "cloths[" + std::to_string(i) + "]";
+      r.only(cs[i], {"prefix", "deformations"}, w);
+      TaskCloth c;
+      c.prefix = r.str(r.need(cs[i], "prefix", w), w + ".prefix");
+      if (c.prefix.empty()) r.fail(cs[i]["prefix"], w + ".prefix", "empty name prefix");
+      for (const TaskCloth& o : t.cloths)
+        if (o.prefix.rfind(c.prefix, 0) == 0 || c.prefix.rfind(o.prefix, 0) == 0)
+          r.fail(cs[i]["prefix"], w + ".prefix", "'" + c.prefix + "' and '" + o.prefix + "': one starts the other");
+      if (const YAML::Node ds = cs[i]["deformations"]) {
+        if (!ds.IsSequence()) r.fail(ds, w + ".deformations", "expected a list");
+        for (std::size_t j = 0; j < ds.size(); ++j) {
+          const std::string wd = w + ".deformations[" + std::to_string(j) + "]";
+          r.only(ds[j], {"rows", "cols", "pivot", "yaw_deg"}, wd);
+          ClothDeformation d;
+          const auto cells = [&](const char* k) {
+            const YAML::Node v = r.need(ds[j], k, wd);
+            if (!v.IsSequence() || v.size() != 2) r.fail(v, wd + "." + k, "expected [first, last]");
+            const Eigen::Vector2i x(r.integer(v[0], wd + "." + k + "[0]"), r.integer(v[1], wd + "." + k + "[1]"));
+            if (x[0] < 0 || x[0] > x[1]) r.fail(v, wd + "." + k, "expected 0 <= first <= last");
+            return x;
+          };
+          d.rows = cells("rows");
+          d.cols = cells("cols");
+          d.pivot = r.vec<2>(r.need(ds[j], "pivot", wd), wd + ".pivot");
+          d.yaw = r.range(r.need(ds[j], "yaw_deg", wd), wd + ".yaw_deg", kDeg);
+          c.deformations.push_back(d);
+        }
+      }
+      t.cloths.push_back(c);
+    }
+  }
+
+  const YAML::Node objs = t.cloths.empty() ? r.need(root, "objects", "task") : root["objects"];
+  if (objs && (!objs.IsSequence() || objs.size() == 0)) r.fail(objs, "objects", "expected a non-empty list");
+  for (std::size_t i = 0; objs && i < objs.size(); ++i) {
     const std::string w = "objects[" + std::to_string(i) + "]";
     r.only(objs[i], {"name", "pose_range", "carries"}, w);
     TaskObject o;
@@ -340,9 +401,14 @@ Task read_task(const YAML::Node& root, const fs::path& dir, const fs::path& file
     if (!kps.IsSequence()) r.fail(kps, "keypoints", "expected a list");
     for (std::size_t i = 0; i < kps.size(); ++i) {
       const std::string w = "keypoints[" + std::to_string(i) + "]";
-      r.only(kps[i], {"object", "position"}, w);
+      r.only(kps[i], {"object", "body", "position"}, w);
       TaskKeypoint k;
-      k.object = r.object(t, r.need(kps[i], "object", w), w + ".object");
+      if (kps[i]["body"] && !kps[i]["object"]) {
+        k.body = r.cloth_node(t, kps[i]["body"], w + ".body");
+      } else {
+        if (kps[i]["body"]) r.fail(kps[i], w, "give 'object' or 'body' (a cloth's node), not both");
+        k.object = r.object(t, r.need(kps[i], "object", w), w + ".object");
+      }
       k.local = r.vec<3>(r.need(kps[i], "position", w), w + ".position");
       t.keypoints.push_back(k);
     }
@@ -367,11 +433,16 @@ Task read_task(const YAML::Node& root, const fs::path& dir, const fs::path& file
     if (!ds.IsSequence()) r.fail(ds, "disturbances", "expected a list");
     for (std::size_t i = 0; i < ds.size(); ++i) {
       const std::string w = "disturbances[" + std::to_string(i) + "]";
-      r.only(ds[i], {"stage", "object", "start_s", "duration_s", "release", "require_grasped", "waypoints"}, w);
+      r.only(ds[i], {"stage", "object", "body", "start_s", "duration_s", "release", "require_grasped", "waypoints"}, w);
       Disturbance d;
       d.stage = r.integer(r.need(ds[i], "stage", w), w + ".stage");
       if (d.stage < 1) r.fail(ds[i]["stage"], w + ".stage", "stages count from 1");
-      d.object = r.object(t, r.need(ds[i], "object", w), w + ".object");
+      if (ds[i]["body"] && !ds[i]["object"]) {
+        d.body = r.cloth_node(t, ds[i]["body"], w + ".body");
+      } else {
+        if (ds[i]["body"]) r.fail(ds[i], w, "give 'object' or 'body' (a cloth's node), not both");
+        d.object = r.object(t, r.need(ds[i], "object", w), w + ".object");
+      }
       d.start = r.num(r.need(ds[i], "start_s", w), w + ".start_s");
       d.duration = r.num(r.need(ds[i], "duration_s", w), w + ".duration_s");
       if (d.start < 0 || d.duration <= 0) r.fail(ds[i], w, "start_s must be >= 0 and duration_s > 0");

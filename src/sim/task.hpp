@@ -41,8 +41,27 @@ struct TaskObject {
 };
 
 struct TaskKeypoint {
-  int object = -1;                                  // index into Task::objects
-  Eigen::Vector3d local = Eigen::Vector3d::Zero();  // m, in the object's body frame
+  int object = -1;                                  // index into Task::objects, or -1 with `body`
+  std::string body;                                 // or a cloth's node (MJCF body name), which it follows
+  Eigen::Vector3d local = Eigen::Vector3d::Zero();  // m, in the object's (node's) body frame
+};
+
+// Part of a cloth turned in the table plane at a seeded reset: the nodes of rows [rows], columns [cols] turned
+// about the point `pivot` (row, column; fractions allowed) by an angle drawn from `yaw` (small deformations of a
+// sleeve, the neck, the hem). The cloth's tendons pull what the turn stretched back while the scene settles.
+struct ClothDeformation {
+  Eigen::Vector2i rows{0, 0}, cols{0, 0};  // node grid indices, inclusive
+  Eigen::Vector2d pivot{0, 0};             // (row, column)
+  Eigen::Vector2d yaw{0, 0};               // rad, uniform range
+};
+
+// A cloth (MuJoCo 2.2.2: element bodies joined by tendons, as composite type="grid" makes): the scene's bodies
+// of the worldbody named <prefix><row>_<col>, each translating on three slide joints, a grid cell being four
+// nodes (r, c), (r+1, c), (r+1, c+1), (r, c+1) that all exist. A closing gripper attaches the node nearest its
+// fingers; the cloth is left out of the ESDF (no collision cost for deformables, as the paper's).
+struct TaskCloth {
+  std::string prefix;  // e.g. "sweater_"
+  std::vector<ClothDeformation> deformations;
 };
 
 // One named condition of a task's success criterion, measured from physics (MujocoEnv::check_success). The kinds:
@@ -62,6 +81,9 @@ struct TaskKeypoint {
 //    self-collision), found after every physics step by MuJoCo's narrow phase (the arm model's geoms do not
 //    collide with another arm's in the physics). Measured: the deepest overlap, its time and geoms, and the
 //    simulated time spent overlapping.
+//  cloth_coverage: the area the cloth `cloth` covers on the table (sim/cloth.hpp covered_area: its grid cells
+//    projected onto the table plane, their union) at most max_fraction of the area it covered at reset; the
+//    cloth released by both grippers.
 enum class ConditionKind {
   upright_in_container,
   inside_region,
@@ -69,7 +91,8 @@ enum class ConditionKind {
   particles_in,
   aligned,
   upright,
-  no_self_collision
+  no_self_collision,
+  cloth_coverage
 };
 
 const char* kind_name(ConditionKind k);
@@ -97,6 +120,8 @@ struct SuccessCondition {
   double max_distance = 0.0;                                     // m (aligned)
   double max_angle = 0.0;                                        // rad (aligned)
   double near_radius = 0.0;                                      // m, horizontal (upright)
+  int cloth = -1;                                                // index into Task::cloths (cloth_coverage)
+  double max_fraction = 1.0;                                     // of the area at reset (cloth_coverage)
 };
 
 struct Waypoint {
@@ -113,8 +138,9 @@ struct Waypoint {
 // Where the object has a pose_range, an axis (x, y) in which an offset waypoint would leave the range is mirrored
 // for all the disturbance's waypoints, so the object is moved as far but stays where the arm reaches.
 struct Disturbance {
-  int stage = 1;  // 1-based, as the program's stages
-  int object = -1;
+  int stage = 1;                       // 1-based, as the program's stages
+  int object = -1;                     // index into Task::objects, or -1 with `body`
+  std::string body;                    // or a cloth's node (MJCF body name): pulled along the waypoints (position only)
   double start = 0.0, duration = 0.0;  // s, simulated
   bool release = false, require_grasped = false;
   std::vector<Waypoint> waypoints;
@@ -131,6 +157,7 @@ struct Task {
   std::string vlm_camera, record_camera;
   std::vector<TaskObject> objects;
   double min_object_separation = 0.0;  // m, between drawn object positions (xy)
+  std::vector<TaskCloth> cloths;
   std::vector<TaskKeypoint> keypoints;
   std::vector<SuccessCondition> success;  // all must hold; empty: the task has no criterion
   std::vector<Disturbance> disturbances;
@@ -142,6 +169,7 @@ struct Task {
   std::string config_yaml;
 
   int object_index(const std::string& name) const;  // -1 if unknown
+  int cloth_index(const std::string& body) const;   // the cloth whose prefix starts `body`, -1 if none
 };
 
 // Reads `dir`/task.yaml. Throws TaskError naming the file and the offending key or value.
