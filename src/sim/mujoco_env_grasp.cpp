@@ -79,10 +79,6 @@ double MujocoEnv::Impl::object_sdf(int object, const Eigen::Vector3d& p) const {
 
 // Any point of the closing region (finger pads' span × the current opening) within grasp_margin of the object.
 bool MujocoEnv::Impl::between_fingers(int a, int object) const {
-  return closing_region_near(a, [&](const Eigen::Vector3d& p) { return object_sdf(object, p); });
-}
-
-bool MujocoEnv::Impl::closing_region_near(int a, const std::function<double(const Eigen::Vector3d&)>& sdf) const {
   const Arm& arm = arms[a];
   const math::Pose e = ee(a);
   const double half_open = opening(a) / 2;
@@ -92,7 +88,7 @@ bool MujocoEnv::Impl::closing_region_near(int a, const std::function<double(cons
       for (int k = 0; k < nz; ++k) {
         const Eigen::Vector3d local(-2 * arm.pad_half.x() * i / (nx - 1), half_open * (2.0 * j / (ny - 1) - 1),
                                     arm.pad_half.z() * (2.0 * k / (nz - 1) - 1));
-        if (sdf(e * local) >= -cfg.grasp_margin) return true;
+        if (object_sdf(object, e * local) >= -cfg.grasp_margin) return true;
       }
   return false;
 }
@@ -122,26 +118,33 @@ void MujocoEnv::Impl::update_grasps() {
         break;
       }
     }
-    if (arm.held < 0) grasp_cloth(int(a), closed_long);
+    if (arm.held < 0) grasp_cloth(int(a));
   }
 }
 
-// The cloth node nearest the fingertips' centre among those in the closing region (a node's collision sphere
-// within grasp_margin of it), attached once a finger touches it or the fingers have closed for gripper_time.
-void MujocoEnv::Impl::grasp_cloth(int a, bool closed_long) {
-  const Eigen::Vector3d tip = ee(a).position;
+// Of the cloth nodes between the fingers (a node's collision sphere within the finger pads' span along the
+// approach and across it, and inside the opening), the one nearest the fingertips' centre, attached once a
+// closing finger reaches its surface (within grasp_margin). The cloth does not collide with the hand
+// (tasks/fold_garment/gen_scene.py), so this stands in for the finger's contact; checked every command period
+// while the fingers close.
+void MujocoEnv::Impl::grasp_cloth(int a) {
+  const Arm& arm = arms[a];
+  const math::Pose e = ee(a);
+  const double half_open = opening(a) / 2;
   int best = -1;
-  double best_distance = INFINITY;
+  double best_distance = INFINITY, best_across = 0, best_r = 0;
   for (std::size_t n = 0; n < cloth_nodes.size(); ++n) {
-    const int id = int(objects.size() + n), g = cloth_nodes[n].geom;
-    const Eigen::Vector3d c = body_pose(d, cloth_nodes[n].body).position;
-    const double r = m()->geom_size[3 * g], distance = (c - tip).norm();
-    if (grasp_blocked[id] || distance >= best_distance || distance > 0.1) continue;
+    const int id = int(objects.size() + n);
+    const double r = m()->geom_size[3 * cloth_nodes[n].geom];
+    const Eigen::Vector3d local = e.inverse() * body_pose(d, cloth_nodes[n].body).position;  // EE frame
+    const double across = std::abs(local.y()), distance = local.norm();
+    const bool between = local.x() <= r && local.x() >= -2 * arm.pad_half.x() - r &&
+                         std::abs(local.z()) <= arm.pad_half.z() + r && across - r <= half_open;
+    if (!between || grasp_blocked[id] || distance >= best_distance) continue;
     if (std::any_of(arms.begin(), arms.end(), [&](const Arm& o) { return o.held == id; })) continue;
-    if (!closing_region_near(a, [&](const Eigen::Vector3d& p) { return r - (p - c).norm(); })) continue;
-    if (closed_long || finger_touches(a, id)) best = id, best_distance = distance;
+    best = id, best_distance = distance, best_across = across, best_r = r;
   }
-  if (best >= 0) weld(a, best);
+  if (best >= 0 && best_across + best_r >= half_open - cfg.grasp_margin) weld(a, best);
 }
 
 bool MujocoEnv::is_grasping(int object) const {

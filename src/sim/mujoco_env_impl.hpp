@@ -13,7 +13,6 @@
 
 #include <Eigen/Core>
 #include <array>
-#include <functional>
 #include <memory>
 #include <random>
 #include <opencv2/videoio.hpp>
@@ -209,12 +208,10 @@ struct MujocoEnv::Impl {
   // Attaches `object` (an object id, a cloth node's included) to arm a's hand.
   void weld(int a, int object);
   void weld_object(int a, int object);  // a free object: its weld equality at the current relative pose
-  void grasp_cloth(int a, bool closed_long);
+  void grasp_cloth(int a);              // a closing arm a attaches the cloth node a finger reaches (if any)
   double object_sdf(int object, const Eigen::Vector3d& p) const;
   // Any point of the closing region (finger pads' span × the current opening) within grasp_margin of the object.
   bool between_fingers(int a, int object) const;
-  // The same for a signed distance (inside positive, m) of world points.
-  bool closing_region_near(int a, const std::function<double(const Eigen::Vector3d&)>& sdf) const;
   bool finger_touches(int a, int object) const;
   // Assisted grasp: a closing gripper welds an object between its fingers once a finger touches it or the
   // fingers have been closing for gripper_time.

@@ -17,8 +17,11 @@ Renderer& MujocoEnv::Impl::render() {
       w = std::max(w, c.width);
       h = std::max(h, c.height);
     }
-    // Segmentation ids: objects by index, the arms' geoms perception::kRobotSegment, the rest -1.
+    // Segmentation ids: objects by index, a cloth as one mask (id num_ids() + its index: a proposal marks the
+    // garment, not each 5 cm node), the arms' geoms perception::kRobotSegment, the rest -1.
     std::vector<int> segment = geom_object;
+    for (int g = 0; g < m()->ngeom; ++g)
+      if (node_of(geom_object[g]) >= 0) segment[g] = num_ids() + cloth_nodes[node_of(geom_object[g])].cloth;
     for (int g = 0; g < m()->ngeom; ++g)
       for (const Arm& arm : arms)
         if (in_subtree(m(), m()->geom_bodyid[g], arm.base_body)) segment[g] = perception::kRobotSegment;

@@ -58,3 +58,12 @@ TEST(Tasks, PourTeaPoursMostOfTheTeaIntoTheCup) {
   EXPECT_TRUE(s.success) << s.failure;
   EXPECT_EQ(s.stages_visited, (std::vector<int>{1, 2, 3}));
 }
+
+TEST(Tasks, FoldGarmentFoldsTheSweaterTwice) {
+  // Cloth (MuJoCo element bodies and tendons): both arms fold the sleeves in over the torso, then the neckline
+  // onto the hem; the criterion is the area the cloth covers on the table, at most half of that at reset.
+  const auto s = trial("fold_garment", 0);
+  EXPECT_TRUE(s.completed) << s.failure;
+  EXPECT_TRUE(s.success) << s.failure;
+  EXPECT_EQ(s.stages_visited.back(), 4);
+}

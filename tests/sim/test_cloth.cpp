@@ -119,10 +119,11 @@ TEST(Cloth, KeypointsFollowTheirNodeAndAGraspCarriesTheNearestNode) {
   ASSERT_GT(cuff, 0);
   EXPECT_LT((k.row(0).transpose() - body_position(*env, cuff)).norm(), 1e-9);
   env->register_keypoints(k);
-  // The left arm takes the left cuff from above and lifts it 10 cm.
+  // The left arm takes the left cuff from above, 1.5 cm off along the fingers' closing axis (world x: a finger
+  // reaches the node while closing, not only a node on the closed fingers' line), and lifts it 10 cm.
   const Eigen::Vector3d at = k.row(0).transpose();
-  env->execute(move(*env, 0, at + Eigen::Vector3d(0, 0, 0.08), agent::Gripper::open));
-  env->execute(move(*env, 0, at + Eigen::Vector3d(0, 0, 0.002)));
+  env->execute(move(*env, 0, at + Eigen::Vector3d(0.015, 0, 0.08), agent::Gripper::open));
+  env->execute(move(*env, 0, at + Eigen::Vector3d(0.015, 0, 0.002)));
   env->close_gripper(0);
   agent::Observation obs = env->observe();
   ASSERT_GE(obs.arms[0].held_object, 0) << "the closing gripper attached no node";
