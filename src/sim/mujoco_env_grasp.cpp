@@ -118,7 +118,9 @@ void MujocoEnv::Impl::update_grasps() {
         break;
       }
     }
-    if (arm.held < 0) grasp_cloth(int(a));
+    // A cloth node only while the fingers close: a closed gripper whose node was taken from it (a disturbance)
+    // takes no other node of the cloth hanging by it (seen: fold_garment seed 8, a sleeve node instead of the cuff).
+    if (arm.held < 0 && !closed_long) grasp_cloth(int(a));
   }
 }
 

@@ -65,9 +65,9 @@ def main():
         {"sweater": [0.2, 0.45, 0.7, 1], "sweater_node": [0.15, 0.3, 0.5, 1]},
         {"cloth_patch": 'material="sweater" contype="0" conaffinity="0" group="1" mass="0"'},
         "\n".join(bodies),
-        # The VLM camera looks from the far end of the table over the whole garment; the record camera from the side
-        # and above, the top camera straight down.
-        {"vlm": ([0.25, 0.0, 1.45], [-0.22, 0.0, 0.70], 60), "record": ([0.25, -0.95, 1.50], [-0.25, 0.0, 0.72], 55),
+        # The VLM camera looks from the far end of the table over the whole garment; the record camera from the far
+        # corner and high (from the side the arms hide the folds), the top camera straight down.
+        {"vlm": ([0.25, 0.0, 1.45], [-0.22, 0.0, 0.70], 60), "record": ([0.30, -0.60, 1.60], [-0.24, 0.0, 0.70], 50),
          "top": ([-0.22, 0.0, 1.75], [-0.22, 0.001, 0.70], 55)},
         size='nconmax="400" njmax="3000"')
     # Cloth defaults: the joints damped a little (the nodes settle), the spheres with the table's friction; the

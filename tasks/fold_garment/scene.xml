@@ -512,7 +512,7 @@
       <site name="sweater_6_11" size="0.002"/>
     </body>
     <camera name="vlm" pos="0.25 0 1.45" xyaxes="0 1 -0 -0.847363 0 0.531014" fovy="60"/>
-    <camera name="record" pos="0.25 -0.95 1.5" xyaxes="0.884918 0.465746 -0 -0.273764 0.520152 0.809009" fovy="55"/>
+    <camera name="record" pos="0.3 -0.6 1.6" xyaxes="0.743294 0.668965 -0 -0.498002 0.553336 0.667692" fovy="50"/>
     <camera name="top" pos="-0.22 0 1.75" xyaxes="1 -0 0 0 1 0.000952381" fovy="55"/>
   </worldbody>
   <tendon>

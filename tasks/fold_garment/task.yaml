@@ -64,9 +64,21 @@ disturbances:                 # a human's hand moving the cloth
     waypoints:
       - {offset: [0, 0, 0.06]}
       - {initial: true}
-  - stage: 1                  # while the arms approach: drag the left cuff 6 cm towards the robot
-    body: sweater_5_0
-    start_s: 0.5
+  - stage: 2                  # while the sleeves are carried: take the left cuff out of its gripper and lay it
+    body: sweater_5_0         # back where it lay (the loop backtracks to the grasp stage)
+    require_grasped: true
+    release: true
+    start_s: 0.4
     duration_s: 0.6
     waypoints:
-      - {offset: [-0.06, 0.0, 0]}
+      - {offset: [0, 0.05, 0.03]}
+      - {initial: true}
+  - stage: 2                  # the same to the right cuff
+    body: sweater_5_11
+    require_grasped: true
+    release: true
+    start_s: 0.4
+    duration_s: 0.6
+    waypoints:
+      - {offset: [0, -0.05, 0.03]}
+      - {initial: true}
