@@ -417,13 +417,9 @@ struct Agent::Impl {
     for (int a = 0; a < env.num_arms(); ++a) {
       if (grasping(a)) {
         // Move in by the grasp depth along the approach axis (+x), then close (the reference's grasp action).
-        // The other arms hold where they are now: an arm that went in and closed before this one stays down
-        // (sent back to its stage-end pose it lifted what it had taken, and a cloth corner lifted 5 cm pulled
-        // the node the other arm was closing on 2 cm out of its fingers: fold_garment's stage 3).
-        const Observation now = env.observe();
         Action in;
         for (int b = 0; b < env.num_arms(); ++b) {
-          math::Pose t = b == a ? obs.arms[b].ee_pose : now.arms[b].ee_pose;
+          math::Pose t = obs.arms[b].ee_pose;
           if (b == a) t.position += main.grasp_depth * (t.orientation * Eigen::Vector3d::UnitX());
           in.targets.push_back(t);
         }

@@ -71,7 +71,8 @@ def main():
          "top": ([-0.22, 0.0, 1.75], [-0.22, 0.001, 0.70], 55)},
         size='nconmax="400" njmax="3000"')
     # Cloth defaults: the joints damped a little (the nodes settle), the spheres with the table's friction; the
-    # tendons' limits soft enough to be solved at the 2 ms step without jitter. Contacts: contype 4, conaffinity 5
+    # tendons' limits soft enough to be solved at the 2 ms step without jitter, and not drawn (group 4: the patches
+    # show the cloth; drawn, the 185 tendons overflowed the renderer's 2000 visual geoms). Contacts: contype 4, conaffinity 5
     # meet the table (1, 1) and each other (a fold lies on the cloth below), not the arms (contype 2, conaffinity
     # 1): the nodes are 5 cm apart, less than the open hand's 8 cm, so descending fingertips would stand on the
     # neighbours of the node they take and press them into the table (seen: the left hand stopped 5 cm above the
@@ -80,7 +81,7 @@ def main():
       <joint damping="0.02" armature="0.0001"/>
       <geom material="sweater_node" friction="0.8 0.01 0.001" condim="3" solref="0.004 1" group="3" contype="4" conaffinity="5"/>
       <site group="4"/>
-      <tendon limited="true" width="0.002" solreflimit="0.004 1" rgba="0.2 0.45 0.7 1"/>
+      <tendon limited="true" width="0.002" solreflimit="0.004 1" rgba="0.2 0.45 0.7 1" group="4"/>
     </default>
 """
     doc = doc.replace("  </default>\n", cloth_defaults + "  </default>\n", 1)

@@ -21,7 +21,7 @@
       <joint damping="0.02" armature="0.0001"/>
       <geom material="sweater_node" friction="0.8 0.01 0.001" condim="3" solref="0.004 1" group="3" contype="4" conaffinity="5"/>
       <site group="4"/>
-      <tendon limited="true" width="0.002" solreflimit="0.004 1" rgba="0.2 0.45 0.7 1"/>
+      <tendon limited="true" width="0.002" solreflimit="0.004 1" rgba="0.2 0.45 0.7 1" group="4"/>
     </default>
   </default>
   <worldbody>
