@@ -14,7 +14,9 @@ using namespace internal;
 // penetration kicks it out of the hand when the weld lets go.
 void MujocoEnv::Impl::release(int a) {
   Arm& arm = arms[a];
-  if (arm.held >= 0) {
+  if (arm.held >= 0 && node_of(arm.held) >= 0) {
+    m()->eq_active[arm.cloth_grasp] = 0;
+  } else if (arm.held >= 0) {
     m()->eq_active[arm.weld[arm.held]] = 0;
     Object& o = objects[arm.held];
     for (int g : o.geoms) m()->geom_contype[g] = 0;
@@ -35,6 +37,26 @@ void MujocoEnv::Impl::weld(int a, int object) {
   Arm& arm = arms[a];
   for (std::size_t b = 0; b < arms.size(); ++b)
     if (arms[b].held == object) release(int(b));
+  if (node_of(object) >= 0) {
+    // A cloth node: the connect's second body is the node, its anchor the node's centre, the first anchor where
+    // the node lies in the hand frame now (2.2.2 connect layout: anchor in body1 (3), anchor in body2 (3)).
+    const int e = arm.cloth_grasp, body = cloth_nodes[node_of(object)].body;
+    const Eigen::Vector3d at = body_pose(d, arm.hand_body).inverse() * body_pose(d, body).position;
+    m()->eq_obj2id[e] = body;
+    mjtNum* data = m()->eq_data + mjNEQDATA * e;
+    for (int i = 0; i < 3; ++i) data[i] = at[i], data[3 + i] = 0;
+    m()->eq_active[e] = 1;
+  } else {
+    weld_object(a, object);
+  }
+  arm.held = object;
+  // Hold the fingers where they touch (a light squeeze): a servo driving them into the welded object would
+  // store contact energy that flings it away on release.
+  arm.grip_cmd = std::max(0.0, opening(a) - 0.002);
+}
+
+void MujocoEnv::Impl::weld_object(int a, int object) {
+  Arm& arm = arms[a];
   const math::Pose hand = body_pose(d, arm.hand_body), obj = body_pose(d, objects[object].body);
   const math::Pose rel = hand.inverse() * obj;  // object in the hand frame
   mjtNum* data = m()->eq_data + mjNEQDATA * arm.weld[object];
@@ -47,10 +69,6 @@ void MujocoEnv::Impl::weld(int a, int object) {
   data[9] = rel.orientation.z();
   data[10] = 1;
   m()->eq_active[arm.weld[object]] = 1;
-  arm.held = object;
-  // Hold the fingers where they touch (a light squeeze): a servo driving them into the welded object would
-  // store contact energy that flings it away on release.
-  arm.grip_cmd = std::max(0.0, opening(a) - 0.002);
 }
 
 double MujocoEnv::Impl::object_sdf(int object, const Eigen::Vector3d& p) const {
@@ -100,7 +118,35 @@ void MujocoEnv::Impl::update_grasps() {
         break;
       }
     }
+    // A cloth node only while the fingers close: a closed gripper whose node was taken from it (a disturbance)
+    // takes no other node of the cloth hanging by it (seen: fold_garment seed 8, a sleeve node instead of the cuff).
+    if (arm.held < 0 && !closed_long) grasp_cloth(int(a));
   }
+}
+
+// Of the cloth nodes between the fingers (a node's collision sphere within the finger pads' span along the
+// approach and across it, and inside the opening), the one nearest the fingertips' centre, attached once a
+// closing finger reaches its surface (within grasp_margin). The cloth does not collide with the hand
+// (tasks/fold_garment/gen_scene.py), so this stands in for the finger's contact; checked every command period
+// while the fingers close.
+void MujocoEnv::Impl::grasp_cloth(int a) {
+  const Arm& arm = arms[a];
+  const math::Pose e = ee(a);
+  const double half_open = opening(a) / 2;
+  int best = -1;
+  double best_distance = INFINITY, best_across = 0, best_r = 0;
+  for (std::size_t n = 0; n < cloth_nodes.size(); ++n) {
+    const int id = int(objects.size() + n);
+    const double r = m()->geom_size[3 * cloth_nodes[n].geom];
+    const Eigen::Vector3d local = e.inverse() * body_pose(d, cloth_nodes[n].body).position;  // EE frame
+    const double across = std::abs(local.y()), distance = local.norm();
+    const bool between = local.x() <= r && local.x() >= -2 * arm.pad_half.x() - r &&
+                         std::abs(local.z()) <= arm.pad_half.z() + r && across - r <= half_open;
+    if (!between || grasp_blocked[id] || distance >= best_distance) continue;
+    if (std::any_of(arms.begin(), arms.end(), [&](const Arm& o) { return o.held == id; })) continue;
+    best = id, best_distance = distance, best_across = across, best_r = r;
+  }
+  if (best >= 0 && best_across + best_r >= half_open - cfg.grasp_margin) weld(a, best);
 }
 
 bool MujocoEnv::is_grasping(int object) const {
