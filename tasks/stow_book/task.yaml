@@ -1,9 +1,12 @@
 # Stow book (paper A.4.1): grasp a book standing on a side table and stow it upright in the 15 cm gap among the
 # books on a shelf, without pushing the shelf or the placed books. Two stages. Read by sim::load_task
 # (src/sim/task.hpp). Lengths in metres, angles in degrees where the key says _deg.
-# STATUS (2026-12-23): seeds 0-49 45/50 (`rekep eval --task stow_book --trials 50`), seeds 0-9 10/10, disturbed
-# 10/10, the variant programs of tests/data/programs/stow_book 9/10 and 6/10 (docs/benchmarks.md, "Seeds 0-49 after
-# the branch-change cost"), with the paper's consistency term (config below). Before it (2026-12-18):
+# STATUS (2026-12-23, evening): seeds 0-49 44/50 (`rekep eval --task stow_book --trials 50`), seeds 0-9 9/10,
+# disturbed 10/10, the variant programs of tests/data/programs/stow_book 10/10 and 8/10, with the loop's held-tilt
+# term (the book's lean, which no program here constrains, now stays as grasped; docs/benchmarks.md, "Seeds 0-49
+# after the held-object tilt"); most failures left are IK branch changes with the book held. Before it: 45/50,
+# 10/10, 10/10, variants 9/10 and 6/10 (docs/benchmarks.md, "Seeds 0-49 after the branch-change cost"), with the
+# paper's consistency term (config below). Before that (2026-12-18):
 # 8/10, disturbed 8/10, variants 5/10 and 2/10. Failures then, from the logs (docs/benchmarks.md, section Tasks):
 # - seeds 4 and 7: the path climbs over the shelf's back (the end-effector up to 8 cm behind the back board) and
 #   comes down diagonally towards the gap; the held book's back end lands on the back board (80-180 N) and the
