@@ -131,16 +131,7 @@ struct Keypoints {
 
 py::dict subgoal_cost(const solve::SubgoalCost& c) {
   py::dict d;
-  d["collision"] = c.collision;
-  d["init_pose"] = c.init_pose;
-  d["reachability"] = c.reachability;
-  d["reset"] = c.reset;
-  d["grasp"] = c.grasp;
-  d["grasp_axis"] = c.grasp_axis;
-  d["held_tilt"] = c.held_tilt;
-  d["subgoal_constraints"] = c.subgoal_constraints;
-  d["path_constraints"] = c.path_constraints;
-  d["consistency"] = c.consistency;
+  for (const auto& [name, value] : c.named()) d[name] = value;
   d["total"] = c.total;
   d["ik_success"] = c.ik_success;
   return d;

@@ -246,17 +246,9 @@ struct Agent::Impl {
 
   // The weighted terms of a sub-goal's cost, for the log (docs/run-log.md).
   static nlohmann::json subgoal_terms(const solve::SubgoalCost& c) {
-    return {{"collision", c.collision},
-            {"init_pose", c.init_pose},
-            {"reachability", c.reachability},
-            {"reset", c.reset},
-
-            {"grasp", c.grasp},
-            {"grasp_axis", c.grasp_axis},
-            {"held_tilt", c.held_tilt},
-            {"subgoal_constraints", c.subgoal_constraints},
-            {"path_constraints", c.path_constraints},
-            {"consistency", c.consistency}};
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& [name, value] : c.named()) j[name] = value;
+    return j;
   }
 
   // Sub-goal and path for every arm; fills the action queue. Returns planning time (ms).

@@ -14,6 +14,19 @@ using math::Mat3;
 using math::Vec3;
 using Clock = std::chrono::steady_clock;
 
+std::vector<std::pair<const char*, double>> SubgoalCost::named() const {
+  return {{"collision", collision},
+          {"init_pose", init_pose},
+          {"reachability", reachability},
+          {"reset", reset},
+          {"grasp", grasp},
+          {"grasp_axis", grasp_axis},
+          {"held_tilt", held_tilt},
+          {"subgoal_constraints", subgoal_constraints},
+          {"path_constraints", path_constraints},
+          {"consistency", consistency}};
+}
+
 math::Points3 sample_collision_points(const math::Points3& points, int max_points) {
   if (points.rows() <= max_points || max_points <= 0) return points;
   const std::vector<int> idx = math::farthest_point_sampling(points, max_points);

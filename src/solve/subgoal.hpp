@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <optional>
+#include <utility>
 
 #include <Eigen/Core>
 #include <string>
@@ -53,6 +54,8 @@ struct SubgoalCost {
   double total = 0;
   bool ik_success = true;  // true when reachability is off
   int nonfinite = 0;       // constraint evaluations that returned NaN/inf
+  // The weighted terms above by name (total excluded): the run log's and the benchmark's breakdown.
+  std::vector<std::pair<const char*, double>> named() const;
 };
 
 struct SubgoalResult {

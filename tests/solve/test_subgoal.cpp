@@ -330,6 +330,14 @@ SubgoalProblem tape_carry_problem(const Eigen::Vector3d& seam, const Eigen::Vect
   return p;
 }
 
+// That problem turned 100° (or 80°, the constraint is sign-blind) from the start, on an arm that reaches it.
+struct TapeCarry {
+  ToyArm arm{{-0.7, 0.0, 0.685}, 2.0};
+  SubgoalProblem problem = tape_carry_problem({std::cos(1.75), std::sin(1.75), 0}, {-0.25, 0.10, 0.85});
+  TapeCarry() { problem.ik = &arm; }
+  TapeCarry(const TapeCarry&) = delete;  // problem.ik points at arm
+};
+
 double tilt_deg(const SubgoalResult& r, const SubgoalProblem& p) {  // the held object's tilt at the solution
   const Eigen::Vector3d up = r.pose.rotation() * p.grasp_rotation->transpose() * Eigen::Vector3d::UnitZ();
   return std::acos(std::clamp(up.z(), -1.0, 1.0)) * 180 / M_PI;
@@ -341,10 +349,8 @@ double tilt_deg(const SubgoalResult& r, const SubgoalProblem& p) {  // the held 
 // (the rotation from the current hand) trade part of the yaw for a roll, because the program's direction runs to
 // a point off the strip's axis.
 TEST(SubgoalSolver, ACarriedObjectTurnsAboutTheVerticalAndStaysLevel) {
-  const Eigen::Vector3d seam(std::cos(1.75), std::sin(1.75), 0), target(-0.25, 0.10, 0.85);
-  SubgoalProblem p = tape_carry_problem(seam, target);
-  ToyArm arm({-0.7, 0.0, 0.685}, 2.0);
-  p.ik = &arm;
+  const TapeCarry tape;
+  const SubgoalProblem& p = tape.problem;
   SubgoalSolver project;
   const SubgoalResult r = project.solve(p, true);
   EXPECT_TRUE(r.feasible) << r.reason;
@@ -359,10 +365,8 @@ TEST(SubgoalSolver, ACarriedObjectTurnsAboutTheVerticalAndStaysLevel) {
 // A solution that misses the tolerance of a constraint with zero slope at its optimum (1 − cos²), held off it by
 // the other terms, is refined into a feasible one; without the refinement it stays infeasible.
 TEST(SubgoalSolver, AnInfeasibleSolutionIsRefinedOntoItsFlatConstraints) {
-  const Eigen::Vector3d seam(std::cos(1.75), std::sin(1.75), 0), target(-0.25, 0.10, 0.85);
-  SubgoalProblem p = tape_carry_problem(seam, target);
-  ToyArm arm({-0.7, 0.0, 0.685}, 2.0);
-  p.ik = &arm;
+  const TapeCarry tape;
+  const SubgoalProblem& p = tape.problem;
   SubgoalSolverConfig off;
   off.refine_constraint_factor = 1;
   off.init_pose_weight = 20;  // a strong pull back to the current pose, against the 1 − cos² constraint

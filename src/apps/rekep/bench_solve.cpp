@@ -42,15 +42,10 @@ nlohmann::json pose7_json(const math::Pose& p) {
 }
 
 nlohmann::json breakdown(const solve::SubgoalCost& c) {
-  return {{"collision", c.collision},
-          {"init_pose", c.init_pose},
-          {"reachability", c.reachability},
-          {"reset", c.reset},
-          {"grasp", c.grasp},
-          {"grasp_axis", c.grasp_axis},
-          {"subgoal_constraints", c.subgoal_constraints},
-          {"path_constraints", c.path_constraints},
-          {"total", c.total}};
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [name, value] : c.named()) j[name] = value;
+  j["total"] = c.total;
+  return j;
 }
 
 BenchReport run(const SolveBenchOptions& o) {
