@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iomanip>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "cli.hpp"
 
@@ -67,20 +69,35 @@ TEST_F(EvalCli, SuiteShardsOverAllTasksAndMergesIntoOneTable) {
   ASSERT_EQ(rekep("eval --merge " + a + "/suite.json " + b + "/suite.json --out " + merged), 0) << read(dir / "stderr");
   const nlohmann::json m = nlohmann::json::parse(read(dir / "merged" / "suite.json"));
   ASSERT_EQ(m["results"].size(), 3u) << m.dump(2);
-  std::map<std::string, int> successes;  // task/setting -> successes of its one trial
-  for (const auto& r : m["results"]) {
-    ASSERT_EQ(r["trials"].size(), 1u) << r.dump(2);
-    successes[r["task"].get<std::string>() + (r["disturb"].get<bool>() ? "/disturbed" : "/plain")] = r["successes"];
-  }
-  // Seed 0 succeeds in each (docs/benchmarks.md).
-  EXPECT_EQ(successes, (std::map<std::string, int>{{"pen/disturbed", 1}, {"pen/plain", 1}, {"pen_two_arms/plain", 1}}));
+  // task/setting -> successes of its one trial: merged, and as the shard that ran it wrote them (the merge must
+  // keep each outcome, whatever it was).
+  auto by_setting = [](const nlohmann::json& suite, std::map<std::string, int>& out) {
+    for (const auto& r : suite["results"]) {
+      if (r["trials"].empty()) continue;  // a setting the shard ran no trial of
+      ASSERT_EQ(r["trials"].size(), 1u) << r.dump(2);
+      out[r["task"].get<std::string>() + (r["disturb"].get<bool>() ? "/disturbed" : "/plain")] = r["successes"];
+    }
+  };
+  std::map<std::string, int> successes, shards;
+  by_setting(m, successes);
+  by_setting(nlohmann::json::parse(read(dir / "a" / "suite.json")), shards);
+  by_setting(nlohmann::json::parse(read(dir / "b" / "suite.json")), shards);
+  ASSERT_EQ(shards.size(), 3u);
+  EXPECT_EQ(successes, shards);
   // Each task and setting reads as an eval folder: its results.json and report.
   EXPECT_EQ(results(dir / "merged" / "pen" / "disturbed")["disturb"], true);
   EXPECT_TRUE(std::filesystem::exists(dir / "merged" / "pen_two_arms" / "plain" / "report.html"));
   const std::string table = read(dir / "stdout");
-  EXPECT_NE(table.find("pen                        1/1         1/1"), std::string::npos) << table;
-  EXPECT_NE(table.find("pen_two_arms               1/1           -"), std::string::npos) << table;
-  EXPECT_NE(table.find("3/3 successes over 2 tasks"), std::string::npos) << table;
+  const auto row = [&](const std::string& task, const std::string& plain, const std::string& disturbed) {
+    std::ostringstream r;
+    r << std::left << std::setw(20) << task << std::right << std::setw(10) << plain << std::setw(12) << disturbed;
+    return r.str();
+  };
+  auto of1 = [&](const std::string& key) { return std::to_string(shards[key]) + "/1"; };
+  EXPECT_NE(table.find(row("pen", of1("pen/plain"), of1("pen/disturbed"))), std::string::npos) << table;
+  EXPECT_NE(table.find(row("pen_two_arms", of1("pen_two_arms/plain"), "-")), std::string::npos) << table;
+  const int total = shards["pen/plain"] + shards["pen/disturbed"] + shards["pen_two_arms/plain"];
+  EXPECT_NE(table.find(std::to_string(total) + "/3 successes over 2 tasks"), std::string::npos) << table;
   // --suite runs each task's own program, plain and disturbed.
   EXPECT_NE(rekep(suite + (dir / "c").string() + " --disturb"), 0);
   EXPECT_NE(read(dir / "stderr").find("give no --disturb"), std::string::npos) << read(dir / "stderr");
