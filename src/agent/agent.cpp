@@ -66,6 +66,11 @@ struct Agent::Impl {
   solve::BimanualSubgoalSolver bimanual_solver;       // two arms: both sub-goals in one solve (A.8)
   std::vector<solve::PathSolver> path_solvers;
   std::vector<char> held;  // per keypoint: its object is grasped (what get_grasping_cost_by_keypoint_idx reads)
+  struct Grasped {
+    int object = -1;      // held object id, -1 = none
+    math::Mat3 rotation;  // end-effector orientation (world) when the arm was first seen holding it
+  };
+  std::vector<Grasped> grasped;  // per arm (solve::SubgoalProblem::grasp_rotation)
   lang::Workspace ws;
 
   int stage = 1;  // 1-based
@@ -156,11 +161,6 @@ struct Agent::Impl {
       grasped[a].object = h;
     }
   }
-  struct Grasped {
-    int object = -1;      // held object id, -1 = none
-    math::Mat3 rotation;  // end-effector orientation (world) when the arm was first seen holding it
-  };
-  std::vector<Grasped> grasped;  // per arm (solve::SubgoalProblem::grasp_rotation)
 
   // A constraint's value on the observed keypoints with the end-effector at `ee` (NaN kept).
   double value_of(const lang::Constraint& c, const math::Vec3& ee, const Observation& obs) {

@@ -83,6 +83,16 @@ class Reader {
     if (c < 0) fail(n, where, "'" + name + "' is not a node of a cloth in 'cloths' (<prefix><row>_<col>)");
     return name;
   }
+  // What the entry n (keypoint, disturbance) names: `object` (an index into t.objects) or `body` (a cloth's node).
+  void object_or_node(const Task& t, const YAML::Node& n, const std::string& where, int& object,
+                      std::string& body) const {
+    if (n["body"] && !n["object"]) {
+      body = cloth_node(t, n["body"], where + ".body");
+      return;
+    }
+    if (n["body"]) fail(n, where, "give 'object' or 'body' (a cloth's node), not both");
+    object = this->object(t, need(n, "object", where), where + ".object");
+  }
 
  private:
   fs::path file_;
@@ -403,12 +413,7 @@ Task read_task(const YAML::Node& root, const fs::path& dir, const fs::path& file
       const std::string w = "keypoints[" + std::to_string(i) + "]";
       r.only(kps[i], {"object", "body", "position"}, w);
       TaskKeypoint k;
-      if (kps[i]["body"] && !kps[i]["object"]) {
-        k.body = r.cloth_node(t, kps[i]["body"], w + ".body");
-      } else {
-        if (kps[i]["body"]) r.fail(kps[i], w, "give 'object' or 'body' (a cloth's node), not both");
-        k.object = r.object(t, r.need(kps[i], "object", w), w + ".object");
-      }
+      r.object_or_node(t, kps[i], w, k.object, k.body);
       k.local = r.vec<3>(r.need(kps[i], "position", w), w + ".position");
       t.keypoints.push_back(k);
     }
@@ -437,12 +442,7 @@ Task read_task(const YAML::Node& root, const fs::path& dir, const fs::path& file
       Disturbance d;
       d.stage = r.integer(r.need(ds[i], "stage", w), w + ".stage");
       if (d.stage < 1) r.fail(ds[i]["stage"], w + ".stage", "stages count from 1");
-      if (ds[i]["body"] && !ds[i]["object"]) {
-        d.body = r.cloth_node(t, ds[i]["body"], w + ".body");
-      } else {
-        if (ds[i]["body"]) r.fail(ds[i], w, "give 'object' or 'body' (a cloth's node), not both");
-        d.object = r.object(t, r.need(ds[i], "object", w), w + ".object");
-      }
+      r.object_or_node(t, ds[i], w, d.object, d.body);
       d.start = r.num(r.need(ds[i], "start_s", w), w + ".start_s");
       d.duration = r.num(r.need(ds[i], "duration_s", w), w + ".duration_s");
       if (d.start < 0 || d.duration <= 0) r.fail(ds[i], w, "start_s must be >= 0 and duration_s > 0");

@@ -139,9 +139,10 @@ struct SubgoalSolverConfig {
   // A solution that misses the constraint tolerance gets one more SLSQP run from it with constraint_weight this
   // many times larger, kept when that makes it feasible. Not in the reference (1 = off). Why: constraints written
   // as squares or 1 − cos² (a VLM's usual "parallel", "along") have zero slope at their optimum, so the linear
-  // terms beside them (init pose, held rotation, reset) hold them ~1e-4 violated at weight 200; the solution is
+  // terms beside them (init pose, held tilt, reset) hold them ~1e-4 violated at weight 200; the solution is
   // infeasible, is not kept as the warm start, and every iteration solves from scratch and lands elsewhere
-  // (tape_box three_stages_hover_then_lay seed 2 turned the tape over; pack_shoes seed 6 turned both hands).
+  // (tape_box three_stages_hover_then_lay seed 2 turned the tape over; the same loop turned both hands in
+  // pack_shoes seed 6, tasks/pack_shoes/task.yaml).
   double refine_constraint_factor = 100.0;
   double consistency_weight = 0.0;      // paper A.8: × distance to the previous solution (reference: absent)
   double consistency_rot_weight = 1.5;  // m/rad

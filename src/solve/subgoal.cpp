@@ -42,6 +42,7 @@ SubgoalObjective::SubgoalObjective(const SubgoalProblem& p, const SubgoalSolverC
              p.esdf, other_arm ? &other_arm->ee_pose : nullptr, other_arm ? &other_arm->movable : nullptr),
       box_(p.bounds_min, p.bounds_max), memo_(memo) {
   R_ee_ = p.ee_pose.rotation();
+  if (p.grasp_rotation) held_up_ = p.grasp_rotation->transpose() * Vec3::UnitZ();
   for (double w :
        {cfg.collision_weight, cfg.init_pose_weight, cfg.consistency_weight, cfg.grasp_weight, cfg.grasp_axis_weight,
         cfg.held_tilt_weight, cfg.constraint_weight, cfg.reachability_weight, cfg.reset_weight})
@@ -111,9 +112,9 @@ double SubgoalObjective::evaluate(const double* x, double* grad, SubgoalCost* co
       if (wb) *wb += 2.0 * ya * Vec3::UnitY().cross(R.transpose() * p_.grasp_axis);
       return ya * ya;
     });
-  if (p_.grasp_rotation)  // the held object's tilt since its grasp: angle(R v, z), v = R_graspᵀ z (its up, EE frame)
+  if (held_up_)  // the held object's tilt since its grasp: angle(R v, z), v its up at the grasp (EE frame)
     c.held_tilt = weighted(cfg_.held_tilt_weight, [&](Vec3*, Vec3* wb) {
-      const Vec3 v = p_.grasp_rotation->transpose() * Vec3::UnitZ();
+      const Vec3& v = *held_up_;
       const Vec3 up = R * v;
       const double s = up.head<2>().norm();
       // ∂(z · R Exp(δ) v)/∂δ = v × Rᵀz; d angle = −dc / sin (none at 0 and π, where the angle has kinks)
@@ -498,7 +499,7 @@ BimanualSubgoalResult BimanualSubgoalSolver::solve(const SubgoalProblem& a, cons
     BimanualSubgoalResult rs;
     const Eigen::VectorXd xs = describe_both(s.x, rs);
     if (rs.feasible) {
-      r = rs;
+      r = std::move(rs);
       x = xs;
     }
   }

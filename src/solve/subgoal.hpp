@@ -121,7 +121,8 @@ class SubgoalObjective {
   bool has_previous_ = false;
   math::Pose previous_;
   math::Mat3 R_prev_;
-  bool nonnegative_ = true;  // every weight ≥ 0, so partial sums bound the total from below
+  std::optional<math::Vec3> held_up_;  // the held object's up at its grasp in the EE frame (R_graspᵀ z), if held
+  bool nonnegative_ = true;            // every weight ≥ 0, so partial sums bound the total from below
   IkMemo* memo_;
   double reset_step_ = 0.0;
 };
