@@ -1,6 +1,7 @@
 """Shared pieces of the task scenes' generators (tasks/<task>/gen_scene.py): number formatting, camera look-at,
-the common world (floor, table with its top at TABLE_TOP, lights, the three cameras) and open boxes built from
-box geoms (MuJoCo 2.2.2 has no mesh-free hollow shapes). Lengths in metres."""
+the common world (floor, table with its top at TABLE_TOP, lights, the three cameras), open boxes built from
+box geoms (MuJoCo 2.2.2 has no mesh-free hollow shapes) and cloths of element bodies and tendons (MuJoCo 2.2.2 has
+no flex objects). Lengths in metres."""
 import numpy as np
 
 TABLE_TOP = 0.685  # m, world z of the table top (the Panda's base stands on it at x = -0.70)
@@ -72,3 +73,57 @@ def world(model, comment, materials, defaults, bodies, cameras, option="", size=
 {cams}
   </worldbody>
 </mujoco>"""
+
+
+def cloth_node(prefix, r, c, pos, radius, mass, spacing, extra=""):
+    """MJCF text of the cloth node <prefix><r>_<c> at pos: a body of the worldbody on three slide joints (it
+    translates, never turns, so its flat visual patch stays level), a small collision sphere (class cloth), the patch
+    (class cloth_patch, spacing square) and the site its tendons attach to; `extra`, more MJCF inside the body."""
+    n = f"{prefix}{r}_{c}"
+    return f"""    <body name="{n}" pos="{f(pos)}">
+      <joint name="{n}_x" type="slide" axis="1 0 0" class="cloth"/>
+      <joint name="{n}_y" type="slide" axis="0 1 0" class="cloth"/>
+      <joint name="{n}_z" type="slide" axis="0 0 1" class="cloth"/>
+      <geom name="{n}" class="cloth" type="sphere" size="{radius}" mass="{mass}"/>
+      <geom class="cloth_patch" type="box" size="{f([spacing / 2, spacing / 2, 0.002])}"/>
+      <site name="{n}" size="0.002"/>{extra}
+    </body>"""
+
+
+def cloth_tendons(prefix, nodes, spacing):
+    """Spatial tendons (class cloth) with an upper length limit at their rest length between neighbouring nodes of
+    `nodes` ((row, col) pairs, in order) and across the diagonals of each cell (four nodes that all exist): the
+    cloth does not stretch past its rest length but buckles freely (no compression or bending stiffness)."""
+    have = set(nodes)
+    tendons = []
+    for r, c in nodes:
+        for dr, dc in [(0, 1), (1, 0), (1, 1), (1, -1)]:
+            n = (r + dr, c + dc)
+            if n not in have:
+                continue
+            if dr and dc and not ((r, c + dc) in have and (r + dr, c) in have):
+                continue  # a diagonal only inside a cell of four nodes
+            length = spacing * (2 ** 0.5 if dr and dc else 1)
+            tendons.append(f'    <spatial class="cloth" range="0 {length:.6g}"><site site="{prefix}{r}_{c}"/>'
+                           f'<site site="{prefix}{n[0]}_{n[1]}"/></spatial>')
+    return tendons
+
+
+def with_cloth(doc, tendons, node_material, rgba):
+    """The document `world` made, with the cloth defaults (class cloth) and the cloth's `tendons` added.
+    Cloth defaults: the joints damped a little (the nodes settle), the spheres (material `node_material`) with the
+    table's friction; the tendons' limits soft enough to be solved at the 2 ms step without jitter, and not drawn
+    (group 4: the patches show the cloth; drawn, the sweater's 185 tendons overflowed the renderer's 2000 visual
+    geoms). Contacts: contype 4, conaffinity 5 meet the table (1, 1) and each other (a fold lies on the cloth
+    below), not the arms (contype 2, conaffinity 1): nodes closer than the open hand's 8 cm would hold up its
+    descending fingertips, which would press them into the table (seen in fold_garment: the left hand stopped 5 cm
+    above the cuff). The fingers pass through the thin cloth; a closing gripper attaches the node (sim::MujocoEnv)."""
+    cloth_defaults = f"""    <default class="cloth">
+      <joint damping="0.02" armature="0.0001"/>
+      <geom material="{node_material}" friction="0.8 0.01 0.001" condim="3" solref="0.004 1" group="3" contype="4" conaffinity="5"/>
+      <site group="4"/>
+      <tendon limited="true" width="0.002" solreflimit="0.004 1" rgba="{f(rgba)}" group="4"/>
+    </default>
+"""
+    doc = doc.replace("  </default>\n", cloth_defaults + "  </default>\n", 1)
+    return doc.replace("</mujoco>", "  <tendon>\n" + "\n".join(tendons) + "\n  </tendon>\n</mujoco>")

@@ -78,6 +78,10 @@ void MujocoEnv::reset(std::optional<std::uint64_t> seed) {
     }
     mj_kinematics(m, s.d);
     s.deform_cloths(rng);
+    s.start_person(&rng);
+  } else {
+    mj_kinematics(m, s.d);
+    s.start_person(nullptr);
   }
   s.apply_ctrl();
   mj_forward(m, s.d);

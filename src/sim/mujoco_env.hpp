@@ -13,7 +13,8 @@
 //
 // Stages and disturbances: the agent calls set_stage(s) (1-based, the program's stage) whenever it enters a
 // stage; the task's disturbances fire from it (simulated time since that call), once per run (with the task's
-// disturbance_choice one_per_trial, only the one a seeded reset drew).
+// disturbance_choice one_per_trial, only the one a seeded reset drew). A task's person (task.yaml `person`) holds
+// cloth nodes from reset on, moving them along its scripted waypoints by simulated time since reset.
 #pragma once
 
 #include <cmath>

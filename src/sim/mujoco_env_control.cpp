@@ -25,6 +25,7 @@ void MujocoEnv::Impl::apply_ctrl() {
 }
 
 void MujocoEnv::Impl::step_once() {
+  apply_person();
   apply_disturbances();
   // Gravity and Coriolis compensation of the arm (as a joint impedance controller on a real Panda).
   for (const Arm& arm : arms)

@@ -1,5 +1,5 @@
-// MujocoEnv, scripted disturbances: an object moved along waypoints during a stage (and released from the hand)
-// (the parts: mujoco_env_impl.hpp).
+// MujocoEnv, scripted motion: disturbances (an object moved along waypoints during a stage, and released from the
+// hand) and the person's hands holding cloth nodes (the parts: mujoco_env_impl.hpp).
 #include "sim/mujoco_env_impl.hpp"
 
 #include <algorithm>
@@ -74,7 +74,35 @@ void MujocoEnv::Impl::apply_disturbances() {
       grasp_blocked[target] = false;
       scripted[target] = false;
       rebase_monitors(target);
+      for (Hand& h : hands)
+        if (h.id == target) h.left_at = s.poses.back().position;
     }
+  }
+}
+
+void MujocoEnv::Impl::start_person(std::mt19937_64* rng) {
+  person_shift.setZero();
+  if (rng) {
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const Person& p = task.person;
+    for (int axis = 0; axis < 3; ++axis) {
+      const Eigen::Vector2d& r = axis == 0 ? p.shift_x : axis == 1 ? p.shift_y : p.shift_z;
+      person_shift[axis] = r[0] + (r[1] - r[0]) * u(*rng);
+    }
+  }
+  for (Hand& h : hands) {
+    h.start = pose_of(h.id).position;
+    h.left_at.reset();
+  }
+}
+
+void MujocoEnv::Impl::apply_person() {
+  for (std::size_t i = 0; i < hands.size(); ++i) {
+    const Hand& h = hands[i];
+    if (scripted[h.id]) continue;  // a disturbance moves it now
+    math::Pose p;
+    p.position = h.left_at ? *h.left_at : hand_position(task.person.hands[i], h.start, person_shift, d->time);
+    set_pose_of(h.id, p);
   }
 }
 

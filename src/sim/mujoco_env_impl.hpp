@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <memory>
+#include <optional>
 #include <random>
 #include <opencv2/videoio.hpp>
 #include <string>
@@ -84,6 +85,13 @@ struct MujocoEnv::Impl {
     int body = -1, geom = -1, qpos = -1, dof = -1;  // qpos, dof: the x joint's (y, z follow)
     int cloth = -1, row = 0, col = 0;               // index into task.cloths; grid position
   };
+  // A person's hand (task.person.hands): the node it holds, where that lay once reset() placed the cloth, and
+  // where a disturbance of the node left it (held there from then on).
+  struct Hand {
+    int id = -1;                                      // the node's object id
+    Eigen::Vector3d start = Eigen::Vector3d::Zero();  // m, world
+    std::optional<Eigen::Vector3d> left_at;           // m, world
+  };
   struct DisturbanceState {
     bool done = false, active = false;
     double t0 = 0;
@@ -111,13 +119,15 @@ struct MujocoEnv::Impl {
   int stage = 0;
   double stage_start = 0;
   std::vector<DisturbanceState> disturbances;
-  std::vector<bool> grasp_blocked;  // per object id: a release disturbance is moving it
-  std::vector<bool> scripted;       // per object id: a disturbance is moving it now
+  std::vector<Hand> hands;                                 // per task.person hand
+  Eigen::Vector3d person_shift = Eigen::Vector3d::Zero();  // m, the seeded reset's draw of task.person's shift
+  std::vector<bool> grasp_blocked;                         // per object id: a release disturbance is moving it
+  std::vector<bool> scripted;                              // per object id: a disturbance is moving it now
   // Per success condition, what is measured over the run (since reset): not_disturbed's bodies and maxima,
   // upright's largest tilt away from its frame object, particles_in's bodies.
   struct Monitor {
-    std::vector<int> bodies;                           // body ids (not_disturbed, particles_in)
-    std::vector<int> body_object;                      // per body: its object index or -1 (not_disturbed)
+    std::vector<int> bodies;       // body ids (not_disturbed, particles_in; held_near: the node held, the one it meets)
+    std::vector<int> body_object;  // per body: its object index or -1 (not_disturbed)
     std::vector<char> watched_geom;                    // per geom: in a watched body's subtree (not_disturbed)
     std::vector<math::Pose> reference;                 // per body: pose at reset or after a scripted disturbance of it
     double displacement = 0, rotation = 0, force = 0;  // maxima since reset: m, rad, N
@@ -160,8 +170,10 @@ struct MujocoEnv::Impl {
   void build_carried();
   // The cloth nodes of task.cloths (names <prefix><row>_<col>), their cells and per-arm grasp connects.
   void build_cloths();
-  // Names (task keypoints, disturbances) to object ids.
+  // Names (task keypoints, disturbances, the person's hands) to object ids.
   void build_targets();
+  // The object id of the cloth node named `body`; throws TaskError naming task.yaml and `where` if there is none.
+  int node_id(const std::string& body, const std::string& where) const;
 
   // ---- success monitors (mujoco_env_success.cpp) ----
   void build_monitors();
@@ -222,6 +234,11 @@ struct MujocoEnv::Impl {
   // outside its pose_range (and the mirrored ones would not), so it is moved the same distance the other way.
   Eigen::Vector3d offset_signs(const Disturbance& dd, const Eigen::Vector3d& start) const;
   void apply_disturbances();
+  // The person's hands: each node where hand_position puts it now, or where a disturbance left it; a node a
+  // disturbance is moving is left to it.
+  void apply_person();
+  // Reset: the hands' start (the nodes as they lie now) and, seeded, the person's shift drawn from rng.
+  void start_person(std::mt19937_64* rng);
 
   // ---- time: the controller's steps (mujoco_env_control.cpp) ----
   // One physics step: disturbances, gravity compensation, mj_step, the monitors, a video frame when one is due.

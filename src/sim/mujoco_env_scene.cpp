@@ -281,14 +281,14 @@ void MujocoEnv::Impl::build_cloths() {
   }
 }
 
+int MujocoEnv::Impl::node_id(const std::string& body, const std::string& where) const {
+  const int b = mj_name2id(m(), mjOBJ_BODY, body.c_str());
+  for (std::size_t n = 0; n < cloth_nodes.size(); ++n)
+    if (cloth_nodes[n].body == b && b > 0) return int(objects.size() + n);
+  throw TaskError((task.dir / "task.yaml").string() + ": " + where + ": the scene has no cloth node '" + body + "'");
+}
+
 void MujocoEnv::Impl::build_targets() {
-  const std::string file = (task.dir / "task.yaml").string();
-  const auto node_id = [&](const std::string& body, const std::string& where) {
-    const int b = mj_name2id(m(), mjOBJ_BODY, body.c_str());
-    for (std::size_t n = 0; n < cloth_nodes.size(); ++n)
-      if (cloth_nodes[n].body == b && b > 0) return int(objects.size() + n);
-    throw TaskError(file + ": " + where + ": the scene has no cloth node '" + body + "'");
-  };
   for (std::size_t i = 0; i < task.keypoints.size(); ++i) {
     const TaskKeypoint& k = task.keypoints[i];
     keypoint_target.push_back(k.body.empty() ? k.object : node_id(k.body, "keypoints[" + std::to_string(i) + "].body"));
@@ -297,6 +297,11 @@ void MujocoEnv::Impl::build_targets() {
     const Disturbance& dd = task.disturbances[i];
     disturbance_target.push_back(dd.body.empty() ? dd.object
                                                  : node_id(dd.body, "disturbances[" + std::to_string(i) + "].body"));
+  }
+  for (std::size_t i = 0; i < task.person.hands.size(); ++i) {
+    Hand h;
+    h.id = node_id(task.person.hands[i].body, "person.hands[" + std::to_string(i) + "].body");
+    hands.push_back(h);
   }
 }
 

@@ -27,6 +27,9 @@ void MujocoEnv::Impl::build_monitors() {
         mon.body_object.push_back(task.object_index(name));
         for (int g = 0; g < mm->ngeom; ++g) mon.watched_geom[g] |= in_subtree(mm, mm->geom_bodyid[g], b);
       }
+    } else if (c.kind == ConditionKind::held_near) {  // the node held, then the node it is brought to
+      mon.bodies = {body_of(node_id(c.body, "success[" + std::to_string(i) + "].body")),
+                    body_of(node_id(c.near, "success[" + std::to_string(i) + "].near"))};
     } else if (c.kind == ConditionKind::particles_in) {
       mon.bodies = loose_bodies(c.particles);
       if (mon.bodies.empty())
@@ -286,6 +289,25 @@ SuccessReport MujocoEnv::check_success() const {
           m << "covers " << area << " m2, " << fraction << " of the " << area0 << " m2 at reset (max " << c.max_fraction
             << "); ";
         if (held > 0) m << "still held by " << held << " gripper(s); ";
+        break;
+      }
+      case ConditionKind::held_near: {
+        const int held = s.arms[std::size_t(c.arm)].held;
+        const bool right_node = held >= 0 && s.body_of(held) == mon.bodies[0];
+        const double distance =
+            (body_pose(s.d, mon.bodies[0]).position - body_pose(s.d, mon.bodies[1]).position).norm();
+        r.measured = {{"held", right_node ? 1.0 : 0.0}, {"distance", distance}};
+        r.limits = {{"held", 1.0, INFINITY}, {"distance", -INFINITY, c.max_distance}};
+        if (!right_node) {
+          const char* what = held >= 0 ? mj_id2name(s.m(), mjOBJ_BODY, s.body_of(held)) : nullptr;
+          m << "the " << s.task.arms[std::size_t(c.arm)].prefix << " arm holds "
+            << (held < 0 ? std::string("nothing")
+                : what   ? std::string(what)
+                         : std::string("another body"))
+            << ", not " << c.body << "; ";
+        }
+        if (distance > c.max_distance)
+          m << c.body << " lies " << distance << " m from " << c.near << " (max " << c.max_distance << "); ";
         break;
       }
       case ConditionKind::upright:

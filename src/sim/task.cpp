@@ -105,7 +105,8 @@ const std::map<std::string, ConditionKind> kKinds = {{"upright_in_container", Co
                                                      {"aligned", ConditionKind::aligned},
                                                      {"upright", ConditionKind::upright},
                                                      {"no_self_collision", ConditionKind::no_self_collision},
-                                                     {"cloth_coverage", ConditionKind::cloth_coverage}};
+                                                     {"cloth_coverage", ConditionKind::cloth_coverage},
+                                                     {"held_near", ConditionKind::held_near}};
 
 // The keys each kind reads, besides kind and name.
 std::set<std::string> condition_keys(ConditionKind k) {
@@ -121,6 +122,7 @@ std::set<std::string> condition_keys(ConditionKind k) {
     case ConditionKind::upright: return {"object", "axis", "max_tilt_deg", "frame", "near_radius"};
     case ConditionKind::no_self_collision: return {};
     case ConditionKind::cloth_coverage: return {"cloth", "max_fraction"};
+    case ConditionKind::held_near: return {"arm", "body", "near", "max_distance"};
   }
   return {};
 }
@@ -250,6 +252,17 @@ SuccessCondition read_condition(const Reader& r, const Task& t, const YAML::Node
         r.fail(n["max_fraction"], key("max_fraction"), "must lie in (0, 1]");
       break;
     }
+    case ConditionKind::held_near: {
+      const std::string prefix = r.str(r.need(n, "arm", where), key("arm"));
+      for (std::size_t i = 0; i < t.arms.size(); ++i)
+        if (t.arms[i].prefix == prefix) c.arm = int(i);
+      if (c.arm < 0) r.fail(n["arm"], key("arm"), "unknown arm '" + prefix + "' (not a prefix in 'arms')");
+      c.body = r.cloth_node(t, r.need(n, "body", where), key("body"));
+      c.near = r.cloth_node(t, r.need(n, "near", where), key("near"));
+      if (c.body == c.near) r.fail(n["near"], key("near"), "the same node as 'body'");
+      c.max_distance = positive("max_distance");
+      break;
+    }
   }
   return c;
 }
@@ -260,6 +273,19 @@ const char* kind_name(ConditionKind k) {
   for (const auto& [name, kind] : kKinds)
     if (kind == k) return name.c_str();
   return "?";
+}
+
+Eigen::Vector3d hand_position(const PersonHand& hand, const Eigen::Vector3d& start, const Eigen::Vector3d& shift,
+                              double t) {
+  Eigen::Vector3d from = start;
+  double t_from = 0.0;
+  for (const HandWaypoint& w : hand.waypoints) {
+    const Eigen::Vector3d to = start + shift + w.offset;
+    if (t < w.time) return from + (to - from) * ((t - t_from) / (w.time - t_from));
+    from = to;
+    t_from = w.time;
+  }
+  return from;
 }
 
 int Task::object_index(const std::string& n) const {
@@ -290,8 +316,8 @@ Task read_task(const YAML::Node& root, const fs::path& dir, const fs::path& file
   const Reader r(file);
   r.only(root,
          {"name", "instruction", "scene", "program", "workspace", "arms", "cameras", "vlm_camera", "record_camera",
-          "objects", "cloths", "min_object_separation", "keypoints", "success", "disturbances", "disturbance_choice",
-          "config"},
+          "objects", "cloths", "person", "min_object_separation", "keypoints", "success", "disturbances",
+          "disturbance_choice", "config"},
          "task");
   Task t;
   t.dir = fs::absolute(dir);
@@ -382,6 +408,39 @@ Task read_task(const YAML::Node& root, const fs::path& dir, const fs::path& file
         }
       }
       t.cloths.push_back(c);
+    }
+  }
+
+  if (const YAML::Node p = root["person"]) {
+    r.only(p, {"shift", "hands"}, "person");
+    if (const YAML::Node sh = p["shift"]) {
+      r.only(sh, {"x", "y", "z"}, "person.shift");
+      if (sh["x"]) t.person.shift_x = r.range(sh["x"], "person.shift.x", 1.0);
+      if (sh["y"]) t.person.shift_y = r.range(sh["y"], "person.shift.y", 1.0);
+      if (sh["z"]) t.person.shift_z = r.range(sh["z"], "person.shift.z", 1.0);
+    }
+    const YAML::Node hs = r.need(p, "hands", "person");
+    if (!hs.IsSequence() || hs.size() == 0) r.fail(hs, "person.hands", "expected a non-empty list");
+    for (std::size_t i = 0; i < hs.size(); ++i) {
+      const std::string w = "person.hands[" + std::to_string(i) + "]";
+      r.only(hs[i], {"body", "waypoints"}, w);
+      PersonHand h;
+      h.body = r.cloth_node(t, r.need(hs[i], "body", w), w + ".body");
+      for (const PersonHand& o : t.person.hands)
+        if (o.body == h.body) r.fail(hs[i]["body"], w + ".body", "node '" + h.body + "' is held by another hand");
+      const YAML::Node wps = r.need(hs[i], "waypoints", w);
+      if (!wps.IsSequence() || wps.size() == 0) r.fail(wps, w + ".waypoints", "expected a non-empty list");
+      for (std::size_t j = 0; j < wps.size(); ++j) {
+        const std::string ww = w + ".waypoints[" + std::to_string(j) + "]";
+        r.only(wps[j], {"time_s", "offset"}, ww);
+        HandWaypoint hw;
+        hw.time = r.num(r.need(wps[j], "time_s", ww), ww + ".time_s");
+        if (h.waypoints.empty() ? hw.time < 0 : hw.time <= h.waypoints.back().time)
+          r.fail(wps[j]["time_s"], ww + ".time_s", "must be >= 0 and later than the waypoint before");
+        hw.offset = r.vec<3>(r.need(wps[j], "offset", ww), ww + ".offset");
+        h.waypoints.push_back(hw);
+      }
+      t.person.hands.push_back(h);
     }
   }
 

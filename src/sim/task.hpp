@@ -84,6 +84,9 @@ struct TaskCloth {
 //  cloth_coverage: the area the cloth `cloth` covers on the table (sim/cloth.hpp covered_area: its grid cells
 //    projected onto the table plane, their union) at most max_fraction of the area it covered at reset; the
 //    cloth released by both grippers.
+//  held_near: at the end the arm `arm` (its prefix) holds the cloth node `body` (the one it took; a gripper holds
+//    one node), and that node lies within max_distance of the cloth node `near` (a corner brought to the
+//    person's corner: tasks/collaborative_fold).
 enum class ConditionKind {
   upright_in_container,
   inside_region,
@@ -92,7 +95,8 @@ enum class ConditionKind {
   aligned,
   upright,
   no_self_collision,
-  cloth_coverage
+  cloth_coverage,
+  held_near
 };
 
 const char* kind_name(ConditionKind k);
@@ -122,6 +126,8 @@ struct SuccessCondition {
   double near_radius = 0.0;                                      // m, horizontal (upright)
   int cloth = -1;                                                // index into Task::cloths (cloth_coverage)
   double max_fraction = 1.0;                                     // of the area at reset (cloth_coverage)
+  int arm = -1;                                                  // index into Task::arms (held_near)
+  std::string body, near;                                        // cloth nodes' MJCF body names (held_near)
 };
 
 struct Waypoint {
@@ -146,6 +152,32 @@ struct Disturbance {
   std::vector<Waypoint> waypoints;
 };
 
+// A person's hand (scripted) holding a cloth node from reset to the end of the run: the node is moved kinematically
+// (as a disturbance moves it) from where it lay once reset() placed the cloth, through `waypoints` (each an offset
+// from that place plus the person's seeded shift, reached at its time, piecewise linear), and held at the last. A
+// disturbance of the node takes over while it runs; the hand then holds the node where the disturbance left it.
+struct HandWaypoint {
+  double time = 0.0;                                 // s, simulated, since reset (increasing along the list)
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();  // m, world, from the node's place at reset
+};
+
+struct PersonHand {
+  std::string body;  // the cloth node held (MJCF body name <prefix><row>_<col>)
+  std::vector<HandWaypoint> waypoints;
+};
+
+// The person (task.yaml `person`): their hands, and one uniform draw per seeded reset added to every hand's
+// waypoint offsets (where the person stands and how high they lift; zero for an unseeded reset).
+struct Person {
+  Eigen::Vector2d shift_x{0, 0}, shift_y{0, 0}, shift_z{0, 0};  // m, ranges
+  std::vector<PersonHand> hands;
+};
+
+// Where `hand`'s node is at time t (s since reset): the path from `start` (at time 0) through the waypoints (start +
+// shift + offset, each at its time), linear between them, held at the last.
+Eigen::Vector3d hand_position(const PersonHand& hand, const Eigen::Vector3d& start, const Eigen::Vector3d& shift,
+                              double t);
+
 struct Task {
   std::filesystem::path dir;  // folder of task.yaml
   std::string name, instruction;
@@ -158,6 +190,7 @@ struct Task {
   std::vector<TaskObject> objects;
   double min_object_separation = 0.0;  // m, between drawn object positions (xy)
   std::vector<TaskCloth> cloths;
+  Person person;  // no hands: no person
   std::vector<TaskKeypoint> keypoints;
   std::vector<SuccessCondition> success;  // all must hold; empty: the task has no criterion
   std::vector<Disturbance> disturbances;

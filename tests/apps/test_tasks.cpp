@@ -67,3 +67,13 @@ TEST(Tasks, FoldGarmentFoldsTheSweaterTwice) {
   EXPECT_TRUE(s.success) << s.failure;
   EXPECT_EQ(s.stages_visited.back(), 4);
 }
+
+TEST(Tasks, CollaborativeFoldBringsTheNearCornersToThePersons) {
+  // Cloth and a person (scripted hands holding the blanket's far corners, lifted over its middle): the left arm
+  // takes the near-left corner and the right arm the near-right one and brings each to the person's corner on its
+  // side; the criterion is each held corner, the right one in the right hand, within 5 cm of the person's.
+  const auto s = trial("collaborative_fold", 0);
+  EXPECT_TRUE(s.completed) << s.failure;
+  EXPECT_TRUE(s.success) << s.failure;
+  EXPECT_EQ(s.stages_visited, (std::vector<int>{1, 2}));
+}

@@ -1,6 +1,8 @@
 // Cloth (tasks/fold_garment): the covered area against exact polygon areas, cloth keypoints follow their node, a
 // closing gripper attaches the node nearest its fingertips and carries it, seeded deformations, the coverage
-// condition, cloth nodes out of the ESDF, a disturbance on a node.
+// condition, cloth nodes out of the ESDF, a disturbance on a node. A person holding cloth nodes
+// (tasks/collaborative_fold): the hands' scripted path, its seeded shift, a disturbance of a held node, and the
+// held_near condition (the right corner held, at the person's corner).
 #include <gtest/gtest.h>
 
 #include <mujoco/mujoco.h>
@@ -222,6 +224,159 @@ TEST(Cloth, BadClothKeysAreClearErrors) {
   } catch (const TaskError& e) {
     EXPECT_NE(std::string(e.what()).find("unknown cloth 'q_'"), std::string::npos) << e.what();
   }
+}
+
+// ---- a person holding cloth nodes (tasks/collaborative_fold) ----
+
+const fs::path kCollab = fs::path(REKEP_SOURCE_DIR) / "tasks" / "collaborative_fold";
+
+TEST(Person, HandPositionFollowsTheWaypointsAndHoldsTheLast) {
+  PersonHand h;
+  h.waypoints = {{1.0, {0.1, 0, 0}}, {3.0, {0.1, 0.2, 0.4}}};
+  const Eigen::Vector3d start(1, 2, 3), shift(0, 0, -0.1);
+  EXPECT_LT((hand_position(h, start, shift, 0.0) - start).norm(), 1e-12);
+  // Half-way to the first waypoint (start + shift + offset), then half-way between the two, then held.
+  EXPECT_LT((hand_position(h, start, shift, 0.5) - Eigen::Vector3d(1.05, 2, 2.95)).norm(), 1e-12);
+  EXPECT_LT((hand_position(h, start, shift, 2.0) - Eigen::Vector3d(1.1, 2.1, 3.1)).norm(), 1e-12);
+  EXPECT_LT((hand_position(h, start, shift, 7.0) - Eigen::Vector3d(1.1, 2.2, 3.3)).norm(), 1e-12);
+  // A first waypoint at time 0: held there from the start.
+  h.waypoints = {{0.0, {0, 0, 0.5}}};
+  EXPECT_LT((hand_position(h, start, shift, 0.0) - Eigen::Vector3d(1, 2, 3.4)).norm(), 1e-12);
+}
+
+TEST(Person, HandsLiftTheFarCornersAlongTheirScriptShiftedBySeed) {
+  const Task t = load_task(kCollab);
+  ASSERT_EQ(t.person.hands.size(), 2u);
+  auto env = make_panda_env(t);
+  const int corner = body(*env, "blanket_8_0"), other = body(*env, "blanket_8_8"), near = body(*env, "blanket_0_0");
+  ASSERT_GT(corner, 0);
+  // reset() let the scene settle for 0.2 s: the hand has started along its path from where the corner lay.
+  const Eigen::Vector3d lay(0.18, 0.30, 0.685 + 0.008);
+  const Eigen::Vector3d near0 = body_position(*env, near);
+  const auto& w = t.person.hands[0].waypoints;
+  env->sleep(w[0].time - env->time() + 0.5);  // past the first waypoint: held on the way to the second
+  const double u = (env->time() - w[0].time) / (w[1].time - w[0].time);
+  const Eigen::Vector3d expected = lay + w[0].offset + u * (w[1].offset - w[0].offset);
+  EXPECT_LT((body_position(*env, corner) - expected).norm(), 0.002);
+  EXPECT_GT(body_position(*env, corner).z(), 0.685 + 0.15) << "the far edge was not lifted";
+  EXPECT_GT(body_position(*env, other).z(), 0.685 + 0.15);
+  EXPECT_LT((body_position(*env, near) - near0).norm(), 0.03) << "the lift dragged the near corner";
+  env->sleep(w[1].time + 1.0 - env->time());  // held at the last waypoint
+  EXPECT_LT((body_position(*env, corner) - (lay + w[1].offset)).norm(), 0.002);
+  // A seeded reset shifts both hands by the same draw, within task.yaml's ranges, reproducibly.
+  env->reset(5);
+  env->sleep(w[1].time + 0.5 - env->time());
+  const Eigen::Vector3d shift = body_position(*env, corner) - (lay + w[1].offset);
+  const Eigen::Vector3d other_lay(0.18, -0.30, 0.685 + 0.008);
+  EXPECT_LT((body_position(*env, other) - (other_lay + t.person.hands[1].waypoints[1].offset) - shift).norm(), 0.002);
+  EXPECT_GT(shift.norm(), 0.005) << "seed 5 drew no shift";
+  EXPECT_TRUE(shift.x() >= t.person.shift_x[0] - 0.002 && shift.x() <= t.person.shift_x[1] + 0.002) << shift.x();
+  EXPECT_TRUE(shift.z() >= t.person.shift_z[0] - 0.002 && shift.z() <= t.person.shift_z[1] + 0.002) << shift.z();
+  env->reset(5);
+  env->sleep(w[1].time + 0.5 - env->time());
+  EXPECT_LT((body_position(*env, corner) - (lay + w[1].offset + shift)).norm(), 1e-6) << "not reproducible";
+}
+
+TEST(Person, ADisturbedCornerIsHeldWhereTheDisturbanceLeftIt) {
+  Task t = load_task(kCollab);
+  t.one_disturbance_per_trial = false;
+  t.disturbances.erase(t.disturbances.begin() + 1, t.disturbances.end());  // the person's left corner, stage 2
+  ASSERT_EQ(t.disturbances[0].body, "blanket_8_0");
+  auto env = make_panda_env(t);
+  const int corner = body(*env, "blanket_8_0");
+  env->sleep(9.5 - env->time());  // the script's end: held at its last waypoint
+  const Eigen::Vector3d held = body_position(*env, corner);
+  env->set_stage(2);
+  env->sleep(t.disturbances[0].start + t.disturbances[0].duration + 1.0);
+  const Eigen::Vector3d moved = held + *t.disturbances[0].waypoints[0].offset;
+  EXPECT_LT((body_position(*env, corner) - moved).norm(), 0.002) << "not held where the disturbance left it";
+}
+
+TEST(Person, HeldNearNeedsTheRightCornerInTheRightHandAtThePersonsCorner) {
+  // The task's two conditions, and the same with the corners swapped (the left arm to hold the near-right corner
+  // at the person's right one) and with the person's corners swapped (left with right).
+  Task t = load_task(kCollab);
+  ASSERT_EQ(t.success.size(), 2u);
+  SuccessCondition swapped = t.success[0], crossed = t.success[0];
+  swapped.name = "swapped";
+  swapped.body = t.success[1].body;
+  swapped.near = t.success[1].near;
+  crossed.name = "crossed";
+  crossed.near = t.success[1].near;
+  t.success.push_back(swapped);
+  t.success.push_back(crossed);
+  auto env = make_panda_env(t);
+  SuccessReport r = env->check_success();
+  EXPECT_FALSE(r.success);
+  EXPECT_EQ(r.conditions[0].value("held"), 0.0);
+  EXPECT_NE(r.conditions[0].message.find("holds nothing, not blanket_0_0"), std::string::npos) << r.message;
+  env->sleep(3.0 - env->time());  // the person has lifted the far edge
+  const math::Points3 k = env->annotated_keypoints();
+  env->register_keypoints(k);
+  for (int a = 0; a < 2; ++a) {  // each arm takes its near corner from above, where it lies now
+    const Eigen::Vector3d at = env->observe().keypoints.row(a).transpose();
+    env->execute(move(*env, a, at + Eigen::Vector3d(0, 0, 0.08)));  // (open: both grippers would open)
+    env->execute(move(*env, a, at + Eigen::Vector3d(0, 0, 0.002)));
+    env->close_gripper(a);
+    ASSERT_EQ(env->observe().arms[a].held_object, env->observe().keypoint_object[a]) << "arm " << a;
+    env->execute(move(*env, a, at + Eigen::Vector3d(0.05, 0, 0.12)));
+  }
+  r = env->check_success();  // held, but 0.3 m and more from the person's corners
+  EXPECT_EQ(r.conditions[0].value("held"), 1.0);
+  EXPECT_GT(r.conditions[0].value("distance"), 0.2);
+  EXPECT_FALSE(r.conditions[0].passed);
+  EXPECT_NE(r.conditions[0].message.find("blanket_0_0 lies"), std::string::npos) << r.message;
+  // Each held corner brought 2.5 cm under the person's corner on its side.
+  for (int a = 0; a < 2; ++a) {
+    const Eigen::Vector3d person = env->observe().keypoints.row(2 + a).transpose();
+    env->execute(move(*env, a, person - Eigen::Vector3d(0, 0, 0.025)));
+  }
+  r = env->check_success();
+  EXPECT_TRUE(r.conditions[0].passed) << r.message;
+  EXPECT_TRUE(r.conditions[1].passed) << r.message;
+  EXPECT_LT(r.conditions[0].value("distance"), 0.05);
+  // The swapped corner is held by the other arm; the crossed pair lies the blanket's width apart.
+  EXPECT_FALSE(r.conditions[2].passed);
+  EXPECT_NE(r.conditions[2].message.find("holds blanket_0_0, not blanket_0_8"), std::string::npos) << r.message;
+  EXPECT_FALSE(r.conditions[3].passed);
+  EXPECT_GT(r.conditions[3].value("distance"), 0.4);
+  EXPECT_FALSE(r.success);
+}
+
+TEST(Person, BadPersonAndHeldNearKeysAreClearErrors) {
+  const std::string base =
+      "name: t\ninstruction: i\nscene: scene.xml\nworkspace: {min: [0,0,0], max: [1,1,1]}\n"
+      "arms: [{prefix: l_, base: [0,0,0]}]\ncameras: [{name: c}]\nvlm_camera: c\nrecord_camera: c\n"
+      "cloths: [{prefix: s_}]\n";
+  const auto error = [&](const std::string& yaml) {
+    try {
+      parse_task(base + yaml, kCollab);
+    } catch (const TaskError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(error("person: {hands: [{body: q_1_1, waypoints: [{time_s: 1, offset: [0,0,0]}]}]}\n")
+                .find("person.hands[0].body: 'q_1_1' is not a node of a cloth"),
+            std::string::npos);
+  EXPECT_NE(error("person: {hands: [{body: s_1_1, waypoints: [{time_s: 2, offset: [0,0,0]}, {time_s: 1, offset: "
+                  "[0,0,0]}]}]}\n")
+                .find("person.hands[0].waypoints[1].time_s: must be >= 0 and later"),
+            std::string::npos);
+  EXPECT_NE(error("person: {shift: {x: [1, 0]}, hands: []}\n").find("person.shift.x: lower end above upper end"),
+            std::string::npos);
+  EXPECT_NE(error("person: {hands: [{body: s_1_1, waypoints: [{time_s: 1}]}]}\n").find("missing key 'offset'"),
+            std::string::npos);
+  EXPECT_NE(error("person: {hand: []}\n").find("person: unknown key 'hand'"), std::string::npos);
+  EXPECT_NE(error("success: {kind: held_near, arm: r_, body: s_0_0, near: s_1_1, max_distance: 0.05}\n")
+                .find("success.arm: unknown arm 'r_'"),
+            std::string::npos);
+  EXPECT_NE(error("success: {kind: held_near, arm: l_, body: s_0_0, near: s_0_0, max_distance: 0.05}\n")
+                .find("the same node as 'body'"),
+            std::string::npos);
+  EXPECT_NE(error("success: {kind: held_near, arm: l_, body: s_0_0, near: s_1_1, max_distance: 0}\n")
+                .find("success.max_distance: must be > 0"),
+            std::string::npos);
 }
 
 }  // namespace
