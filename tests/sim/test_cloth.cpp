@@ -244,58 +244,73 @@ TEST(Person, HandPositionFollowsTheWaypointsAndHoldsTheLast) {
   EXPECT_LT((hand_position(h, start, shift, 0.0) - Eigen::Vector3d(1, 2, 3.4)).norm(), 1e-12);
 }
 
+// The task with the person's last waypoint 0.5 s after the lift (at 9 s in task.yaml): the tests wait less.
+Task collab_task() {
+  Task t = load_task(kCollab);
+  for (PersonHand& h : t.person.hands) h.waypoints.back().time = h.waypoints.front().time + 0.5;
+  return t;
+}
+
+// Both arms' targets: arm a to p[a], top-down.
+agent::Action move_both(MujocoEnv& env, const Eigen::Vector3d& left, const Eigen::Vector3d& right) {
+  agent::Action act = move(env, 0, left);
+  act.targets[1].position = right;
+  act.targets[1].orientation = top_down();
+  return act;
+}
+
 TEST(Person, HandsLiftTheFarCornersAlongTheirScriptShiftedBySeed) {
-  const Task t = load_task(kCollab);
+  const Task t = collab_task();
   ASSERT_EQ(t.person.hands.size(), 2u);
   auto env = make_panda_env(t);
   const int corner = body(*env, "blanket_8_0"), other = body(*env, "blanket_8_8"), near = body(*env, "blanket_0_0");
   ASSERT_GT(corner, 0);
   // reset() let the scene settle for 0.2 s: the hand has started along its path from where the corner lay.
-  const Eigen::Vector3d lay(0.18, 0.30, 0.685 + 0.008);
+  const Eigen::Vector3d lay(0.18, 0.30, 0.685 + 0.008), other_lay(0.18, -0.30, 0.685 + 0.008);
   const Eigen::Vector3d near0 = body_position(*env, near);
   const auto& w = t.person.hands[0].waypoints;
-  env->sleep(w[0].time - env->time() + 0.5);  // past the first waypoint: held on the way to the second
-  const double u = (env->time() - w[0].time) / (w[1].time - w[0].time);
-  const Eigen::Vector3d expected = lay + w[0].offset + u * (w[1].offset - w[0].offset);
-  EXPECT_LT((body_position(*env, corner) - expected).norm(), 0.002);
+  env->sleep(w[0].time - 1.0 - env->time());  // on the way to the first waypoint
+  const Eigen::Vector3d on_the_way = lay + (w[0].offset * (env->time() / w[0].time));
+  EXPECT_LT((body_position(*env, corner) - on_the_way).norm(), 0.002);
+  env->sleep(w[0].time + 0.25 - env->time());  // half-way from the first waypoint to the second
+  EXPECT_LT((body_position(*env, corner) - (lay + (w[0].offset + w[1].offset) / 2)).norm(), 0.002);
   EXPECT_GT(body_position(*env, corner).z(), 0.685 + 0.15) << "the far edge was not lifted";
   EXPECT_GT(body_position(*env, other).z(), 0.685 + 0.15);
   EXPECT_LT((body_position(*env, near) - near0).norm(), 0.03) << "the lift dragged the near corner";
-  env->sleep(w[1].time + 1.0 - env->time());  // held at the last waypoint
+  env->sleep(0.5);  // held at the last waypoint
   EXPECT_LT((body_position(*env, corner) - (lay + w[1].offset)).norm(), 0.002);
   // A seeded reset shifts both hands by the same draw, within task.yaml's ranges, reproducibly.
   env->reset(5);
-  env->sleep(w[1].time + 0.5 - env->time());
+  env->sleep(w[1].time + 0.2 - env->time());
   const Eigen::Vector3d shift = body_position(*env, corner) - (lay + w[1].offset);
-  const Eigen::Vector3d other_lay(0.18, -0.30, 0.685 + 0.008);
   EXPECT_LT((body_position(*env, other) - (other_lay + t.person.hands[1].waypoints[1].offset) - shift).norm(), 0.002);
   EXPECT_GT(shift.norm(), 0.005) << "seed 5 drew no shift";
   EXPECT_TRUE(shift.x() >= t.person.shift_x[0] - 0.002 && shift.x() <= t.person.shift_x[1] + 0.002) << shift.x();
   EXPECT_TRUE(shift.z() >= t.person.shift_z[0] - 0.002 && shift.z() <= t.person.shift_z[1] + 0.002) << shift.z();
   env->reset(5);
-  env->sleep(w[1].time + 0.5 - env->time());
+  env->sleep(w[1].time + 0.2 - env->time());
   EXPECT_LT((body_position(*env, corner) - (lay + w[1].offset + shift)).norm(), 1e-6) << "not reproducible";
 }
 
 TEST(Person, ADisturbedCornerIsHeldWhereTheDisturbanceLeftIt) {
-  Task t = load_task(kCollab);
+  Task t = collab_task();
   t.one_disturbance_per_trial = false;
   t.disturbances.erase(t.disturbances.begin() + 1, t.disturbances.end());  // the person's left corner, stage 2
   ASSERT_EQ(t.disturbances[0].body, "blanket_8_0");
   auto env = make_panda_env(t);
   const int corner = body(*env, "blanket_8_0");
-  env->sleep(9.5 - env->time());  // the script's end: held at its last waypoint
+  env->sleep(t.person.hands[0].waypoints.back().time + 0.2 - env->time());  // held at its last waypoint
   const Eigen::Vector3d held = body_position(*env, corner);
   env->set_stage(2);
-  env->sleep(t.disturbances[0].start + t.disturbances[0].duration + 1.0);
+  env->sleep(t.disturbances[0].start + t.disturbances[0].duration + 0.5);
   const Eigen::Vector3d moved = held + *t.disturbances[0].waypoints[0].offset;
   EXPECT_LT((body_position(*env, corner) - moved).norm(), 0.002) << "not held where the disturbance left it";
 }
 
 TEST(Person, HeldNearNeedsTheRightCornerInTheRightHandAtThePersonsCorner) {
   // The task's two conditions, and the same with the corners swapped (the left arm to hold the near-right corner
-  // at the person's right one) and with the person's corners swapped (left with right).
-  Task t = load_task(kCollab);
+  // at the person's right one) and with the person's corners crossed (near-left at the far-right).
+  Task t = collab_task();
   ASSERT_EQ(t.success.size(), 2u);
   SuccessCondition swapped = t.success[0], crossed = t.success[0];
   swapped.name = "swapped";
@@ -305,32 +320,36 @@ TEST(Person, HeldNearNeedsTheRightCornerInTheRightHandAtThePersonsCorner) {
   crossed.near = t.success[1].near;
   t.success.push_back(swapped);
   t.success.push_back(crossed);
-  auto env = make_panda_env(t);
+  SimConfig fast;  // the arms three times as fast as the A.2 controller's (the condition is tested, not the motion)
+  fast.interpolate_pos_step *= 3;
+  fast.interpolate_rot_step *= 3;
+  auto env = make_panda_env(t, fast);
   SuccessReport r = env->check_success();
   EXPECT_FALSE(r.success);
   EXPECT_EQ(r.conditions[0].value("held"), 0.0);
   EXPECT_NE(r.conditions[0].message.find("holds nothing, not blanket_0_0"), std::string::npos) << r.message;
-  env->sleep(3.0 - env->time());  // the person has lifted the far edge
-  const math::Points3 k = env->annotated_keypoints();
-  env->register_keypoints(k);
-  for (int a = 0; a < 2; ++a) {  // each arm takes its near corner from above, where it lies now
-    const Eigen::Vector3d at = env->observe().keypoints.row(a).transpose();
-    env->execute(move(*env, a, at + Eigen::Vector3d(0, 0, 0.08)));  // (open: both grippers would open)
-    env->execute(move(*env, a, at + Eigen::Vector3d(0, 0, 0.002)));
-    env->close_gripper(a);
-    ASSERT_EQ(env->observe().arms[a].held_object, env->observe().keypoint_object[a]) << "arm " << a;
-    env->execute(move(*env, a, at + Eigen::Vector3d(0.05, 0, 0.12)));
-  }
+  env->sleep(t.person.hands[0].waypoints.back().time - env->time());  // the person holds the far edge up
+  env->register_keypoints(env->annotated_keypoints());
+  // Both arms take their near corner from above (the grippers close one after the other) and lift it.
+  const math::Points3 k = env->observe().keypoints;
+  const Eigen::Vector3d left = k.row(0).transpose(), right = k.row(1).transpose(), up(0, 0, 0.08);
+  env->execute(move_both(*env, left + up, right + up));
+  env->execute(move_both(*env, left + Eigen::Vector3d(0, 0, 0.002), right + Eigen::Vector3d(0, 0, 0.002)));
+  env->close_gripper(0);
+  env->close_gripper(1);
+  const agent::Observation obs = env->observe();
+  ASSERT_EQ(obs.arms[0].held_object, obs.keypoint_object[0]);
+  ASSERT_EQ(obs.arms[1].held_object, obs.keypoint_object[1]);
+  env->execute(move_both(*env, left + 1.5 * up, right + 1.5 * up));
   r = env->check_success();  // held, but 0.3 m and more from the person's corners
   EXPECT_EQ(r.conditions[0].value("held"), 1.0);
   EXPECT_GT(r.conditions[0].value("distance"), 0.2);
   EXPECT_FALSE(r.conditions[0].passed);
   EXPECT_NE(r.conditions[0].message.find("blanket_0_0 lies"), std::string::npos) << r.message;
   // Each held corner brought 2.5 cm under the person's corner on its side.
-  for (int a = 0; a < 2; ++a) {
-    const Eigen::Vector3d person = env->observe().keypoints.row(2 + a).transpose();
-    env->execute(move(*env, a, person - Eigen::Vector3d(0, 0, 0.025)));
-  }
+  const math::Points3 person = env->observe().keypoints;
+  const Eigen::Vector3d below(0, 0, 0.025);
+  env->execute(move_both(*env, person.row(2).transpose() - below, person.row(3).transpose() - below));
   r = env->check_success();
   EXPECT_TRUE(r.conditions[0].passed) << r.message;
   EXPECT_TRUE(r.conditions[1].passed) << r.message;
