@@ -17,8 +17,9 @@
 # each other, a hand's width; the program brings them within 2.5 cm (two node spheres touch at 1.6 cm), so a corner
 # that the gripper carries 2-3 cm off the fingertips' centre still passes, and one taken a node away (7.5 cm) fails.
 # STATUS (2026-12-23): 10/10 on seeds 0-9 and 10/10 with --disturb (`rekep eval --task collaborative_fold --trials 10
-# --jobs 2 [--disturb]`); the held corners end 1.8-2.6 cm from the person's. Disturbed: a corner the person moves
-# mid-stage 2 is followed (re-planned to); a corner taken from its gripper sends the loop back to stage 1 once.
+# --jobs 2 [--disturb]`), 10/10 disturbed on seeds 10-19; the held corners end 1.8-2.6 cm from the person's.
+# Disturbed: a corner the person moves mid-stage 2 is followed (re-planned to); a corner taken from its gripper
+# sends the loop back to stage 1 once.
 # No trial failed while the task was built. Simulation: 10 s of the scene in 5.3-5.7 s wall (1.8-1.9x real time,
 # 2 ms physics, 20 Hz commands) on the 2-core VM under load; a closed-loop trial 1.3x real time.
 # Figures: docs/benchmarks.md, section Tasks, collaborative_fold.
