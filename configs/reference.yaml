@@ -25,4 +25,3 @@ ik:
   closed_form_failure_test: false    # a failed seed descent always gets its numeric restarts
 env:
   reconfigure_via_reset: false       # an IK branch change goes straight across in joint space
-  self_motion: false                 # no elbow turn (hand still) to stay on the IK branch first

@@ -90,7 +90,6 @@ class PyEnv {
     d["orientation_error"] = r.orientation_error;
     d["clipped"] = r.clipped;
     d["reconfigurations"] = r.reconfigurations;
-    d["self_motions"] = r.self_motions;
     d["message"] = r.message;
     return d;
   }

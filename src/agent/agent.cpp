@@ -606,7 +606,6 @@ struct Agent::Impl {
                         {"position_error", r.position_error},
                         {"orientation_error", r.orientation_error},
                         {"reconfigurations", r.reconfigurations},
-                        {"self_motions", r.self_motions},
                         {"message", r.message}});
       }
       rec["actions"] = std::move(acts);

@@ -54,7 +54,6 @@ struct ActionReport {
   double orientation_error = 0;  // rad, worst arm
   bool clipped = false;          // a target lay outside the workspace and was clipped
   int reconfigurations = 0;      // times an arm left its IK branch through joint space (0 for most actions)
-  int self_motions = 0;          // times an arm turned its elbow with the hand held still, to stay on its branch
   std::string message;           // why not reached (unreachable, timeout, …); empty when reached
 };
 

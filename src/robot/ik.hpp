@@ -3,7 +3,6 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <vector>
 
 #include "math/pose.hpp"
 
@@ -33,15 +32,6 @@ class InverseKinematics {
   // when out_of_reach(target); an arm with a faster exact test may answer with it (PandaIk: closed form).
   virtual IkResult solve_if_reachable(const math::Pose& target, const Eigen::VectorXd& seed) const {
     return out_of_reach(target) ? IkResult{} : solve(target, seed);
-  }
-  // The arm's self-motion at q: joints that keep the end-effector where q puts it while the arm's redundancy
-  // moves by up to `delta` (rad of the arm's redundancy parameter, signed; the Panda's: joint 7), in steps of at
-  // most `step` rad. Element i is step i + 1's joints; each lies within max_jump (rad, every joint) of the one
-  // before, so the list is a continuous path on q's IK branch, and it ends early where that branch or the joint
-  // range does. Empty for an arm without self-motion or a way to follow it (the default).
-  virtual std::vector<Eigen::VectorXd> self_motion(const Eigen::VectorXd& /*q*/, double /*delta*/, double /*step*/,
-                                                   double /*max_jump*/) const {
-    return {};
   }
   // The reset posture (rad) the null space pulls toward and the reset regulariser measures against.
   virtual const Eigen::VectorXd& reset_posture() const = 0;

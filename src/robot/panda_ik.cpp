@@ -145,31 +145,6 @@ IkResult PandaIk::solve_if_reachable(const math::Pose& target, const Eigen::Vect
   return result;
 }
 
-std::vector<Eigen::VectorXd> PandaIk::self_motion(const Eigen::VectorXd& q, double delta, double step,
-                                                  double max_jump) const {
-  std::vector<Eigen::VectorXd> path;
-  if (!closed_form_.applicable() || q.size() != kArmDof || !q.allFinite() || !(step > 0) || !std::isfinite(delta))
-    return path;
-  const math::Pose goal = forward(q);
-  const double to = std::clamp(q[6] + delta, arm_->lower()[6], arm_->upper()[6]);
-  const int n = int(std::ceil(std::fabs(to - q[6]) / step - 1e-9));
-  Joints last = q, solutions[PandaClosedForm::kMaxSolutions];
-  for (int i = 1; i <= n; ++i) {
-    const int count = closed_form_.solve(goal, q[6] + (to - q[6]) * double(i) / n, solutions);
-    double jump = INFINITY;
-    Joints next;
-    for (int j = 0; j < count; ++j)
-      if (const double d = (solutions[j] - last).cwiseAbs().maxCoeff(); d < jump) {
-        jump = d;
-        next = solutions[j];
-      }
-    if (!(jump <= max_jump)) break;  // the branch ends (or leaves the joint limits) here
-    path.emplace_back(next);
-    last = next;
-  }
-  return path;
-}
-
 PandaIk::Bands PandaIk::bands(const Joints& q_seed) const {
   Bands b;
   b.count = std::min(int(restart_seeds_.size()), Bands::kMax);

@@ -42,11 +42,6 @@ class PandaIk final : public InverseKinematics {
   // of those angles, a failure without the numeric restarts.
   IkResult solve_if_reachable(const math::Pose& target, const Eigen::VectorXd& seed) const override;
 
-  // Joint 7 moved from q[6] by delta (clamped to its range) in equal steps of at most `step`, each step's joints
-  // the closed-form solution at that joint 7 nearest the last (exact: the EE does not move). Empty when the
-  // closed form is not applicable or q is not size 7 and finite.
-  std::vector<Eigen::VectorXd> self_motion(const Eigen::VectorXd& q, double delta, double step,
-                                           double max_jump) const override;
   // World pose of the EE at joints q (size 7, rad).
   math::Pose forward(const Eigen::VectorXd& q) const;
   const PandaModel& arm() const { return *arm_; }

@@ -26,14 +26,9 @@ struct SimConfig {
   // straight_sweep (near the shoulder's singularity joints 1 and 3 turn against each other and the hand barely
   // moves; through the reset posture a held object would swing round with the hand).
   bool reconfigure_via_reset = true;
-  double straight_hand_position = 0.05;  // m
-  double straight_hand_rotation = 0.35;  // rad (20°)
-  double straight_sweep = 0.15;          // m, any link of the arm
-  // Before re-configuring, turn the elbow with the hand held still (the arm's self-motion, steps of
-  // self_motion_step rad of joint 7) to the nearest joints from which the rest of the action stays on the branch:
-  // a held object does not move. Where no such joints exist the arm re-configures as above.
-  bool self_motion = true;
-  double self_motion_step = 0.02;             // rad
+  double straight_hand_position = 0.05;       // m
+  double straight_hand_rotation = 0.35;       // rad (20°)
+  double straight_sweep = 0.15;               // m, any link of the arm
   double gripper_time = 0.5;                  // s, open_gripper / close_gripper duration
   double grasp_margin = 0.003;                // m, an object "lies between the fingers" within this distance
   double esdf_voxel_size = 0.01;              // m
@@ -66,8 +61,6 @@ struct SimConfig {
     v("straight_hand_rotation", straight_hand_rotation, "rad, see straight_hand_position", config::non_negative);
     v("straight_sweep", straight_sweep, "m, farthest any link may move on a straight re-configuration",
       config::non_negative);
-    v("self_motion", self_motion, "before re-configuring, try a self-motion (hand still) that keeps the IK branch");
-    v("self_motion_step", self_motion_step, "rad of joint 7, step of the self-motion search", config::positive);
     v("gripper_time", gripper_time, "s, duration of open/close", config::non_negative);
     v("grasp_margin", grasp_margin, "m, distance at which an object counts as between the fingers",
       config::non_negative);

@@ -58,28 +58,6 @@ void MujocoEnv::Impl::reconfigure(int a, const Eigen::VectorXd& q) {
   }
 }
 
-std::vector<Eigen::VectorXd> MujocoEnv::Impl::self_motion_to_follow(int a, const std::function<math::Pose(int)>& pose,
-                                                                    int from, int to) const {
-  const Arm& arm = arms[a];
-  const auto follows = [&](Eigen::VectorXd q) {  // the controller's IK from q, as execute() steps it
-    for (int j = from; j <= to; ++j) {
-      const robot::IkResult r = arm.ik->solve(pose(j), q);
-      if (!r.success || (r.q - q).cwiseAbs().maxCoeff() > cfg.max_joint_jump) return false;
-      q = r.q;
-    }
-    return true;
-  };
-  // Both ways along the self-motion, the candidates every fifth step, nearest first.
-  const double step = cfg.self_motion_step;
-  const std::vector<Eigen::VectorXd> ways[2] = {arm.ik->self_motion(arm.q_cmd, -2 * M_PI, step, cfg.max_joint_jump),
-                                                arm.ik->self_motion(arm.q_cmd, 2 * M_PI, step, cfg.max_joint_jump)};
-  constexpr std::size_t kEvery = 5;
-  for (std::size_t i = kEvery - 1; i < std::max(ways[0].size(), ways[1].size()); i += kEvery)
-    for (const std::vector<Eigen::VectorXd>& way : ways)
-      if (i < way.size() && follows(way[i])) return {way.begin(), way.begin() + std::ptrdiff_t(i) + 1};
-  return {};
-}
-
 bool MujocoEnv::Impl::straight_reconfiguration_is_short(int a, const Eigen::VectorXd& q) {
   const Arm& arm = arms[a];
   if (!video_data) video_data = mj_makeData(m());
@@ -182,21 +160,9 @@ agent::ActionReport MujocoEnv::execute(const agent::Action& action) {
     for (std::size_t a = 0; a < s.arms.size(); ++a) {
       Impl::Arm& arm = s.arms[a];
       const math::Pose p = k == n ? targets[a] : along(a, double(k) / n);
-      robot::IkResult r = arm.ik->solve(p, arm.q_cmd);
-      bool valid = r.q.size() == kArmDof && r.q.allFinite();
+      const robot::IkResult r = arm.ik->solve(p, arm.q_cmd);
+      const bool valid = r.q.size() == kArmDof && r.q.allFinite();
       bool near = valid && (r.q - arm.q_cmd).cwiseAbs().maxCoeff() <= s.cfg.max_joint_jump;
-      if (valid && !near && r.success && action.reconfigure && s.cfg.self_motion) {
-        // Stay on the branch if a self-motion allows it: the elbow turns, the hand (and what it holds) stays.
-        const std::vector<Eigen::VectorXd> way = s.self_motion_to_follow(
-            int(a), [&](int j) { return j == n ? targets[a] : along(a, double(j) / n); }, k, n);
-        if (!way.empty()) {
-          for (const Eigen::VectorXd& q : way) s.reconfigure(int(a), q);
-          ++rep.self_motions;
-          r = arm.ik->solve(p, arm.q_cmd);
-          valid = r.q.size() == kArmDof && r.q.allFinite();
-          near = valid && (r.q - arm.q_cmd).cwiseAbs().maxCoeff() <= s.cfg.max_joint_jump;
-        }
-      }
       if (valid && !near && r.success && action.reconfigure) {
         // The pose lies on another IK branch than the arm's (the seed's descent met a joint limit): move there
         // through joint space at reconfigure_speed, as a position-controlled arm would, then go on along the

@@ -13,7 +13,6 @@
 
 #include <Eigen/Core>
 #include <array>
-#include <functional>
 #include <memory>
 #include <optional>
 #include <random>
@@ -103,8 +102,8 @@ struct MujocoEnv::Impl {
   SimConfig cfg;
   robot::ModelPtr model;
   mjData* d = nullptr;
-  mjData* video_data =
-      nullptr;  // scratch copy of d: video frames are rendered from it, re-configurations checked in it
+  // Scratch copy of d: video frames are rendered from it, straight re-configurations checked in it.
+  mjData* video_data = nullptr;
   std::vector<Arm> arms;
   std::vector<Object> objects;
   std::vector<int> geom_object;  // per geom: object id (a cloth node's included) or -1
@@ -251,15 +250,10 @@ struct MujocoEnv::Impl {
   // Joint-space motion of one arm's command to q, no joint faster than cfg.reconfigure_speed, the others
   // proportionally (a straight line in joint space); the other arms hold their commands.
   void reconfigure(int a, const Eigen::VectorXd& q);
-  // Joints along arm a's self-motion from its command (the hand held still: robot::InverseKinematics::
-  // self_motion), up to the nearest from which the controller's IK follows pose(from) … pose(to) with no joint
-  // change past cfg.max_joint_jump; empty when none on the self-motion does (or the arm has none).
   // Whether the straight joint-space line from arm a's command to q keeps its hand within cfg.straight_hand_position
   // and straight_hand_rotation of where it is and moves none of its links farther than cfg.straight_sweep (the
   // arm's kinematics along the line, in the scratch data).
   bool straight_reconfiguration_is_short(int a, const Eigen::VectorXd& q);
-  std::vector<Eigen::VectorXd> self_motion_to_follow(int a, const std::function<math::Pose(int)>& pose, int from,
-                                                     int to) const;
   void run_for(double seconds);  // command periods, commands held, for `seconds` of simulated time
 
   // ---- cameras and video (mujoco_env_video.cpp) ----

@@ -2,8 +2,6 @@
 // thread-safe, resolves redundancy toward the reset posture, and fails cleanly on bad or unreachable targets.
 #include <gtest/gtest.h>
 
-#include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <random>
 #include <thread>
@@ -325,44 +323,6 @@ TEST(Ik, ClosedFormFailureTestSkipsOnlyTargetsWithoutAnExactSolution) {
               solved_after_restarts);
   EXPECT_GT(skipped, 20);
   EXPECT_LE(lost, solved_after_restarts / 4);
-}
-
-TEST(Ik, SelfMotionHoldsTheHandStillAlongOneBranch) {
-  // From random joints, joint 7 moved by ±1 rad in 0.02 rad steps: each step's joints put the hand where the
-  // start's do (the arm's own forward kinematics), change joint 7 by one step, and no joint by more than the
-  // bound (the path is continuous); the list ends early only where no solution lies within the bound.
-  const auto arm = std::make_shared<const PandaModel>();
-  const PandaIk ik(arm);
-  std::mt19937 rng(7);
-  int full = 0, cut = 0;
-  for (int k = 0; k < 200; ++k) {
-    const Joints q = random_joints(*arm, rng);
-    const math::Pose hand = ik.forward(q);
-    for (const double delta : {-1.0, 1.0}) {
-      const std::vector<Eigen::VectorXd> way = ik.self_motion(q, delta, 0.02, 0.2);
-      const double to = std::clamp(q[6] + delta, arm->lower()[6], arm->upper()[6]);
-      const int steps = int(std::ceil(std::fabs(to - q[6]) / 0.02 - 1e-9));
-      ASSERT_LE(int(way.size()), steps) << k;
-      Eigen::VectorXd last = q;
-      for (std::size_t i = 0; i < way.size(); ++i) {
-        const math::Pose p = ik.forward(way[i]);
-        EXPECT_LT((p.position - hand.position).norm(), 1e-9) << k << " step " << i;
-        EXPECT_LT(math::rotation_distance(p.rotation(), hand.rotation()), 1e-7) << k << " step " << i;  // acos's
-        EXPECT_NEAR(way[i][6], q[6] + (to - q[6]) * double(i + 1) / steps, 1e-12) << k << " step " << i;
-        EXPECT_LE((way[i] - last).cwiseAbs().maxCoeff(), 0.2) << k << " step " << i;
-        EXPECT_TRUE(((way[i].array() >= arm->lower().array()) && (way[i].array() <= arm->upper().array())).all());
-        last = way[i];
-      }
-      (int(way.size()) == steps ? full : cut) += 1;
-    }
-  }
-  // Uniform random joints lie near some limit often: 73 of the 400 turns go the whole radian with the hand still.
-  EXPECT_GT(full, 40);
-  EXPECT_GT(cut, 0);
-  // No self-motion from joints it cannot start from.
-  EXPECT_TRUE(ik.self_motion(Eigen::VectorXd::Zero(3), 1.0, 0.02, 0.2).empty());
-  EXPECT_TRUE(ik.self_motion(Eigen::VectorXd::Constant(7, NAN), 1.0, 0.02, 0.2).empty());
-  EXPECT_TRUE(ik.self_motion(arm->reset_posture(), 1.0, 0.0, 0.2).empty());
 }
 
 }  // namespace

@@ -9,7 +9,6 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "robot/panda_ik.hpp"
 #include "scene/primitive.hpp"
 #include "sim/mujoco_env.hpp"
 #include "sim/renderer.hpp"
@@ -122,62 +121,10 @@ TEST(Env, ReconfiguresToAnotherIkBranchThroughTheResetPostureUnlessTheHandBarely
         action({-0.2, 0.0, 0.9}, top_down({std::cos(2.5), std::sin(2.5), 0.0}), agent::Gripper::keep, true));
     EXPECT_TRUE(r.reached) << c << ": " << r.message;
     EXPECT_EQ(r.reconfigurations, 1) << c;
-    EXPECT_EQ(r.self_motions, 0) << c;  // no joints on this branch follow the roll past joint 7's limit
     elapsed[c] = env->observe().time - t0;
   }
   EXPECT_GT(elapsed[0], elapsed[1] + 1.0) << "via reset " << elapsed[0] << " s, straight " << elapsed[1] << " s";
   EXPECT_NEAR(elapsed[1], elapsed[2], 1e-9);
-}
-
-// The Panda's IK, but with a dead end: from joints whose joint 7 is below `below`, poses with y in (beyond, until)
-// (m) are answered with a far solution (another branch: joint 1 turned by 1 rad, as a descent that met a limit would).
-struct DeadEndIk final : robot::InverseKinematics {
-  std::shared_ptr<const robot::PandaIk> panda;
-  double below = -INFINITY, beyond = INFINITY, until = INFINITY;
-  explicit DeadEndIk(std::shared_ptr<const robot::PandaIk> p) : panda(std::move(p)) {}
-  int dof() const override { return panda->dof(); }
-  robot::IkResult solve(const math::Pose& target, const Eigen::VectorXd& seed) const override {
-    robot::IkResult r = panda->solve(target, seed);
-    if (r.success && seed.size() == 7 && seed[6] < below && target.position.y() > beyond && target.position.y() < until)
-      r.q[0] += 1.0;
-    return r;
-  }
-  std::vector<Eigen::VectorXd> self_motion(const Eigen::VectorXd& q, double delta, double step,
-                                           double max_jump) const override {
-    return panda->self_motion(q, delta, step, max_jump);
-  }
-  const Eigen::VectorXd& reset_posture() const override { return panda->reset_posture(); }
-};
-
-TEST(Env, ADeadEndOfTheBranchIsAvoidedByTurningTheElbowWithTheHandStill) {
-  // Once the arm holds a pose, the branch ends ahead for joint 7 below a little above what it is now: the
-  // controller turns joint 7 up with the hand still (the self-motion), then follows the rest of the action on the
-  // branch, without a re-configuration. (Up: toward the reset posture, where the IK's null-space pull keeps it.)
-  const Task task = load_task(kPen);
-  SimConfig cfg;
-  auto iks = make_panda_iks(task, controller_ik_config(cfg));
-  auto dead_end = std::make_shared<DeadEndIk>(std::dynamic_pointer_cast<const robot::PandaIk>(iks[0]));
-  MujocoEnv env(task, {dead_end}, cfg);
-  ASSERT_TRUE(env.execute(action({-0.3, -0.10, 0.85}, top_down(), agent::Gripper::keep, true)).reached);
-  const agent::Observation before = env.observe();
-  dead_end->below = before.arms[0].joints[6] + 0.1;
-  dead_end->beyond = -0.095;  // from the second 5 mm step on
-  const agent::ActionReport r = env.execute(action({-0.3, 0.10, 0.85}, top_down(), agent::Gripper::keep, true));
-  EXPECT_TRUE(r.reached) << r.message;
-  EXPECT_EQ(r.self_motions, 1);
-  EXPECT_EQ(r.reconfigurations, 0);
-  const agent::Observation after = env.observe();
-  EXPECT_GE(after.arms[0].joints[6], dead_end->below - 1e-3);
-  EXPECT_LE((after.arms[0].ee_pose.position - Eigen::Vector3d(-0.3, 0.10, 0.85)).norm(),
-            cfg.precise_position_tolerance);
-  // Without the self-motion the same dead end re-configures.
-  cfg.self_motion = false;
-  MujocoEnv plain(task, {dead_end}, cfg);
-  dead_end->below = -INFINITY;
-  ASSERT_TRUE(plain.execute(action({-0.3, -0.10, 0.85}, top_down(), agent::Gripper::keep, true)).reached);
-  dead_end->below = plain.observe().arms[0].joints[6] + 0.1;
-  dead_end->until = -0.089;  // the first 5 mm step only
-  EXPECT_GE(plain.execute(action({-0.3, 0.10, 0.85}, top_down(), agent::Gripper::keep, true)).reconfigurations, 1);
 }
 
 TEST(Env, ClipsToTheWorkspaceAndReportsTheUnreachable) {
