@@ -104,16 +104,14 @@ TEST(Env, ReconfiguresToAnotherIkBranchThroughTheResetPostureUnlessTheHandBarely
   // reconfigure_via_reset off, it goes straight, as fast as each other.
   struct Case {
     bool via_reset;
-    double hand_tolerance;  // straight_hand_position (m) and straight_hand_rotation (rad)
+    bool any_straight;  // the straight line's hand and link bounds lifted (10 m and rad: nothing is too far)
   };
   double elapsed[3] = {0, 0, 0};
-  const Case cases[3] = {{true, 0.35}, {true, 10.0}, {false, 0.35}};
+  const Case cases[3] = {{true, false}, {true, true}, {false, false}};
   for (int c = 0; c < 3; ++c) {
     SimConfig cfg;
     cfg.reconfigure_via_reset = cases[c].via_reset;
-    cfg.straight_hand_position = cases[c].hand_tolerance == 0.35 ? 0.05 : 10.0;
-    cfg.straight_hand_rotation = cases[c].hand_tolerance;
-    cfg.straight_sweep = cases[c].hand_tolerance == 0.35 ? 0.15 : 10.0;
+    if (cases[c].any_straight) cfg.straight_hand_position = cfg.straight_hand_rotation = cfg.straight_sweep = 10.0;
     auto env = make_panda_env(load_task(kPen), cfg);
     ASSERT_TRUE(env->execute(action({-0.3, -0.25, 0.85}, top_down(), agent::Gripper::keep, true)).reached);
     const double t0 = env->observe().time;
