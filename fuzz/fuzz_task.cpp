@@ -12,15 +12,27 @@
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// The task folder, removed when the fuzzer exits.
+struct Folder {
+  fs::path path = fs::temp_directory_path() / ("rekep_fuzz_task_" + std::to_string(::getpid()));
+  Folder() {
+    fs::create_directories(path);
+    std::ofstream(path / "scene.xml") << "<mujoco/>\n";
+  }
+  ~Folder() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+}  // namespace
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const fs::path dir = [] {
-    const fs::path d = fs::temp_directory_path() / ("rekep_fuzz_task_" + std::to_string(::getpid()));
-    fs::create_directories(d);
-    std::ofstream(d / "scene.xml") << "<mujoco/>\n";
-    return d;
-  }();
+  static const Folder dir;
   try {
-    rekep::sim::parse_task(std::string(reinterpret_cast<const char*>(data), size), dir);
+    rekep::sim::parse_task(std::string(reinterpret_cast<const char*>(data), size), dir.path);
   } catch (const rekep::sim::TaskError&) {
   }
   return 0;

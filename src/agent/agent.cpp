@@ -445,6 +445,7 @@ struct Agent::Impl {
                 {"ee", ees},
                 {"keypoints", points_json(obs.keypoints)},
                 {"constraints", constraint_values(obs)}});
+    summary.subgoal_at_end[std::size_t(stage - 1)] = std::max(0.0, worst_subgoal_violation(obs));
     for (int a = 0; a < env.num_arms(); ++a) {
       if (grasping(a)) {
         // Move in by the grasp depth along the approach axis (+x), then close (the reference's grasp action).
@@ -536,6 +537,7 @@ struct Agent::Impl {
     const auto t_start = Clock::now();
     const double env_t0 = env.observe().time;
     summary = {};
+    summary.subgoal_at_end.assign(std::size_t(program.num_stages), NAN);
     planning_ms.clear();
     enter_stage(1);
     bool done = false;

@@ -1,5 +1,6 @@
 #include "agent/run_log.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <stdexcept>
 
@@ -19,6 +20,10 @@ nlohmann::json Summary::to_json() const {
                       {"task", task},
                       {"instruction", instruction},
                       {"criterion", criterion}};
+  nlohmann::json ends = nlohmann::json::array();  // JSON has no NaN or infinity: null and "non-finite"
+  for (double v : subgoal_at_end)
+    ends.push_back(std::isnan(v) ? nlohmann::json() : std::isinf(v) ? nlohmann::json("non-finite") : nlohmann::json(v));
+  j["subgoal_at_end"] = ends;
   if (peak_rss_mb > 0) j["peak_rss_mb"] = peak_rss_mb;
   if (!video.empty()) j["video"] = {{"file", video}, {"codec", video_codec}, {"note", video_note}};
   if (!tracking.is_null()) j["tracking"] = tracking;

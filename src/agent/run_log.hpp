@@ -16,6 +16,10 @@ struct Summary {
   std::vector<int> stages_visited;  // 1-based stage numbers in the order entered (backtracks re-enter)
   int backtracks = 0;
   int iterations = 0;
+  // Per stage (index stage − 1), its largest sub-goal constraint violation max(0, c) when it last ended (0: every
+  // one held; +inf: one was not finite), NaN for a stage that never ended. Tells a criterion that the program's
+  // constraints miss from a sub-goal the loop did not bring about.
+  std::vector<double> subgoal_at_end;
   double wall_s = 0;           // s, wall-clock time of the run
   double sim_s = 0;            // s, environment time (simulated time in simulation)
   double planning_ms_p50 = 0;  // ms, per-iteration planning time (sub-goal + path solve), median

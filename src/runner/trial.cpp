@@ -7,10 +7,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 #include <stdexcept>
 
 #include "agent/agent.hpp"
@@ -124,6 +126,34 @@ std::string program_text(const lang::Program& program) {
   return text;
 }
 
+namespace {
+
+// For a failed criterion: how the program's sub-goals stood when their stages ended. All within the loop's
+// re-check tolerance means the loop brought about what the program asked, so the program's constraints (or a
+// motion between its sub-goals) missed the criterion; otherwise the stage that ended short of its sub-goal.
+std::string subgoals_at_end(const agent::Summary& s, const Config& cfg) {
+  int stage = 0;
+  double worst = -1.0;
+  for (std::size_t i = 0; i < s.subgoal_at_end.size(); ++i)
+    if (!std::isnan(s.subgoal_at_end[i]) && s.subgoal_at_end[i] > worst) {
+      worst = s.subgoal_at_end[i];
+      stage = int(i) + 1;
+    }
+  if (stage == 0) return "";
+  const double tolerance = cfg.main.subgoal_recheck_tolerance;
+  std::ostringstream o;
+  o << std::setprecision(3);
+  if (worst <= tolerance)
+    o << " (every stage ended with its sub-goal constraints within " << tolerance << "; the largest violation " << worst
+      << ", stage " << stage << ")";
+  else
+    o << " (stage " << stage << " ended with a sub-goal constraint violated by " << worst << ", over " << tolerance
+      << ")";
+  return o.str();
+}
+
+}  // namespace
+
 agent::Summary run_trial(const TrialRequest& request) {
   TrialRequest r = request;
   sim::Task task = sim::load_task(resolve_task_dir(r.task));
@@ -228,7 +258,7 @@ agent::Summary run_trial(const TrialRequest& request) {
   const sim::SuccessReport sr = env.check_success();
   s.success = s.completed && sr.success;
   s.tracking = perceived.tracking_report();
-  if (s.completed && !sr.success) s.failure = "task criterion not met: " + sr.message;
+  if (s.completed && !sr.success) s.failure = "task criterion not met: " + sr.message + subgoals_at_end(s, cfg);
   s.task = task.name;
   s.instruction = task.instruction;
   for (const sim::ConditionReport& c : sr.conditions) {

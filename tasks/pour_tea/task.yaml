@@ -22,11 +22,10 @@
 # arm, a side or away (the hand then reaches over the handle beyond the pot; with the yaw range [135, 225] deg alone
 # seeds 0-2 (yaw 137-176) poured 3/3); the Panda's wrist turns the hand to any closing direction. The cup is
 # square: a quarter turn is its whole range.
-# STATUS (2026-12-18): the task's program meets its targets (10/10 on seeds 0-9, 10/10 with --disturb, 30 of 30
-# spheres in the cup in every trial); the two variant programs in tests/data/programs/pour_tea do not (7/10 each,
-# target 8/10): each leaves part of the pouring tilt free (the roll about the handle-spout line; the direction of a
-# 60 deg tilt) and the solver picks rolled or sideways tilts that pour little, some reached through an IK branch
-# change that swings the held teapot. Causes per trial in docs/benchmarks.md.
+# The spout's tube pours only when the tilt leans within ~55 deg of the spout's direction: a program that leaves
+# the direction of its tilt free (a 60 deg tilt with the spout only a little below the handle) is met by sideways
+# leans that pour nothing, which the sub-goal's pose regulariser (the least hand motion) prefers. Causes per trial
+# in docs/benchmarks.md ("The four-stage pour program's tilt direction").
 # Figures: docs/benchmarks.md, section Tasks.
 name: pour_tea
 instruction: pour the tea from the teapot into the cup

@@ -151,6 +151,16 @@ TEST(Agent, LogsEachConstraintsValueAtEveryIterationAndStageEnd) {
       std::find_if(r.log.rbegin(), r.log.rend(), [](const auto& l) { return l.value("event", "") == "stage_end"; });
   ASSERT_NE(end, r.log.rend());
   EXPECT_LT((*end)["constraints"]["subgoal"]["stage2_subgoal_constraint1"].get<double>(), 0.02);
+  // The summary's subgoal_at_end: each stage's largest sub-goal violation, max(0, c), as its stage_end logged it.
+  std::vector<double> logged(2, -1.0);
+  for (const auto& l : r.log)
+    if (l.value("event", "") == "stage_end") {
+      double worst = 0.0;
+      for (const auto& [name, v] : l["constraints"]["subgoal"].items()) worst = std::max(worst, v.get<double>());
+      logged[l["stage"].get<std::size_t>() - 1] = worst;
+    }
+  EXPECT_EQ(r.summary.subgoal_at_end, logged);
+  EXPECT_GT(logged[0], 0.0);  // the grasp's is not exactly met
 }
 
 TEST(Agent, BacktracksWhenTheGraspedObjectIsDroppedMidStage) {
@@ -267,6 +277,9 @@ TEST(Agent, IterationBudgetEndsTheRunWithItsReason) {
   EXPECT_FALSE(r.summary.completed);
   EXPECT_EQ(r.summary.failure, "gave up after 2 iterations (main.max_iterations)");
   EXPECT_EQ(r.summary.iterations, 2);
+  ASSERT_EQ(r.summary.subgoal_at_end.size(), 2u);
+  EXPECT_TRUE(std::isnan(r.summary.subgoal_at_end[1]));  // stage 2 never ended
+  EXPECT_TRUE(r.summary.to_json()["subgoal_at_end"][1].is_null());
   EXPECT_TRUE(env.events_of(Event::sleep).empty());  // the final sleep belongs to a finished program only
   EXPECT_EQ(r.log.back()["event"], "end");
 }

@@ -13,15 +13,25 @@ namespace fs = std::filesystem;
 
 const fs::path kPen = fs::path(REKEP_SOURCE_DIR) / "tasks" / "pen";
 
-// A copy of the pen task with task.yaml's text passed through `edit`.
-fs::path edited_task(const std::string& name, const std::function<std::string(std::string)>& edit) {
+// A copy of the pen task in a temporary folder, removed when this goes out of scope.
+struct EditedTask {
+  explicit EditedTask(fs::path d) : dir(std::move(d)) {}
+  EditedTask(const EditedTask&) = delete;
+  EditedTask& operator=(const EditedTask&) = delete;
+  ~EditedTask() { fs::remove_all(dir); }
+  operator const fs::path&() const { return dir; }
+  const fs::path dir;
+};
+
+// The copy with task.yaml's text passed through `edit`.
+EditedTask edited_task(const std::string& name, const std::function<std::string(std::string)>& edit) {
   const fs::path dir = fs::temp_directory_path() / ("rekep_task_" + name + "_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   fs::copy_file(kPen / "scene.xml", dir / "scene.xml", fs::copy_options::overwrite_existing);
   std::ifstream in(kPen / "task.yaml");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   std::ofstream(dir / "task.yaml") << edit(text);
-  return dir;
+  return EditedTask(dir);
 }
 
 std::string replace(std::string s, const std::string& from, const std::string& to) {

@@ -44,6 +44,13 @@ TEST_F(Auto, ProposesQueriesAndRunsTheAnswer) {
   EXPECT_TRUE(summary["completed"].get<bool>()) << summary.dump();
   EXPECT_EQ(summary["stages_visited"], nlohmann::json::array({1, 2}));
   EXPECT_NE(read(dir / "stdout").find("task criterion not met"), std::string::npos) << read(dir / "stdout");
+  // Stage 2 asks for the hand 10 cm above the keypoint it holds, which no pose meets: the failure says that stage
+  // ended short of its sub-goal, and the grasp's held.
+  const std::string failure = summary["failure"];
+  EXPECT_NE(failure.find("(stage 2 ended with a sub-goal constraint violated by 0.1"), std::string::npos) << failure;
+  ASSERT_EQ(summary["subgoal_at_end"].size(), 2u);
+  EXPECT_LE(summary["subgoal_at_end"][0].get<double>(), 0.03) << summary.dump();
+  EXPECT_GT(summary["subgoal_at_end"][1].get<double>(), 0.09) << summary.dump();
 }
 
 TEST_F(Auto, NoKeyIsAClearErrorBeforeAnythingRuns) {
