@@ -214,6 +214,20 @@ struct PathSolverConfig {
   double collision_weight = 0.5;
   double collision_margin = 0.20;        // m
   double collision_ignore_radius = 0.0;  // m, paper: 0.05 (skip samples this close to start/goal); reference: 0
+  // Not in the reference (false): a collision point (hand or held object) within the margin of the scene at the
+  // path's start or goal is charged only beyond the straight blend of its depths there, less how far it is from
+  // the same blend of its positions there: max(0, d(p) − max(−margin, (1 − s)·d_start + s·d_goal − ‖p − p_s‖)),
+  // p_s = (1 − s)·p_start + s·p_goal, s the sample's share of the path. Other points pay the margin, as in the
+  // reference. Why: a motion in place near the scene paid the 0.20 m margin at every sample and was lifted off it
+  // (pour_tea's teapot, tilted over the cup, rose 10–19 cm above its goal and tilted while far from the cup;
+  // docs/benchmarks.md). A point that moves as its ends' blend does may stay as near the scene as they are; one
+  // that strays gains at most what it strays (the ESDF changes no faster than the distance), so leaving the
+  // motion's line for clearance stops paying, while straying nearer the scene pays twice. Depths alone (a blend
+  // or the smaller of the two, tried) forgave a point near something else along the way: a pen grasped on the
+  // table swept its holder over. Off by default: over seeds 0–49 it gave pen 47, pour_tea 48, recycle_can 44,
+  // tape_box 48, stow_book 46 against 47, 49, 48, 49, 44 without (recycle_can's can, released over the hole, stuck
+  // in it tilted; not yet diagnosed), and pour_tea's four-stage program 9/10 against 8/10 (docs/benchmarks.md).
+  bool forgive_end_clearance = false;
   // Not in the reference: × Σ max(0, ESDF + penetration_clearance) over the same samples and points, a steep
   // term for points (hand and held object) inside the scene or within the clearance of it. The collision term's
   // 0.20 m margin charges a path through a thin wall about as much as one passing beside it; this one does not.
@@ -269,6 +283,8 @@ struct PathSolverConfig {
     v("collision_margin", collision_margin, "m, margin added to the ESDF", config::non_negative);
     v("collision_ignore_radius", collision_ignore_radius, "m, samples this close to start/goal skip collision",
       config::non_negative);
+    v("forgive_end_clearance", forgive_end_clearance,
+      "points near the scene at an end charged only beyond the blend of their end depths less their stray");
     v("penetration_weight", penetration_weight,
       "weight of points inside the scene or within penetration_clearance of it (0 = reference)", config::non_negative);
     v("penetration_clearance", penetration_clearance, "m, distance from the scene the penetration term starts at",

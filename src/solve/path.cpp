@@ -134,6 +134,25 @@ PathObjective::PathObjective(const PathProblem& p, const PathSolverConfig& cfg, 
     nonnegative_ = nonnegative_ && w >= 0.0;
   if (previous_dense) previous_ = *previous_dense;
   values_.assign(p.path_constraints.size(), 0.0);
+  if (cfg.forgive_end_clearance && p.esdf && !p.esdf->empty()) {
+    const math::Points3& local = terms_.collision_local();
+    std::vector<Eigen::Index> far;
+    for (Eigen::Index i = 0; i < local.rows(); ++i) {
+      NearPoint n;
+      n.local = local.row(i).transpose();
+      const math::Pose* ends[2] = {&p.start, &p.goal};
+      for (int e = 0; e < 2; ++e) {
+        n.at[e] = ends[e]->rotation() * n.local + ends[e]->position;
+        n.depth[e] = std::max(-cfg.collision_margin, p.esdf->value(n.at[e]));
+      }
+      if (n.depth[0] > -cfg.collision_margin || n.depth[1] > -cfg.collision_margin)
+        near_.push_back(n);
+      else
+        far.push_back(i);
+    }
+    far_.resize(Eigen::Index(far.size()), 3);
+    for (std::size_t k = 0; k < far.size(); ++k) far_.row(Eigen::Index(k)) = local.row(far[k]);
+  }
   const std::size_t nc = std::size_t(n_) + 2;
   pos_.resize(nc);
   gp_.resize(nc);
@@ -144,6 +163,42 @@ PathObjective::PathObjective(const PathProblem& p, const PathSolverConfig& cfg, 
   rot_.front() = p.start.rotation();
   pos_.back() = p.goal.position;
   rot_.back() = p.goal.rotation();
+}
+
+double PathObjective::forgiving_collision(const math::Mat3& R, const math::Vec3& t, double along, math::Vec3* g_t,
+                                          math::Vec3* g_body) const {
+  if (!p_.esdf || p_.esdf->empty()) return 0.0;
+  const double margin = cfg_.collision_margin;
+  math::Vec3 ft, fb;
+  double sum = p_.esdf->sum_above(R, t, far_.data(), far_.rows(), -margin, g_t ? &ft : nullptr, g_t ? &fb : nullptr);
+  if (g_t) {
+    *g_t += ft;
+    *g_body += fb;
+  }
+  for (const NearPoint& n : near_) {
+    // The level: the straight blend of the point's depths at the ends, less how far it is from the same blend of
+    // its positions there (so never nearer the scene than the ESDF's slope allows), or the margin. Its slope adds
+    // `away` to the ESDF's.
+    const math::Vec3 w = R * n.local + t;
+    const math::Vec3 d = w - ((1 - along) * n.at[0] + along * n.at[1]);
+    const double r = d.norm(), blend = (1 - along) * n.depth[0] + along * n.depth[1] - r;
+    double level = -margin;
+    math::Vec3 away = math::Vec3::Zero();
+    if (blend > level) {
+      level = blend;
+      away = r > 1e-12 ? math::Vec3(d / r) : math::Vec3::Zero();
+    }
+    math::Vec3 grad = math::Vec3::Zero();
+    const double v = p_.esdf->value_or_below(w, level, g_t ? &grad : nullptr) - level;
+    if (!(v > 0.0)) continue;  // NaN adds nothing, as in the batch
+    sum += v;
+    if (g_t) {
+      const math::Vec3 slope = grad + away;
+      *g_t += slope;
+      *g_body += n.local.cross(R.transpose() * slope);
+    }
+  }
+  return sum;
 }
 
 std::vector<math::Pose> PathObjective::control(const double* x) const {
@@ -248,8 +303,11 @@ double PathObjective::evaluate(const double* x, double* grad, PathCost* cost, do
         const bool near_end = r > 0 && ((ps - pos_.front()).norm() < r || (ps - pos_.back()).norm() < r);
         if (!near_end && cfg_.collision_weight != 0.0) {
           Vec3 ct = Vec3::Zero(), cb = Vec3::Zero();
-          c.collision += cfg_.collision_weight *
-                         terms_.collision(Rs, ps, cfg_.collision_margin, g ? &ct : nullptr, g ? &cb : nullptr);
+          c.collision +=
+              cfg_.collision_weight *
+              (cfg_.forgive_end_clearance
+                   ? forgiving_collision(Rs, ps, double(s) / (total_samples - 1), g ? &ct : nullptr, g ? &cb : nullptr)
+                   : terms_.collision(Rs, ps, cfg_.collision_margin, g ? &ct : nullptr, g ? &cb : nullptr));
           gt += cfg_.collision_weight * ct;
           gb += cfg_.collision_weight * cb;
         }

@@ -108,6 +108,19 @@ class PathObjective {
   IkMemo* memo_;
   std::vector<math::Vec3> previous_;
   std::vector<double> values_;  // per-constraint scratch
+  // forgive_end_clearance: the collision points within the margin of the scene at the start or the goal, each in
+  // the start's end-effector frame with its world position and ESDF value at both ends (−margin at an end where it
+  // is beyond the margin); the other points (start frame), summed against the margin as the reference's term.
+  struct NearPoint {
+    math::Vec3 local, at[2];
+    double depth[2];
+  };
+  std::vector<NearPoint> near_;
+  math::Points3 far_;
+  // The collision sum of one sample pose with forgive_end_clearance, `along` the path (0 at the start, 1 at the
+  // goal); gradients added as PoseTerms::collision's.
+  double forgiving_collision(const math::Mat3& R, const math::Vec3& t, double along, math::Vec3* g_t,
+                             math::Vec3* g_body) const;
   std::vector<math::Vec3> pos_, gp_, gd_;
   std::vector<math::Mat3> rot_, E_;
 };

@@ -57,34 +57,49 @@ TEST(PathObjective, GradientMatchesCentralDifferencesForEveryTerm) {
   cfg.self_collision_weight = 2.0;  // the other arm's path crosses this one's straight line
   cfg.self_collision_margin = 0.25;
   for (int i = 0; i <= 10; ++i) p.other_arm_path.push_back({-0.5 + 0.05 * i, 0.05, 0.92});
-  PathObjective obj(p, cfg, 3, &previous);
-  int self_active = 0;
-  std::mt19937 rng(4);
-  std::uniform_real_distribution<double> u(-0.8, 0.8);
-  int checked = 0;
-  for (int trial = 0; trial < 15; ++trial) {
-    Eigen::VectorXd x(18);
-    for (int i = 0; i < 18; ++i) x[i] = u(rng) * ((i % 6) == 4 ? 0.7 : 1.0);
-    Eigen::VectorXd g(18);
-    PathCost c;
-    obj.evaluate(x.data(), g.data(), &c);
-    EXPECT_GT(c.length, 0);
-    self_active += c.self_collision > 0;
-    auto fd = [&](int i, double h) {
-      Eigen::VectorXd a = x, b = x;
-      a[i] += h;
-      b[i] -= h;
-      return (obj.evaluate(a.data(), nullptr) - obj.evaluate(b.data(), nullptr)) / (2 * h);
-    };
-    for (int i = 0; i < 18; ++i) {
-      const double f1 = fd(i, 1e-6), f2 = fd(i, 2e-6);
-      if (std::fabs(f1 - f2) > 1e-5 * (1 + std::fabs(f1))) continue;  // a kink: sample count, max(0, ·), voxel face
-      EXPECT_NEAR(g[i], f1, 3e-4 * (1 + std::fabs(f1))) << "trial " << trial << " var " << i;
-      ++checked;
+  // The collision term as the reference's, and forgiving the ends' clearance (the table's points are within the
+  // margin at both ends).
+  for (bool forgive : {false, true}) {
+    cfg.forgive_end_clearance = forgive;
+    PathObjective obj(p, cfg, 3, &previous);
+    int self_active = 0;
+    std::mt19937 rng(4);
+    std::uniform_real_distribution<double> u(-0.8, 0.8);
+    int checked = 0;
+    for (int trial = 0; trial < 15; ++trial) {
+      Eigen::VectorXd x(18);
+      for (int i = 0; i < 18; ++i) x[i] = u(rng) * ((i % 6) == 4 ? 0.7 : 1.0);
+      Eigen::VectorXd g(18);
+      PathCost c;
+      obj.evaluate(x.data(), g.data(), &c);
+      EXPECT_GT(c.length, 0);
+      self_active += c.self_collision > 0;
+      auto fd = [&](int i, double h) {
+        Eigen::VectorXd a = x, b = x;
+        a[i] += h;
+        b[i] -= h;
+        return (obj.evaluate(a.data(), nullptr) - obj.evaluate(b.data(), nullptr)) / (2 * h);
+      };
+      const double f0 = obj.evaluate(x.data(), nullptr);
+      auto one_sided = [&](int i, double h) {  // (f(x + h) − f(x)) / h
+        Eigen::VectorXd a = x;
+        a[i] += h;
+        return (obj.evaluate(a.data(), nullptr) - f0) / h;
+      };
+      for (int i = 0; i < 18; ++i) {
+        const double f1 = fd(i, 1e-6), f2 = fd(i, 2e-6);
+        // A kink (sample count, max(0, ·), voxel face, a level's max): the central differences disagree, or,
+        // with the kink within a step of x, the slopes on its two sides do.
+        if (std::fabs(f1 - f2) > 1e-5 * (1 + std::fabs(f1))) continue;
+        if (std::fabs(one_sided(i, 1e-6) - one_sided(i, -1e-6)) > 1e-4 * (1 + std::fabs(f1))) continue;
+        EXPECT_NEAR(g[i], f1, 3e-4 * (1 + std::fabs(f1)))
+            << "trial " << trial << " var " << i << " forgive " << forgive;
+        ++checked;
+      }
     }
+    EXPECT_GT(checked, 150) << forgive;
+    EXPECT_GT(self_active, 5);
   }
-  EXPECT_GT(checked, 150);
-  EXPECT_GT(self_active, 5);
 }
 
 TEST(PathObjective, DenseSamplesAndLengthFollowTheReference) {
@@ -343,4 +358,50 @@ TEST(PathObjective, PenetrationTermChargesPointsNearTheScene) {
   PathCost h;
   on.evaluate(y.data(), nullptr, &h);
   EXPECT_LT(h.penetration, c.penetration);
+}
+
+TEST(PathObjective, ForgivingEndClearanceLeavesAMotionInPlaceNearTheSceneWhereItIs) {
+  // path_solver.forgive_end_clearance: a hand turning in place 7.5 cm over the table (a held teapot tilted over a
+  // cup). The reference's term (false) pays the 0.20 m margin at every sample and pays less for lifting the motion
+  // off the table; this one pays less for the motion, and lifting gains it less. With both ends beyond the margin it is
+  // the reference's term to the bit.
+  const auto spec = scene::GridSpec::covering({-0.45, -0.75, 0.6}, {0.10, 0.60, 1.2}, 0.01);
+  const scene::Esdf table = scene::Esdf::from_function(spec, [](const Eigen::Vector3d& p) { return 0.685 - p.z(); });
+  PathProblem p = carry_problem(table);
+  p.path_constraints.clear();
+  p.start.position = p.goal.position = {-0.2, 0.0, 0.76};
+  p.start.orientation = math::euler_xyz_to_quat({M_PI, 0.0, 0.0});
+  p.goal.orientation = math::euler_xyz_to_quat({M_PI, 1.0, 0.0});  // turned 57° about y
+  auto place_points = [&] {
+    for (int i = 0; i < 8; ++i)
+      p.collision_points.row(i) =
+          p.start.position.transpose() +
+          Eigen::RowVector3d(0.03 * std::cos(i) + (i == 0 ? 0.10 : 0.0), 0.03 * std::sin(i), 0.03 * ((i % 3) - 1.0));
+  };
+  place_points();
+  PathSolverConfig on, off;
+  on.forgive_end_clearance = true;
+  ASSERT_FALSE(off.forgive_end_clearance);  // the default
+  auto collision = [&](const PathSolverConfig& cfg, double lift) {
+    PathObjective obj(p, cfg, 1);
+    math::Pose mid = math::interpolate(p.start, p.goal, 0.5);
+    mid.position.z() += lift;
+    const Eigen::VectorXd x = obj.normalise(mid);
+    PathCost c;
+    obj.evaluate(x.data(), nullptr, &c);
+    return c.collision;
+  };
+  const double off_in_place = collision(off, 0.0), on_in_place = collision(on, 0.0);
+  EXPECT_GT(off_in_place, 0.5);
+  EXPECT_LT(on_in_place, 0.25 * off_in_place);
+  const double off_gain = off_in_place - collision(off, 0.10), on_gain = on_in_place - collision(on, 0.10);
+  EXPECT_GT(off_gain, 0.2);
+  EXPECT_LT(on_gain, 0.5 * off_gain);
+  EXPECT_GT(collision(on, -0.04), on_in_place + 0.05);  // 4 cm nearer the table still pays
+  // Ends 0.40 m over the table, every point beyond the margin: the reference's term to the bit, over and near the
+  // table.
+  p.start.position = p.goal.position = {-0.2, 0.0, 1.1};
+  place_points();
+  for (double lift : {0.0, -0.3, -0.38}) EXPECT_EQ(collision(on, lift), collision(off, lift)) << lift;
+  EXPECT_GT(collision(on, -0.38), 0.5);
 }
