@@ -225,8 +225,9 @@ struct PathSolverConfig {
   // motion's line for clearance stops paying, while straying nearer the scene pays twice. Depths alone (a blend
   // or the smaller of the two, tried) forgave a point near something else along the way: a pen grasped on the
   // table swept its holder over. Off by default: over seeds 0–49 it gave pen 47, pour_tea 48, recycle_can 44,
-  // tape_box 48, stow_book 46 against 47, 49, 48, 49, 44 without (recycle_can's can, released over the hole, stuck
-  // in it tilted; not yet diagnosed), and pour_tea's four-stage program 9/10 against 8/10 (docs/benchmarks.md).
+  // tape_box 48, stow_book 46 against 47, 49, 48, 49, 44 without (recycle_can's can arrives lower over the hole,
+  // the release descent takes it to just over the rim, and let go there it catches), and pour_tea's four-stage
+  // program 9/10 against 8/10 (docs/benchmarks.md).
   bool forgive_end_clearance = false;
   // Not in the reference: × Σ max(0, ESDF + penetration_clearance) over the same samples and points, a steep
   // term for points (hand and held object) inside the scene or within the clearance of it. The collision term's
