@@ -55,6 +55,25 @@ TEST_F(EvalCli, ShardsRunTheirSeedsAndMergeIntoOneTable) {
   EXPECT_NE(read(dir / "stderr").find("other.json"), std::string::npos) << read(dir / "stderr");
 }
 
+TEST_F(EvalCli, AFailedTrialSaysWhyUnderTheTable) {
+  // Stage 2 asks for the hand 10 cm above the keypoint it holds, which no pose meets: the pen is let go beside
+  // the holder, and the line under the table says so and that stage 2 ended short of its sub-goal.
+  std::ofstream(dir / "short.md")
+      << "```python\nnum_stages = 2\n\n"
+         "def stage1_subgoal_constraint1(end_effector, keypoints):\n"
+         "    return np.linalg.norm(end_effector - keypoints[0])\n\n"
+         "def stage2_subgoal_constraint1(end_effector, keypoints):\n"
+         "    return np.linalg.norm(end_effector - (keypoints[0] + np.array([0, 0, 0.1])))\n\n"
+         "grasp_keypoints = [0, -1]\nrelease_keypoints = [-1, 0]\n```\n";
+  const std::string out = (dir / "eval").string();
+  ASSERT_EQ(rekep("eval --task pen --trials 1 --program " + (dir / "short.md").string() + " --out " + out), 0)
+      << read(dir / "stderr");
+  const std::string table = read(dir / "stdout");
+  EXPECT_NE(table.find("\nseed 0: task criterion not met: "), std::string::npos) << table;
+  EXPECT_NE(table.find("(stage 2 ended with a sub-goal constraint violated by"), std::string::npos) << table;
+  EXPECT_LT(table.find("\nseed 0: task criterion"), table.find("0/1 successes (pen)")) << table;
+}
+
 TEST_F(EvalCli, SuiteShardsOverAllTasksAndMergesIntoOneTable) {
   // Two tasks, one trial a setting: pen plain, pen disturbed, pen_two_arms plain (it defines no disturbance).
   // Shard 0/2 runs the first and third of those trials, 1/2 the second; merged, one suite.json and one table.

@@ -177,6 +177,16 @@ void print_table(const nlohmann::json& results) {
               << field(t, "planning_ms_p50") << "  " << std::setw(11) << field(t, "planning_ms_p95") << "\n";
     if (t.contains("planning_ms_p95")) p95.push_back(field(t, "planning_ms_p95"));
   }
+  for (const auto& t : results["trials"]) {  // why each failed trial failed: its summary's words
+    if (t["success"].get<bool>()) continue;
+    std::string why = t.value("failure", std::string());
+    if (t.contains("error")) {  // no summary: the last line of the trial's stderr
+      std::string e = t.value("error", std::string());
+      while (!e.empty() && (e.back() == '\n' || e.back() == ' ')) e.pop_back();
+      why = "no summary: " + e.substr(e.find_last_of('\n') == std::string::npos ? 0 : e.find_last_of('\n') + 1);
+    }
+    std::cout << "seed " << t["seed"].get<int>() << ": " << why << "\n";
+  }
   std::cout << results["successes"].get<int>() << "/" << results["trials"].size() << " successes ("
             << results["task"].get<std::string>() << (results["disturb"].get<bool>() ? ", with disturbances" : "")
             << ")";
