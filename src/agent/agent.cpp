@@ -420,8 +420,8 @@ struct Agent::Impl {
   bool finish_stage(bool& done, RunLog& log) {
     Observation obs = env.observe();
     update_grasp_state(obs);
+    const double worst = worst_subgoal_violation(obs);  // the re-check's, and the summary's when the stage ends
     if (main.subgoal_recheck_tolerance > 0 && rechecks < main.subgoal_recheck_max) {
-      const double worst = worst_subgoal_violation(obs);
       if (worst > main.subgoal_recheck_tolerance || final_missed) {
         ++rechecks;
         log.append({{"event", "recheck"},
@@ -445,7 +445,7 @@ struct Agent::Impl {
                 {"ee", ees},
                 {"keypoints", points_json(obs.keypoints)},
                 {"constraints", constraint_values(obs)}});
-    summary.subgoal_at_end[std::size_t(stage - 1)] = std::max(0.0, worst_subgoal_violation(obs));
+    summary.subgoal_at_end[std::size_t(stage - 1)] = std::max(0.0, worst);
     for (int a = 0; a < env.num_arms(); ++a) {
       if (grasping(a)) {
         // Move in by the grasp depth along the approach axis (+x), then close (the reference's grasp action).

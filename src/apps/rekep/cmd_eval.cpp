@@ -183,7 +183,8 @@ void print_table(const nlohmann::json& results) {
     if (t.contains("error")) {  // no summary: the last line of the trial's stderr
       std::string e = t.value("error", std::string());
       while (!e.empty() && (e.back() == '\n' || e.back() == ' ')) e.pop_back();
-      why = "no summary: " + e.substr(e.find_last_of('\n') == std::string::npos ? 0 : e.find_last_of('\n') + 1);
+      const std::size_t line = e.find_last_of('\n');
+      why = "no summary: " + (line == std::string::npos ? e : e.substr(line + 1));
     }
     std::cout << "seed " << t["seed"].get<int>() << ": " << why << "\n";
   }
