@@ -4,8 +4,7 @@
 
 #include <mujoco/mujoco.h>
 
-#include <fstream>
-
+#include "edited_task.hpp"
 #include "sim/mujoco_env.hpp"
 
 namespace rekep::sim {
@@ -45,18 +44,14 @@ void fill_tray(MujocoEnv& env) {
   env.sleep(0.5);
 }
 
-// A copy of the test task in a temporary folder with `from` replaced by `to` in its task.yaml (the caller removes it).
-fs::path edited(const std::string& name, const std::string& from, const std::string& to) {
-  const fs::path dir = fs::temp_directory_path() / ("rekep_conditions_" + name + "_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  fs::copy_file(kDir / "scene.xml", dir / "scene.xml", fs::copy_options::overwrite_existing);
-  std::ifstream in(kDir / "task.yaml");
-  std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto i = s.find(from);
-  EXPECT_NE(i, std::string::npos) << from;
-  if (i != std::string::npos) s.replace(i, from.size(), to);
-  std::ofstream(dir / "task.yaml") << s;
-  return dir;
+// A copy of the test task with `from` replaced by `to` in its task.yaml, removed when it goes out of scope.
+testing::EditedTask edited(const std::string& name, const std::string& from, const std::string& to) {
+  return testing::edited_task(kDir, "conditions_" + name, [&](std::string s) {
+    const auto i = s.find(from);
+    EXPECT_NE(i, std::string::npos) << from;
+    if (i != std::string::npos) s.replace(i, from.size(), to);
+    return s;
+  });
 }
 
 TEST(Conditions, LoadAsAList) {
@@ -203,13 +198,12 @@ TEST(Conditions, ErrorsNameTheFileAndKey) {
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {
     std::string e;
-    const fs::path dir = edited("bad" + std::to_string(i), cases[i].from, cases[i].to);
+    const auto dir = edited("bad" + std::to_string(i), cases[i].from, cases[i].to);
     try {
       load_task(dir);
     } catch (const TaskError& x) {
       e = x.what();
     }
-    fs::remove_all(dir);
     EXPECT_NE(e.find(cases[i].expect), std::string::npos) << "case " << i << ": " << e;
     EXPECT_NE(e.find("task.yaml"), std::string::npos) << e;
   }
@@ -218,13 +212,12 @@ TEST(Conditions, ErrorsNameTheFileAndKey) {
            {"bodies: [tray]", "bodies: [shelf]", "success[1] (tray_still).bodies: the scene has no body 'shelf'"},
            {"particles: bead", "particles: tea", "no free body of the scene is named 'tea"}}) {
     std::string e;
-    const fs::path dir = edited("scene_" + to.substr(0, 5), from, to);
+    const auto dir = edited("scene_" + to.substr(0, 5), from, to);
     try {
       make_panda_env(load_task(dir));
     } catch (const TaskError& x) {
       e = x.what();
     }
-    fs::remove_all(dir);
     EXPECT_NE(e.find(expect), std::string::npos) << e;
     EXPECT_NE(e.find("task.yaml"), std::string::npos) << e;
   }

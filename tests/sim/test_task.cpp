@@ -2,8 +2,7 @@
 // the key and the reason in the message.
 #include <gtest/gtest.h>
 
-#include <fstream>
-
+#include "edited_task.hpp"
 #include "sim/task.hpp"
 
 namespace rekep::sim {
@@ -13,25 +12,9 @@ namespace fs = std::filesystem;
 
 const fs::path kPen = fs::path(REKEP_SOURCE_DIR) / "tasks" / "pen";
 
-// A copy of the pen task in a temporary folder, removed when this goes out of scope.
-struct EditedTask {
-  explicit EditedTask(fs::path d) : dir(std::move(d)) {}
-  EditedTask(const EditedTask&) = delete;
-  EditedTask& operator=(const EditedTask&) = delete;
-  ~EditedTask() { fs::remove_all(dir); }
-  operator const fs::path&() const { return dir; }
-  const fs::path dir;
-};
-
-// The copy with task.yaml's text passed through `edit`.
-EditedTask edited_task(const std::string& name, const std::function<std::string(std::string)>& edit) {
-  const fs::path dir = fs::temp_directory_path() / ("rekep_task_" + name + "_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  fs::copy_file(kPen / "scene.xml", dir / "scene.xml", fs::copy_options::overwrite_existing);
-  std::ifstream in(kPen / "task.yaml");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::ofstream(dir / "task.yaml") << edit(text);
-  return EditedTask(dir);
+// A copy of the pen task with task.yaml's text passed through `edit`, removed when it goes out of scope.
+testing::EditedTask edited_task(const std::string& name, const std::function<std::string(std::string)>& edit) {
+  return testing::edited_task(kPen, name, edit);
 }
 
 std::string replace(std::string s, const std::string& from, const std::string& to) {
